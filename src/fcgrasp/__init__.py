@@ -1,0 +1,17 @@
+"""fcgrasp: two-finger force-closure grasps on planar contours, found and tracked by control.
+
+The method is that of *Control-Based Synthesis and Tracking of Grasping Points*:
+two contacts travel along a smooth contour (elliptic Fourier descriptors in
+arc length), driven by a Lyapunov-stable control law, until each lies inside
+the other's friction cone. Conventions: ``docs/conventions.md``.
+"""
+
+from .closure import GradientLaw, LevenbergMarquardt, TanhLaw, contact_errors, quality
+from . import shapes
+from .geometry import Contour
+from .synthesis import Grasp, brute_force, synthesize
+
+__version__ = "0.1.0"
+
+__all__ = ["Contour", "Grasp", "synthesize", "brute_force", "shapes", "contact_errors",
+           "quality", "GradientLaw", "LevenbergMarquardt", "TanhLaw", "__version__"]

@@ -1,0 +1,300 @@
+"""Control laws that move a contact pair along the contour (Section IV).
+
+Every law decreases the Lyapunov function ``V = (theta1**2 + theta2**2) / 2``
+of eq. (7). They differ in how far they step along its descent direction:
+
+``GradientLaw`` -- the paper's law (8)-(9) as written
+    ``u = -lambda (A1^T e1 + A2^T e2)``, ``s <- s + dt u``. Along the flow,
+    ``V_dot = -lambda |grad V|**2 < 0`` away from critical points; the
+    sampled law keeps ``V`` decreasing when the step ``eta = lambda dt`` is
+    below ``2 / lambda_max(J^T J)`` (about ``2 / (kappa + 1/d)**2``).
+    The default ``lambda = 0.5 R**2 / dt`` (``R = L / 2 pi``) makes it
+    scale-free; it is slow on flat faces, where ``grad V`` nearly vanishes.
+
+``TanhLaw`` -- the normalised form of eq. (18) without constraints
+    ``u = -lambda tanh(R grad V)`` elementwise: each component keeps the sign
+    of the gradient, so ``V_dot = -lambda sum |g_i| tanh(R |g_i|) < 0``;
+    the speed is bounded by ``lambda``. Measuring the gradient in units of
+    ``R`` (the paper leaves the units free) makes it scale-free; default
+    ``lambda dt = 0.05 R``.
+
+``LevenbergMarquardt`` -- the default
+    A damped Gauss-Newton step on the residual ``e = (phi1, phi2)``:
+    ``ds = -(J^T J + nu I)^-1 J^T e``, clipped to ``max_step R``. A step is
+    accepted only if ``V`` decreases (then ``nu`` shrinks), otherwise it is
+    rejected and ``nu`` grows; so ``V`` decreases at every accepted step and
+    is a Lyapunov function of the sampled closed loop. Near a grasp it
+    converges quadratically: a handful of iterations where the fixed-step
+    gradient needs hundreds (``benchmarks/bench_synthesis.py``).
+
+All laws wrap ``s`` modulo ``L`` (eq. (9)), stop at a target quality, on a
+stall, on a collapse of the two contacts, or at an iteration cap.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .errors import _pair_state
+
+__all__ = ["GradientLaw", "TanhLaw", "LevenbergMarquardt", "LAWS", "get_law",
+           "CONVERGED", "STALLED", "MAX_ITER", "COLLAPSED", "STATUS_NAMES"]
+
+CONVERGED = 0
+STALLED = 1
+MAX_ITER = 2
+COLLAPSED = 3
+#: Status names by code.
+STATUS_NAMES = ("converged", "stalled", "max_iter", "collapsed")
+
+_GRADIENT = 0
+_TANH = 1
+_LM = 2
+
+
+def _positive(value, name):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(value) or value <= 0:
+        raise ValueError(f"{name}: expected a positive number, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class GradientLaw:
+    """The paper's gradient law, eq. (8)-(9).
+
+    Parameters
+    ----------
+    gain : float, optional
+        ``lambda`` in length**2 per unit time; default ``0.5 R**2 / dt``.
+    dt : float
+        Sampling time ``Delta t``.
+    """
+
+    gain: float | None = None
+    dt: float = 1.0
+    name = "gradient"
+    default_max_iter = 2000
+
+    def __post_init__(self):
+        if self.gain is not None:
+            _positive(self.gain, "gain")
+        _positive(self.dt, "dt")
+
+    def kernel_params(self, scale: float) -> tuple[int, np.ndarray]:
+        lam = 0.5 * scale * scale / self.dt if self.gain is None else float(self.gain)
+        return _GRADIENT, np.array([lam * self.dt, 0.0, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class TanhLaw:
+    """The tanh-normalised law of eq. (18) (force-closure term only).
+
+    Parameters
+    ----------
+    gain : float, optional
+        ``lambda`` in length per unit time; default ``0.05 R / dt``.
+    dt : float
+        Sampling time ``Delta t``.
+    """
+
+    gain: float | None = None
+    dt: float = 1.0
+    name = "tanh"
+    default_max_iter = 2000
+
+    def __post_init__(self):
+        if self.gain is not None:
+            _positive(self.gain, "gain")
+        _positive(self.dt, "dt")
+
+    def kernel_params(self, scale: float) -> tuple[int, np.ndarray]:
+        lam = 0.05 * scale / self.dt if self.gain is None else float(self.gain)
+        return _TANH, np.array([lam * self.dt, scale, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class LevenbergMarquardt:
+    """Damped Gauss-Newton (Levenberg-Marquardt) descent of ``V`` with backtracking.
+
+    Parameters
+    ----------
+    damping : float
+        Initial damping ``nu R**2`` (dimensionless).
+    max_step : float
+        Largest step, as a multiple of ``R``.
+    """
+
+    damping: float = 1e-2
+    max_step: float = 0.3
+    name = "lm"
+    default_max_iter = 100
+
+    def __post_init__(self):
+        _positive(self.damping, "damping")
+        _positive(self.max_step, "max_step")
+
+    def kernel_params(self, scale: float) -> tuple[int, np.ndarray]:
+        r2 = scale * scale
+        return _LM, np.array([self.damping / r2, 1e-9 / r2, 1e8 / r2, self.max_step * scale])
+
+
+#: Law classes by name.
+LAWS = {"lm": LevenbergMarquardt, "gradient": GradientLaw, "tanh": TanhLaw}
+
+
+def get_law(law):
+    """A law instance from ``None`` (the default), a name or an instance.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name; the message lists the valid ones.
+    """
+    if law is None:
+        return LevenbergMarquardt()
+    if isinstance(law, str):
+        try:
+            return LAWS[law]()
+        except KeyError:
+            raise ValueError(f"law: unknown law {law!r}, expected one of "
+                             f"{', '.join(sorted(LAWS))}") from None
+    if isinstance(law, (GradientLaw, TanhLaw, LevenbergMarquardt)):
+        return law
+    raise ValueError(f"law: expected a law name or instance, got {type(law).__name__}")
+
+
+@numba.njit(cache=True, inline="always")
+def _record(traj, row, s1, s2, phi1, phi2):
+    if row < traj.shape[0]:
+        traj[row, 0] = s1
+        traj[row, 1] = s2
+        traj[row, 2] = abs(phi1)
+        traj[row, 3] = abs(phi2)
+
+
+@numba.njit(cache=True)
+def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, traj):
+    """Run one contact pair to a stop.
+
+    Parameters
+    ----------
+    s1, s2 : float
+        Start arc lengths.
+    curve : tuple
+        Kernel arguments of the contour.
+    law : int
+        0 gradient, 1 tanh, 2 Levenberg-Marquardt.
+    params : ndarray of shape (4,)
+        Law parameters from ``kernel_params``.
+    target : float
+        Stop when ``max(theta1, theta2) <= target`` (radians).
+    min_d : float
+        Smallest admissible opening ``|p1 - p2|``.
+    stall_tol : float
+        Steps shorter than this (length) count as a stall.
+    max_iter : int
+    traj : ndarray of shape (T, 4)
+        Filled with ``s1, s2, theta1, theta2`` per iteration (row 0 is the
+        start) while rows last; pass shape (0, 4) not to record.
+
+    Returns
+    -------
+    s1, s2, status, iterations
+    """
+    length = curve[4]
+    s1 = s1 % length
+    s2 = s2 % length
+    phi1, phi2, j11, j12, j21, j22, d = _pair_state(s1, s2, curve)
+    _record(traj, 0, s1, s2, phi1, phi2)
+    status = MAX_ITER
+    it = 0
+    if d < min_d:
+        return s1, s2, COLLAPSED, 0
+    v = 0.5 * (phi1 * phi1 + phi2 * phi2)
+    nu = params[0]
+    rejected_close = False
+    while True:
+        if max(abs(phi1), abs(phi2)) <= target:
+            status = CONVERGED
+            break
+        if it >= max_iter:
+            status = MAX_ITER
+            break
+        it += 1
+        g1 = j11 * phi1 + j21 * phi2
+        g2 = j12 * phi1 + j22 * phi2
+        if law == _LM:
+            h11 = j11 * j11 + j21 * j21 + nu
+            h12 = j11 * j12 + j21 * j22
+            h22 = j12 * j12 + j22 * j22 + nu
+            det = h11 * h22 - h12 * h12
+            d1 = -(h22 * g1 - h12 * g2) / det
+            d2 = -(h11 * g2 - h12 * g1) / det
+            norm = math.sqrt(d1 * d1 + d2 * d2)
+            if norm > params[3]:
+                d1 *= params[3] / norm
+                d2 *= params[3] / norm
+                norm = params[3]
+            t1 = (s1 + d1) % length
+            t2 = (s2 + d2) % length
+            q1, q2, k11, k12, k21, k22, dn = _pair_state(t1, t2, curve)
+            vn = 0.5 * (q1 * q1 + q2 * q2)
+            if dn >= min_d and vn < v:
+                s1 = t1
+                s2 = t2
+                phi1, phi2, j11, j12, j21, j22, d = q1, q2, k11, k12, k21, k22, dn
+                v = vn
+                nu = max(nu / 3.0, params[1])
+                rejected_close = False
+                _record(traj, it, s1, s2, phi1, phi2)
+                if norm < stall_tol and max(abs(phi1), abs(phi2)) > target:
+                    status = STALLED
+                    break
+            else:
+                rejected_close = dn < min_d
+                nu *= 4.0
+                _record(traj, it, s1, s2, phi1, phi2)
+                if nu > params[2]:
+                    status = COLLAPSED if rejected_close else STALLED
+                    break
+        else:
+            if law == _GRADIENT:
+                d1 = -params[0] * g1
+                d2 = -params[0] * g2
+            else:
+                d1 = -params[0] * math.tanh(params[1] * g1)
+                d2 = -params[0] * math.tanh(params[1] * g2)
+            s1 = (s1 + d1) % length
+            s2 = (s2 + d2) % length
+            phi1, phi2, j11, j12, j21, j22, d = _pair_state(s1, s2, curve)
+            _record(traj, it, s1, s2, phi1, phi2)
+            if d < min_d:
+                status = COLLAPSED
+                break
+            if max(abs(d1), abs(d2)) < stall_tol and max(abs(phi1), abs(phi2)) > target:
+                status = STALLED
+                break
+    return s1, s2, status, it
+
+
+@numba.njit(cache=True)
+def _run_batch(starts, curve, law, params, target, min_d, stall_tol, max_iter):
+    """Run a batch of starts ``(B, 2)``; returns final ``s (B, 2)``, status, iterations."""
+    n = starts.shape[0]
+    final = np.empty((n, 2))
+    status = np.empty(n, dtype=np.int64)
+    iters = np.empty(n, dtype=np.int64)
+    empty = np.empty((0, 4))
+    for i in range(n):
+        a, b, st, it = _run_pair(starts[i, 0], starts[i, 1], curve, law, params, target,
+                                 min_d, stall_tol, max_iter, empty)
+        final[i, 0] = a
+        final[i, 1] = b
+        status[i] = st
+        iters[i] = it
+    return final, status, iters

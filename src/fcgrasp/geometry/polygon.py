@@ -1,0 +1,180 @@
+"""Closed polygons: cleaning, orientation and simplicity checks.
+
+The outline a user gives (a contour file, a traced image) is a polygon; these
+functions turn it into the clean, counter-clockwise, simple polygon that the
+elliptic Fourier fit expects, or say why it cannot be one.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+__all__ = ["as_points", "clean_polygon", "signed_area", "self_intersects",
+           "MIN_POINTS"]
+
+#: Fewest distinct points accepted for an outline.
+MIN_POINTS = 8
+
+
+def as_points(xy, name: str = "xy") -> np.ndarray:
+    """Validate an array of 2-D points.
+
+    Parameters
+    ----------
+    xy : array_like of shape (N, 2)
+    name : str
+        Argument name used in error messages.
+
+    Returns
+    -------
+    ndarray of shape (N, 2), float64
+
+    Raises
+    ------
+    ValueError
+        If ``xy`` is not numeric, not of shape (N, 2) or holds NaN/inf.
+    """
+    try:
+        arr = np.asarray(xy, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected numeric points of shape (N, 2)") from None
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"{name}: wrong shape {arr.shape}, expected (N, 2)")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: contains NaN or infinite values")
+    return arr
+
+
+def signed_area(xy: np.ndarray) -> float:
+    """Signed area of a closed polygon (shoelace; > 0 when counter-clockwise).
+
+    Parameters
+    ----------
+    xy : ndarray of shape (N, 2)
+        Vertices, without a repeated closing point.
+    """
+    x = xy[:, 0] - xy[:, 0].mean()
+    y = xy[:, 1] - xy[:, 1].mean()
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+@numba.njit(cache=True)
+def _orient(ax, ay, bx, by, cx, cy):
+    v = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    if v > 0.0:
+        return 1
+    if v < 0.0:
+        return -1
+    return 0
+
+
+@numba.njit(cache=True)
+def _on_segment(ax, ay, bx, by, cx, cy):
+    return (min(ax, bx) <= cx <= max(ax, bx)) and (min(ay, by) <= cy <= max(ay, by))
+
+
+@numba.njit(cache=True)
+def _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
+    o1 = _orient(ax, ay, bx, by, cx, cy)
+    o2 = _orient(ax, ay, bx, by, dx, dy)
+    o3 = _orient(cx, cy, dx, dy, ax, ay)
+    o4 = _orient(cx, cy, dx, dy, bx, by)
+    if o1 != o2 and o3 != o4:
+        return True
+    if o1 == 0 and _on_segment(ax, ay, bx, by, cx, cy):
+        return True
+    if o2 == 0 and _on_segment(ax, ay, bx, by, dx, dy):
+        return True
+    if o3 == 0 and _on_segment(cx, cy, dx, dy, ax, ay):
+        return True
+    if o4 == 0 and _on_segment(cx, cy, dx, dy, bx, by):
+        return True
+    return False
+
+
+@numba.njit(cache=True)
+def _self_intersects(xy):
+    n = xy.shape[0]
+    lo_x = np.empty(n)
+    hi_x = np.empty(n)
+    lo_y = np.empty(n)
+    hi_y = np.empty(n)
+    for i in range(n):
+        j = (i + 1) % n
+        lo_x[i] = min(xy[i, 0], xy[j, 0])
+        hi_x[i] = max(xy[i, 0], xy[j, 0])
+        lo_y[i] = min(xy[i, 1], xy[j, 1])
+        hi_y[i] = max(xy[i, 1], xy[j, 1])
+    for i in range(n):
+        i1 = (i + 1) % n
+        for j in range(i + 2, n):
+            if i == 0 and j == n - 1:
+                continue  # adjacent through the closing edge
+            if hi_x[j] < lo_x[i] or lo_x[j] > hi_x[i] or hi_y[j] < lo_y[i] or lo_y[j] > hi_y[i]:
+                continue
+            j1 = (j + 1) % n
+            if _segments_meet(xy[i, 0], xy[i, 1], xy[i1, 0], xy[i1, 1],
+                              xy[j, 0], xy[j, 1], xy[j1, 0], xy[j1, 1]):
+                return True
+    return False
+
+
+def self_intersects(xy: np.ndarray) -> bool:
+    """Whether a closed polygon crosses or touches itself.
+
+    Parameters
+    ----------
+    xy : ndarray of shape (N, 2)
+        Vertices without a repeated closing point and without consecutive
+        duplicates.
+    """
+    return bool(_self_intersects(np.ascontiguousarray(xy, dtype=float)))
+
+
+def clean_polygon(xy, name: str = "xy") -> np.ndarray:
+    """Validate an outline and return it as a simple counter-clockwise polygon.
+
+    Consecutive duplicate points and a repeated closing point are dropped.
+    A clockwise outline is reversed *keeping its first point first*, so that
+    arc length ``s = 0`` stays at the input's first point.
+
+    Parameters
+    ----------
+    xy : array_like of shape (N, 2)
+    name : str
+        Argument name used in error messages.
+
+    Returns
+    -------
+    ndarray of shape (M, 2)
+        Counter-clockwise vertices, ``M >= MIN_POINTS``.
+
+    Raises
+    ------
+    ValueError
+        Fewer than ``MIN_POINTS`` distinct points, NaN/inf, zero area, or a
+        self-intersecting outline.
+    """
+    pts = as_points(xy, name)
+    if pts.shape[0] == 0:
+        raise ValueError(f"{name}: no points given, expected at least {MIN_POINTS}")
+    scale = float(np.max(np.ptp(pts, axis=0))) if pts.shape[0] > 1 else 0.0
+    tol = 1e-12 * max(scale, np.finfo(float).tiny)
+    keep = np.ones(pts.shape[0], dtype=bool)
+    keep[1:] = np.linalg.norm(np.diff(pts, axis=0), axis=1) > tol
+    pts = pts[keep]
+    while pts.shape[0] > 1 and np.linalg.norm(pts[-1] - pts[0]) <= tol:
+        pts = pts[:-1]  # a repeated closing point
+    n_distinct = len(np.unique(pts, axis=0))
+    if n_distinct < MIN_POINTS:
+        raise ValueError(
+            f"{name}: expected at least {MIN_POINTS} distinct points, got {n_distinct}")
+    area = signed_area(pts)
+    if abs(area) <= 1e-9 * scale * scale:
+        raise ValueError(f"{name}: the outline encloses zero area")
+    if self_intersects(pts):
+        raise ValueError(f"{name}: the outline intersects itself")
+    if area < 0.0:
+        pts = np.concatenate([pts[:1], pts[:0:-1]])
+    return pts

@@ -1,0 +1,175 @@
+"""Object outlines from images: silhouettes and objects on a plain background.
+
+This is where image ``(row, col)`` coordinates become Cartesian ``(x, y)``
+with ``x = col`` and ``y = row`` -- once (``docs/conventions.md``).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from skimage import measure
+from skimage.filters import threshold_otsu
+
+__all__ = ["Outline", "read_image", "segment", "outline_from_mask", "outline_from_image",
+           "IMAGE_SUFFIXES"]
+
+#: File suffixes read as images.
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".tif", ".tiff", ".bmp")
+
+#: Fit tolerance for traced outlines, pixels (marching squares on a binary
+#: mask deviates from the true edge by up to about half a pixel).
+PIXEL_TOLERANCE = 0.5
+
+
+@dataclass(frozen=True)
+class Outline:
+    """The traced outline of the largest object in an image.
+
+    Attributes
+    ----------
+    points : ndarray of shape (N, 2)
+        Sub-pixel outline, ``x = col``, ``y = row``.
+    tolerance : float
+        Fit tolerance suited to the outline (pixels).
+    n_objects : int
+        Objects found (the largest is traced).
+    image_shape : tuple of int
+        ``(rows, cols)``.
+    mask : ndarray of bool, shape (rows, cols)
+        The traced object.
+    """
+
+    points: np.ndarray
+    tolerance: float
+    n_objects: int
+    image_shape: tuple
+    mask: np.ndarray
+
+
+def read_image(path) -> np.ndarray:
+    """Read an image as a float gray-level array in ``[0, 1]``.
+
+    Parameters
+    ----------
+    path : str or path-like
+
+    Returns
+    -------
+    ndarray of shape (rows, cols)
+
+    Raises
+    ------
+    ValueError
+        If the file cannot be read as an image.
+    """
+    import imageio.v3 as iio
+
+    try:
+        img = np.asarray(iio.imread(os.fspath(path), index=0))
+    except Exception as exc:  # imageio raises many types for unreadable files
+        raise ValueError(f"path: cannot read image {os.fspath(path)!r} "
+                         f"({type(exc).__name__})") from None
+    if img.ndim == 3 and img.shape[2] in (3, 4):
+        rgb = img[..., :3].astype(float)
+        img = rgb @ np.array([0.2126, 0.7152, 0.0722])
+    elif img.ndim == 3 and img.shape[2] == 1:
+        img = img[..., 0]
+    if img.ndim != 2 or min(img.shape) < 3:
+        raise ValueError(f"path: expected a 2-D image, got shape {img.shape}")
+    img = img.astype(float)
+    if not np.all(np.isfinite(img)):
+        raise ValueError("path: the image contains NaN or infinite values")
+    lo, hi = float(img.min()), float(img.max())
+    return (img - lo) / (hi - lo) if hi > lo else np.zeros_like(img)
+
+
+def segment(gray: np.ndarray) -> np.ndarray:
+    """Separate foreground from background by Otsu's threshold.
+
+    The class that covers most of the image border is the background, so a
+    silhouette of either polarity works.
+
+    Parameters
+    ----------
+    gray : ndarray of shape (rows, cols)
+
+    Returns
+    -------
+    ndarray of bool, shape (rows, cols)
+        The foreground.
+
+    Raises
+    ------
+    ValueError
+        If the image is uniform (no object).
+    """
+    if float(gray.max()) <= float(gray.min()):
+        raise ValueError("path: no object found (the image is uniform)")
+    values = np.unique(gray)
+    thr = 0.5 * (values[0] + values[-1]) if values.size == 2 else threshold_otsu(gray)
+    bright = gray > thr
+    border = np.concatenate([bright[0], bright[-1], bright[1:-1, 0], bright[1:-1, -1]])
+    return ~bright if border.mean() > 0.5 else bright
+
+
+def outline_from_mask(mask: np.ndarray) -> Outline:
+    """Trace the largest connected region of a mask with marching squares.
+
+    Holes are filled; the mask is padded before tracing so that a region
+    touching the border still gives a closed outline.
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (rows, cols)
+
+    Returns
+    -------
+    Outline
+
+    Raises
+    ------
+    ValueError
+        If the mask is empty or covers the whole image.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    if mask.ndim != 2:
+        raise ValueError(f"mask: wrong shape {mask.shape}, expected (rows, cols)")
+    if not mask.any():
+        raise ValueError("path: no object found in the image")
+    if mask.all():
+        raise ValueError("path: the whole image is one object (no background)")
+    labels, n = ndimage.label(mask)
+    sizes = np.bincount(labels.ravel())[1:]
+    largest = int(np.argmax(sizes)) + 1
+    n_objects = int(np.sum(sizes >= max(16, 0.01 * sizes.max())))
+    obj = ndimage.binary_fill_holes(labels == largest)
+    padded = np.pad(obj.astype(float), 1)
+    contours = measure.find_contours(padded, 0.5)
+    if not contours:
+        raise ValueError("path: no object outline found in the image")
+    rc = max(contours, key=len) - 1.0
+    if np.allclose(rc[0], rc[-1]):
+        rc = rc[:-1]
+    xy = np.ascontiguousarray(rc[:, ::-1])  # (row, col) -> (x, y)
+    return Outline(points=xy, tolerance=PIXEL_TOLERANCE, n_objects=max(n_objects, 1),
+                   image_shape=tuple(mask.shape), mask=obj)
+
+
+def outline_from_image(path) -> Outline:
+    """The outline of the largest object in an image file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A binary silhouette (either polarity) or an object on a plain
+        background.
+
+    Returns
+    -------
+    Outline
+    """
+    return outline_from_mask(segment(read_image(path)))

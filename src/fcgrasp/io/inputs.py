@@ -1,0 +1,97 @@
+"""Reading outlines: contour files (``.csv``, ``.npy``) and images."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..geometry.contour import Contour
+from ..images.silhouette import IMAGE_SUFFIXES
+
+__all__ = ["CONTOUR_SUFFIXES", "read_points", "load_contour"]
+
+#: File suffixes read as contour files.
+CONTOUR_SUFFIXES = (".csv", ".txt", ".npy")
+
+
+def read_points(path) -> np.ndarray:
+    """Read outline points from a contour file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        ``.csv``/``.txt``: rows ``x,y`` (comma or white space), with or
+        without one header line; ``.npy``: an array of shape (N, 2).
+
+    Returns
+    -------
+    ndarray of shape (N, 2)
+
+    Raises
+    ------
+    ValueError
+        If the file is missing, unreadable or not a list of x, y rows.
+    """
+    path = os.fspath(path)
+    suffix = os.path.splitext(path)[1].lower()
+    if not os.path.isfile(path):
+        raise ValueError(f"input: no such file {path!r}")
+    if suffix == ".npy":
+        try:
+            arr = np.load(path, allow_pickle=False)
+        except Exception as exc:
+            raise ValueError(f"input: cannot read {path!r} as .npy ({type(exc).__name__})") from None
+        return np.asarray(arr)
+    if suffix not in (".csv", ".txt"):
+        raise ValueError(f"input: unsupported file type {suffix!r}, expected one of "
+                         f"{', '.join(CONTOUR_SUFFIXES + IMAGE_SUFFIXES)}")
+    try:
+        with open(path, encoding="utf-8") as fh:
+            lines = [ln.strip() for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"input: cannot read {path!r} ({type(exc).__name__})") from None
+    rows = []
+    for k, line in enumerate(lines):
+        parts = line.replace(",", " ").split()
+        try:
+            values = [float(p) for p in parts]
+        except ValueError:
+            if k == 0:
+                continue  # a header line
+            raise ValueError(f"input: line {k + 1} of {path!r} is not two numbers: "
+                             f"{line[:40]!r}") from None
+        if len(values) != 2:
+            raise ValueError(f"input: line {k + 1} of {path!r} has {len(values)} values, "
+                             "expected 2 (x, y)")
+        rows.append(values)
+    return np.array(rows, dtype=float).reshape(-1, 2)
+
+
+def load_contour(path, *, harmonics: int | None = None) -> Contour:
+    """A :class:`Contour` from a contour file or an image.
+
+    Parameters
+    ----------
+    path : str or path-like
+    harmonics : int, optional
+        As in :meth:`Contour.from_points`.
+
+    Returns
+    -------
+    Contour
+        In the input's coordinates (for images: pixels, ``x`` = column,
+        ``y`` = row).
+    """
+    path = os.fspath(path)
+    suffix = os.path.splitext(path)[1].lower()
+    if suffix in IMAGE_SUFFIXES:
+        if not os.path.isfile(path):
+            raise ValueError(f"input: no such file {path!r}")
+        return Contour.from_image(path, harmonics=harmonics)
+    points = read_points(path)
+    try:
+        return Contour.from_points(points, harmonics=harmonics)
+    except ValueError as exc:
+        msg = str(exc)
+        raise ValueError("input: " + msg[4:] if msg.startswith("xy: ") else msg) from None

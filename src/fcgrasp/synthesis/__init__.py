@@ -1,0 +1,8 @@
+"""Grasp synthesis: the control loop from one or many starts, and a brute-force baseline."""
+
+from .brute_force import brute_force
+from .result import Grasp
+from .synthesize import DEFAULT_STARTS, DEFAULT_TARGET_QUALITY, spread_starts, synthesize
+
+__all__ = ["Grasp", "synthesize", "spread_starts", "brute_force", "DEFAULT_STARTS",
+           "DEFAULT_TARGET_QUALITY"]

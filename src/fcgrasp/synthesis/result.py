@@ -1,0 +1,139 @@
+"""The result of a grasp synthesis: a frozen value, failures included."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Grasp"]
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """Two contact points on a contour, with how they were found.
+
+    A run that did not reach force closure is a ``Grasp`` too, with
+    ``force_closure=False`` and the reason in ``status`` and ``reason``; a run
+    whose contacts collapsed together is never force closure.
+
+    Attributes
+    ----------
+    contour : Contour
+    mu : float
+        Friction coefficient; ``alpha = atan(mu)``.
+    s : ndarray of shape (2,)
+        Arc lengths of the contacts, in ``[0, L)``.
+    points : ndarray of shape (2, 2)
+        Contact points ``p1, p2`` (rows).
+    normals : ndarray of shape (2, 2)
+        Unit inward normals at the contacts (rows).
+    theta : ndarray of shape (2,)
+        Errors ``theta1, theta2`` of eq. (5)-(6), radians.
+    quality : float
+        ``m = (alpha - max theta) / alpha``; ``>= 0`` iff force closure.
+    force_closure : bool
+    status : str
+        ``"converged"`` (target quality reached), ``"stalled"`` (a local
+        minimum or no more progress), ``"max_iter"``, ``"collapsed"`` (the
+        contacts ran together) or, for a multi-start search that found no
+        grasp, ``"no_force_closure"``.
+    reason : str
+        One sentence on why the run stopped.
+    iterations : int
+        Control iterations of the reported run.
+    law : str
+        Name of the control law.
+    start : ndarray of shape (2,)
+        Start arc lengths of the reported run.
+    trajectory : ndarray of shape (T, 2)
+        ``s1, s2`` at every iteration, row 0 the start (``T = iterations + 1``).
+    trajectory_theta : ndarray of shape (T, 2)
+        ``theta1, theta2`` at every iteration.
+    target_quality : float
+    n_starts : int
+        Starts run to find this grasp (1 for a single start).
+    total_iterations : int
+        Iterations over all starts.
+    elapsed_s : float
+        Wall time of the synthesis, seconds.
+    """
+
+    contour: object = field(repr=False)
+    mu: float
+    s: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+    theta: np.ndarray
+    quality: float
+    force_closure: bool
+    status: str
+    reason: str
+    iterations: int
+    law: str
+    start: np.ndarray
+    trajectory: np.ndarray = field(repr=False)
+    trajectory_theta: np.ndarray = field(repr=False)
+    target_quality: float
+    n_starts: int = 1
+    total_iterations: int = 0
+    elapsed_s: float = 0.0
+
+    def __post_init__(self):
+        for name in ("s", "points", "normals", "theta", "start", "trajectory",
+                     "trajectory_theta"):
+            arr = np.array(getattr(self, name), dtype=float)
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+
+    @property
+    def alpha(self) -> float:
+        """float: half-angle of the friction cone, radians."""
+        return math.atan(self.mu)
+
+    @property
+    def opening(self) -> float:
+        """float: the finger opening ``|p1 - p2|``."""
+        return float(np.linalg.norm(self.points[0] - self.points[1]))
+
+    @property
+    def fractions(self) -> np.ndarray:
+        """ndarray of shape (2,): ``s / L``, in ``[0, 1)``."""
+        return self.s / self.contour.length
+
+    def plot(self, **kwargs):
+        """Draw the synthesis like the paper's Fig. 5; see :func:`fcgrasp.plots.plot_synthesis`."""
+        from ..plots import plot_synthesis
+
+        return plot_synthesis(self, **kwargs)
+
+    def to_dict(self) -> dict:
+        """A JSON-ready summary (degrees for angles), as written by ``fcgrasp synth --json``."""
+        contacts = []
+        for i in range(2):
+            contacts.append({
+                "s": float(self.s[i]),
+                "fraction": float(self.fractions[i]),
+                "point": [float(v) for v in self.points[i]],
+                "normal": [float(v) for v in self.normals[i]],
+                "theta_deg": math.degrees(float(self.theta[i])),
+            })
+        return {
+            "status": self.status,
+            "reason": self.reason,
+            "force_closure": bool(self.force_closure),
+            "quality": float(self.quality),
+            "mu": float(self.mu),
+            "alpha_deg": math.degrees(self.alpha),
+            "law": self.law,
+            "iterations": int(self.iterations),
+            "starts": int(self.n_starts),
+            "total_iterations": int(self.total_iterations),
+            "target_quality": float(self.target_quality),
+            "elapsed_ms": 1e3 * float(self.elapsed_s),
+            "opening": self.opening,
+            "contour": {"length": float(self.contour.length),
+                        "harmonics": int(self.contour.harmonics)},
+            "contacts": contacts,
+        }

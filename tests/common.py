@@ -1,0 +1,65 @@
+"""Shared test shapes and helpers (imported by the test modules)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from fcgrasp.shapes import ellipse, star, superellipse
+
+MU = 0.364
+ALPHA = math.atan(MU)
+SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+def exact_shapes():
+    """Analytic contours of several kinds (convex and concave)."""
+    return {
+        "ellipse": ellipse(3.0, 2.0, center=(1.0, -2.0), angle=0.3),
+        "thin_ellipse": ellipse(4.0, 0.5),
+        "superellipse": superellipse(2.0, 1.0, exponent=4.0),
+        "star5": star(amplitude=0.2, lobes=5),
+        "star6": star(amplitude=0.15, lobes=6, radius=2.0),
+    }
+
+
+def convex_shapes():
+    return {
+        "ellipse": ellipse(3.0, 2.0),
+        "thin_ellipse": ellipse(4.0, 0.5, angle=0.7),
+        "superellipse": superellipse(2.0, 1.0, exponent=4.0),
+        "mild_star": star(amplitude=0.02, lobes=3),
+    }
+
+
+def ellipse_points(a, b, n, *, phase=0.0):
+    """Points of the ellipse (a cos t, b sin t) at n parameter values."""
+    t = phase + 2 * np.pi * np.arange(n) / n
+    return np.column_stack([a * np.cos(t), b * np.sin(t)])
+
+
+def blob_points(n=400):
+    """A smooth, asymmetric convex-ish outline (no symmetry: one best grasp)."""
+    t = 2 * np.pi * np.arange(n) / n
+    r = 2.0 + 0.35 * np.cos(2 * t + 0.4) + 0.12 * np.sin(3 * t + 1.1) + 0.05 * np.cos(5 * t)
+    return np.column_stack([1.3 * r * np.cos(t), r * np.sin(t)])
+
+
+def exact_theta(points, normals):
+    """theta1, theta2 of eq. (5)-(6) by arccos, from points and unit normals (2, 2)."""
+    d = points[1] - points[0]
+    ell = d / np.linalg.norm(d)
+    return np.arccos(np.clip([normals[0] @ ell, -(normals[1] @ ell)], -1, 1))
+
+
+def ellipse_frame(a, b, t):
+    """Exact point, inward unit normal and curvature of (a cos t, b sin t)."""
+    p = np.column_stack([a * np.cos(t), b * np.sin(t)])
+    dp = np.column_stack([-a * np.sin(t), b * np.cos(t)])
+    sp = np.linalg.norm(dp, axis=1)
+    tau = dp / sp[:, None]
+    n = np.column_stack([-tau[:, 1], tau[:, 0]])
+    kappa = a * b / sp**3
+    return p, n, kappa
