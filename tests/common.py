@@ -48,10 +48,18 @@ def blob_points(n=400):
 
 
 def exact_theta(points, normals):
-    """theta1, theta2 of eq. (5)-(6) by arccos, from points and unit normals (2, 2)."""
+    """theta1, theta2 of eq. (5)-(6) from points and unit normals (2, 2).
+
+    The angle between two unit vectors as atan2(|cross|, dot): the same
+    angle as eq. (5)'s arccos, without its loss of digits near 0
+    (arccos(1 - eps) is only good to ~1.5e-8 rad).
+    """
     d = points[1] - points[0]
     ell = d / np.linalg.norm(d)
-    return np.arccos(np.clip([normals[0] @ ell, -(normals[1] @ ell)], -1, 1))
+    out = []
+    for n, v in ((normals[0], ell), (normals[1], -ell)):
+        out.append(math.atan2(abs(n[0] * v[1] - n[1] * v[0]), n @ v))
+    return np.array(out)
 
 
 def ellipse_frame(a, b, t):

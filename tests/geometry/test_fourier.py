@@ -12,12 +12,12 @@ from fcgrasp.shapes import ellipse
 @pytest.mark.parametrize("a,b", [(3.0, 2.0), (10.0, 1.0), (1.0, 1.0)])
 def test_perimeter_matches_elliptic_integral(a, b):
     coef = np.array([[a, 0.0, 0.0, b]])
-    _, _, length = arc_length_table(coef, np.zeros(2))
+    _, _, _, length = arc_length_table(coef, np.zeros(2))
     m = 1.0 - (min(a, b) / max(a, b)) ** 2
     np.testing.assert_allclose(length, 4 * max(a, b) * ellipe(m), rtol=1e-13)
 
 
-@pytest.mark.parametrize("nodes,tol", [(2048, 1e-8), (512, 5e-7)])
+@pytest.mark.parametrize("nodes,tol", [(2048, 2e-10), (512, 2e-7)])  # measured 4e-11, 5e-8
 def test_position_error_of_the_table_on_a_10_to_1_ellipse(nodes, tol):
     """s(p(s)) recomputed by adaptive quadrature from the exact parameter."""
     a, b = 10.0, 1.0

@@ -252,15 +252,15 @@ def appendix_jacobians(contour, s) -> tuple[np.ndarray, np.ndarray]:
     norm_n2 = np.linalg.norm(n2, axis=1)
     m_n1 = proj(n1) / norm_n1[:, None, None]
     m_n2 = proj(n2) / norm_n2[:, None, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        k1 = -1.0 / np.sqrt(1.0 - np.sum(l12 * n1, axis=1) ** 2)  # eq. (29)
-        k2 = -1.0 / np.sqrt(1.0 - np.sum(l21 * n2, axis=1) ** 2)  # eq. (34)
 
     def quad(a, m, b):
         return np.einsum("bi,bij,bj->b", a, m, b)
 
-    a1 = np.column_stack([k1 * quad(l12, m_n1, dn1) - k1 * quad(n1, m_l12, tau1),
-                          k1 * quad(n1, m_l12, tau2)])  # eq. (32)
-    a2 = np.column_stack([k2 * quad(n2, m_l21, tau1),
-                          k2 * quad(l21, m_n2, dn2) - k2 * quad(n2, m_l21, tau2)])  # eq. (33)
+    with np.errstate(divide="ignore", invalid="ignore"):  # singular at theta = 0, pi
+        k1 = -1.0 / np.sqrt(1.0 - np.sum(l12 * n1, axis=1) ** 2)  # eq. (29)
+        k2 = -1.0 / np.sqrt(1.0 - np.sum(l21 * n2, axis=1) ** 2)  # eq. (34)
+        a1 = np.column_stack([k1 * quad(l12, m_n1, dn1) - k1 * quad(n1, m_l12, tau1),
+                              k1 * quad(n1, m_l12, tau2)])  # eq. (32)
+        a2 = np.column_stack([k2 * quad(n2, m_l21, tau1),
+                              k2 * quad(l21, m_n2, dn2) - k2 * quad(n2, m_l21, tau2)])  # eq. (33)
     return a1.reshape(shape + (2,)), a2.reshape(shape + (2,))

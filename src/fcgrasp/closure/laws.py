@@ -8,15 +8,16 @@ of eq. (7). They differ in how far they step along its descent direction:
     ``V_dot = -lambda |grad V|**2 < 0`` away from critical points; the
     sampled law keeps ``V`` decreasing when the step ``eta = lambda dt`` is
     below ``2 / lambda_max(J^T J)`` (about ``2 / (kappa + 1/d)**2``).
-    The default ``lambda = 0.5 R**2 / dt`` (``R = L / 2 pi``) makes it
-    scale-free; it is slow on flat faces, where ``grad V`` nearly vanishes.
+    The default gain ``lambda = R**2`` (``R = L / 2 pi``) with ``dt = 0.5``
+    makes it scale-free; it is slow on flat faces, where ``grad V`` nearly
+    vanishes.
 
 ``TanhLaw`` -- the normalised form of eq. (18) without constraints
     ``u = -lambda tanh(R grad V)`` elementwise: each component keeps the sign
     of the gradient, so ``V_dot = -lambda sum |g_i| tanh(R |g_i|) < 0``;
     the speed is bounded by ``lambda``. Measuring the gradient in units of
     ``R`` (the paper leaves the units free) makes it scale-free; default
-    ``lambda dt = 0.05 R``.
+    ``lambda = R`` with ``dt = 0.05``.
 
 ``LevenbergMarquardt`` -- the default
     A damped Gauss-Newton step on the residual ``e = (phi1, phi2)``:
@@ -70,13 +71,13 @@ class GradientLaw:
     Parameters
     ----------
     gain : float, optional
-        ``lambda`` in length**2 per unit time; default ``0.5 R**2 / dt``.
+        ``lambda`` in length**2 per unit time; default ``R**2``.
     dt : float
-        Sampling time ``Delta t``.
+        Sampling time ``Delta t``; the step is ``eta = lambda dt``.
     """
 
     gain: float | None = None
-    dt: float = 1.0
+    dt: float = 0.5
     name = "gradient"
     default_max_iter = 2000
 
@@ -86,7 +87,7 @@ class GradientLaw:
         _positive(self.dt, "dt")
 
     def kernel_params(self, scale: float) -> tuple[int, np.ndarray]:
-        lam = 0.5 * scale * scale / self.dt if self.gain is None else float(self.gain)
+        lam = scale * scale if self.gain is None else float(self.gain)
         return _GRADIENT, np.array([lam * self.dt, 0.0, 0.0, 0.0])
 
 
@@ -97,13 +98,13 @@ class TanhLaw:
     Parameters
     ----------
     gain : float, optional
-        ``lambda`` in length per unit time; default ``0.05 R / dt``.
+        ``lambda`` in length per unit time; default ``R``.
     dt : float
-        Sampling time ``Delta t``.
+        Sampling time ``Delta t``; a step is at most ``lambda dt``.
     """
 
     gain: float | None = None
-    dt: float = 1.0
+    dt: float = 0.05
     name = "tanh"
     default_max_iter = 2000
 
@@ -113,7 +114,7 @@ class TanhLaw:
         _positive(self.dt, "dt")
 
     def kernel_params(self, scale: float) -> tuple[int, np.ndarray]:
-        lam = 0.05 * scale / self.dt if self.gain is None else float(self.gain)
+        lam = scale if self.gain is None else float(self.gain)
         return _TANH, np.array([lam * self.dt, scale, 0.0, 0.0])
 
 

@@ -97,7 +97,7 @@ class Contour:
             raise ValueError(f"nodes: expected an integer >= 16, got {nodes!r}")
         self._coef = _readonly(coef)
         self._center = _readonly(ctr)
-        tab_u, tab_du, length = arc_length_table(coef, ctr, nodes=int(nodes))
+        tab_u, tab_du, tab_ddu, length = arc_length_table(coef, ctr, nodes=int(nodes))
         area = math.pi * float(np.sum(np.arange(1, coef.shape[0] + 1)
                                       * (coef[:, 0] * coef[:, 3] - coef[:, 1] * coef[:, 2])))
         if not area > 0.0:
@@ -105,11 +105,13 @@ class Contour:
                              "counter-clockwise")
         self._tab_u = _readonly(tab_u)
         self._tab_du = _readonly(tab_du)
+        self._tab_ddu = _readonly(tab_ddu)
         self._length = float(length)
         self._area = area
         self._fit_residual = fit_residual
         self._n_input = n_input_points
-        self._kernel_args = (self._coef, self._center, self._tab_u, self._tab_du, self._length)
+        self._kernel_args = (self._coef, self._center, self._tab_u, self._tab_du, self._length,
+                             self._tab_ddu)
 
     # ------------------------------------------------------------------ build
     @classmethod

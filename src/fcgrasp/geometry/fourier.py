@@ -9,14 +9,16 @@ coefficient layout)::
 
 with ``coefficients[n - 1] = (a_n, b_n, c_n, d_n)``. The parameter ``u`` is not
 arc length; :func:`arc_length_table` tabulates ``u(s)`` at ``K + 1`` nodes
-uniform in arc length ``s`` together with the exact slope ``du/ds = 1/|p'(u)|``,
-and :func:`_u_of_s` interpolates it with cubic Hermite polynomials. Position,
+uniform in arc length ``s`` together with the exact derivatives
+``du/ds = 1/|p'(u)|`` and ``d2u/ds2``, and :func:`_u_of_s` interpolates it
+with quintic Hermite polynomials (position error 4e-11 of the perimeter at
+2048 nodes on a 10:1 ellipse, 5e-8 at 512; ``tests/geometry/test_fourier.py``). Position,
 tangent and curvature are always evaluated analytically at ``u(s)``; they are
 never interpolated (see ``docs/conventions.md`` and NUMERICS).
 
 The functions whose names start with an underscore are numba kernels used by
 the control laws; a curve is passed to them as the tuple
-``(coefficients, center, table_u, table_du, length)`` built by
+``(coefficients, center, table_u, table_du, length, table_ddu)`` built by
 :meth:`fcgrasp.Contour.kernel_args`.
 """
 
@@ -77,9 +79,22 @@ def _speed_batch(u, coef, cx, cy):
     return out
 
 
+@numba.njit(cache=True)
+def _slopes_batch(u, coef, cx, cy):
+    """``du/ds = 1/|p'|`` and ``d2u/ds2 = -(p'.p'')/|p'|**4`` at each ``u``."""
+    du = np.empty(u.shape[0])
+    ddu = np.empty(u.shape[0])
+    for i in range(u.shape[0]):
+        _, _, dx, dy, ddx, ddy = _curve_at_u(u[i], coef, cx, cy)
+        sp2 = dx * dx + dy * dy
+        du[i] = 1.0 / math.sqrt(sp2)
+        ddu[i] = -(dx * ddx + dy * ddy) / (sp2 * sp2)
+    return du, ddu
+
+
 @numba.njit(cache=True, inline="always")
-def _u_of_s(s, tab_u, tab_du, length):
-    """Cubic Hermite interpolation of the table ``u(s)``; ``s`` is wrapped."""
+def _u_of_s(s, tab_u, tab_du, tab_ddu, length):
+    """Quintic Hermite interpolation of the table ``u(s)``; ``s`` is wrapped."""
     k_int = tab_u.shape[0] - 1
     h = length / k_int
     s = s % length
@@ -90,12 +105,17 @@ def _u_of_s(s, tab_u, tab_du, length):
     f = x - k
     f2 = f * f
     f3 = f2 * f
-    h00 = 2.0 * f3 - 3.0 * f2 + 1.0
-    h10 = f3 - 2.0 * f2 + f
-    h01 = -2.0 * f3 + 3.0 * f2
-    h11 = f3 - f2
-    return (h00 * tab_u[k] + h10 * h * tab_du[k]
-            + h01 * tab_u[k + 1] + h11 * h * tab_du[k + 1])
+    f4 = f3 * f
+    f5 = f4 * f
+    h0 = 1.0 - 10.0 * f3 + 15.0 * f4 - 6.0 * f5
+    h1 = f - 6.0 * f3 + 8.0 * f4 - 3.0 * f5
+    h2 = 0.5 * (f2 - 3.0 * f3 + 3.0 * f4 - f5)
+    h3 = 10.0 * f3 - 15.0 * f4 + 6.0 * f5
+    h4 = -4.0 * f3 + 7.0 * f4 - 3.0 * f5
+    h5 = 0.5 * (f3 - 2.0 * f4 + f5)
+    hh = h * h
+    return (h0 * tab_u[k] + h1 * h * tab_du[k] + h2 * hh * tab_ddu[k]
+            + h3 * tab_u[k + 1] + h4 * h * tab_du[k + 1] + h5 * hh * tab_ddu[k + 1])
 
 
 @numba.njit(cache=True, inline="always")
@@ -105,8 +125,8 @@ def _frame_at_s(s, curve):
     Returns ``(x, y, tx, ty, kappa)``; the inward normal is ``(-ty, tx)``
     (eq. (3)) and ``dn/ds = -kappa * tau``.
     """
-    coef, center, tab_u, tab_du, length = curve
-    u = _u_of_s(s, tab_u, tab_du, length)
+    coef, center, tab_u, tab_du, length, tab_ddu = curve
+    u = _u_of_s(s, tab_u, tab_du, tab_ddu, length)
     x, y, dx, dy, ddx, ddy = _curve_at_u(u, coef, center[0], center[1])
     sp2 = dx * dx + dy * dy
     sp = math.sqrt(sp2)
@@ -191,6 +211,8 @@ def arc_length_table(coefficients: np.ndarray, center: np.ndarray, *,
         ``u`` at ``s_k = k L / K``; ``table_u[0] = 0`` and ``table_u[K] = 1``.
     table_du : ndarray of shape (K + 1,)
         The exact slope ``du/ds = 1 / |p'(u)|`` at the nodes.
+    table_ddu : ndarray of shape (K + 1,)
+        The exact ``d2u/ds2 = -(p'.p'') / |p'|**4`` at the nodes.
     length : float
         The perimeter ``L``.
 
@@ -232,8 +254,8 @@ def arc_length_table(coefficients: np.ndarray, center: np.ndarray, *,
     table_u = u_seg[seg] + (x + 1.0) * (0.5 * hu)
     table_u[0] = 0.0
     table_u[-1] = 1.0
-    table_du = 1.0 / _speed_batch(table_u, coef, cx, cy)
-    return table_u, table_du, length
+    table_du, table_ddu = _slopes_batch(table_u, coef, cx, cy)
+    return table_u, table_du, table_ddu, length
 
 
 def _horner(coef_desc: np.ndarray, x: np.ndarray) -> np.ndarray:

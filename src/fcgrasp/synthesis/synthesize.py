@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -11,7 +12,8 @@ from ..closure.errors import _pair_states, friction_half_angle
 from ..closure.laws import COLLAPSED, STATUS_NAMES, _run_batch, _run_pair, get_law
 from .result import Grasp
 
-__all__ = ["synthesize", "spread_starts", "DEFAULT_STARTS", "DEFAULT_TARGET_QUALITY"]
+__all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "DEFAULT_STARTS",
+           "DEFAULT_TARGET_QUALITY"]
 
 #: Number of spread starts when neither ``start`` nor ``starts`` is given.
 DEFAULT_STARTS = 32
@@ -19,6 +21,8 @@ DEFAULT_STARTS = 32
 DEFAULT_TARGET_QUALITY = 0.99
 #: Contacts closer than this (times ``R``) have collapsed together.
 MIN_OPENING = 1e-3
+#: ``refine`` runs until ``max theta <= REFINE_THETA * alpha``.
+REFINE_THETA = 1e-9
 #: Steps shorter than this (times ``R``) mean no more progress.
 STALL_STEP = {"lm": 1e-12, "gradient": 1e-9, "tanh": 1e-9}
 
@@ -86,9 +90,124 @@ def _describe(status: str, theta_max: float, alpha: float, quality: float, iters
     return f"iteration cap of {iters} reached ({where})"
 
 
+@dataclass(frozen=True)
+class StartsResult:
+    """Final states of a batch of starts run together.
+
+    Attributes
+    ----------
+    start : ndarray of shape (B, 2)
+        Start arc lengths.
+    s : ndarray of shape (B, 2)
+        Final arc lengths.
+    theta : ndarray of shape (B, 2)
+        Final errors, radians.
+    opening : ndarray of shape (B,)
+        Final ``|p1 - p2|``.
+    quality : ndarray of shape (B,)
+    force_closure : ndarray of bool, shape (B,)
+        Force closure and not collapsed.
+    status : ndarray of int, shape (B,)
+        Codes into :data:`fcgrasp.closure.laws.STATUS_NAMES`.
+    iterations : ndarray of int, shape (B,)
+    """
+
+    start: np.ndarray
+    s: np.ndarray
+    theta: np.ndarray
+    opening: np.ndarray
+    quality: np.ndarray
+    force_closure: np.ndarray
+    status: np.ndarray
+    iterations: np.ndarray
+
+    @property
+    def status_names(self) -> list[str]:
+        """list of str: the status of each start by name."""
+        return [STATUS_NAMES[k] for k in self.status]
+
+
+@dataclass(frozen=True)
+class _Setup:
+    alpha: float
+    law: object
+    code: int
+    params: np.ndarray
+    target: float
+    min_d: float
+    stall: float
+    max_iter: int
+    target_quality: float
+
+
+def _setup(contour, mu, law, target_quality, max_iter) -> _Setup:
+    alpha = friction_half_angle(mu)
+    law = get_law(law)
+    if isinstance(target_quality, bool) or not isinstance(target_quality, (int, float)) \
+            or not (0.0 <= target_quality < 1.0):
+        raise ValueError(f"target_quality: expected a number in [0, 1), got {target_quality!r}")
+    max_iter = law.default_max_iter if max_iter is None else _check_int(max_iter, "max_iter")
+    scale = contour.scale
+    code, params = law.kernel_params(scale)
+    return _Setup(alpha=alpha, law=law, code=code, params=params,
+                  target=alpha * (1.0 - float(target_quality)), min_d=MIN_OPENING * scale,
+                  stall=STALL_STEP[law.name] * scale, max_iter=max_iter,
+                  target_quality=float(target_quality))
+
+
+def _batch(contour, setup: _Setup, s0: np.ndarray) -> StartsResult:
+    curve = contour.kernel_args
+    final, status, iters = _run_batch(np.ascontiguousarray(s0, dtype=float), curve, setup.code,
+                                      setup.params, setup.target, setup.min_d, setup.stall,
+                                      setup.max_iter)
+    state = _pair_states(final, curve)
+    theta = np.abs(state[:, :2])
+    theta_max = np.max(theta, axis=1)
+    return StartsResult(start=s0, s=final, theta=theta, opening=state[:, 6],
+                        quality=(setup.alpha - theta_max) / setup.alpha,
+                        force_closure=(theta_max <= setup.alpha) & (status != COLLAPSED),
+                        status=status, iterations=iters)
+
+
+def run_starts(contour, *, mu: float, starts, law=None,
+               target_quality: float = DEFAULT_TARGET_QUALITY,
+               max_iter: int | None = None) -> StartsResult:
+    """Run a batch of starts to a stop, in one compiled loop.
+
+    Parameters
+    ----------
+    contour : Contour
+    mu : float
+    starts : int or array_like of shape (B, 2)
+        Number of spread starts (:func:`spread_starts`) or start fractions
+        ``s / L`` in ``[0, 1)``.
+    law, target_quality, max_iter
+        As in :func:`synthesize`.
+
+    Returns
+    -------
+    StartsResult
+    """
+    setup = _setup(contour, mu, law, target_quality, max_iter)
+    return _batch(contour, setup, _start_fractions(None, starts) * contour.length)
+
+
+def _start_fractions(start, starts) -> np.ndarray:
+    if start is not None and starts is not None:
+        raise ValueError("start: give either start or starts, not both")
+    if start is not None:
+        fractions = _check_fractions(start, "start")
+        if fractions.shape[0] != 1:
+            raise ValueError(f"start: wrong shape {np.shape(start)}, expected (2,)")
+        return fractions
+    if starts is None or isinstance(starts, (int, np.integer)) and not isinstance(starts, bool):
+        return spread_starts(DEFAULT_STARTS if starts is None else _check_int(starts, "starts"))
+    return _check_fractions(starts, "starts")
+
+
 def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
                target_quality: float = DEFAULT_TARGET_QUALITY,
-               max_iter: int | None = None) -> Grasp:
+               max_iter: int | None = None, refine: bool | None = None) -> Grasp:
     """Find two force-closure grasping points by control (Section IV).
 
     The contacts move along the contour under the control law until the
@@ -104,7 +223,7 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     starts : int or array_like of shape (B, 2), optional
         Without ``start``: the number of spread starts (default
         :data:`DEFAULT_STARTS`, see :func:`spread_starts`) or explicit start
-        fractions. All starts run as one compiled batch.
+        fractions. All starts run as one compiled batch (:func:`run_starts`).
     law : str or law instance, optional
         ``"lm"`` (default), ``"gradient"`` (the paper's eq. (8)) or
         ``"tanh"`` (eq. (18)); see :mod:`fcgrasp.closure.laws`.
@@ -112,6 +231,11 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         Stop a run once ``m >= target_quality``, in ``[0, 1)``.
     max_iter : int, optional
         Iteration cap per start (default: the law's).
+    refine : bool, optional
+        Continue the chosen run past ``target_quality`` until it stops
+        improving (``theta <= 1e-9 alpha``, a stall or ``max_iter``), so that
+        the reported grasp is the best of its basin. Default: on for several
+        starts, off for a single ``start``.
 
     Returns
     -------
@@ -132,60 +256,37 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     (True, 'converged')
     """
     t0 = time.perf_counter()
-    alpha = friction_half_angle(mu)
-    law = get_law(law)
-    if isinstance(target_quality, bool) or not isinstance(target_quality, (int, float)) \
-            or not (0.0 <= target_quality < 1.0):
-        raise ValueError(f"target_quality: expected a number in [0, 1), got {target_quality!r}")
-    max_iter = law.default_max_iter if max_iter is None else _check_int(max_iter, "max_iter")
-    if start is not None and starts is not None:
-        raise ValueError("start: give either start or starts, not both")
-    if start is not None:
-        fractions = _check_fractions(start, "start")
-        if fractions.shape[0] != 1:
-            raise ValueError(f"start: wrong shape {np.shape(start)}, expected (2,)")
-    elif starts is None or isinstance(starts, (int, np.integer)) and not isinstance(starts, bool):
-        n = DEFAULT_STARTS if starts is None else _check_int(starts, "starts")
-        fractions = spread_starts(n)
-    else:
-        fractions = _check_fractions(starts, "starts")
-
-    scale = contour.scale
-    curve = contour.kernel_args
-    code, params = law.kernel_params(scale)
-    target = alpha * (1.0 - float(target_quality))
-    min_d = MIN_OPENING * scale
-    stall = STALL_STEP[law.name] * scale
-    s0 = fractions * contour.length
-
-    final, status, iters = _run_batch(s0, curve, code, params, target, min_d, stall, max_iter)
-    state = _pair_states(final, curve)
-    theta_max = np.max(np.abs(state[:, :2]), axis=1)
-    qual = (alpha - theta_max) / alpha
-    ok = (theta_max <= alpha) & (status != COLLAPSED)
+    setup = _setup(contour, mu, law, target_quality, max_iter)
+    fractions = _start_fractions(start, starts)
+    batch = _batch(contour, setup, fractions * contour.length)
+    ok = batch.force_closure
     if np.any(ok):
-        score = np.where(ok, np.minimum(qual, target_quality), -np.inf)
-        best = np.max(score)
-        tied = np.nonzero(score >= best - 1e-12)[0]
-        pick = int(tied[np.argmin(state[tied, 6])])
+        score = np.where(ok, np.minimum(batch.quality, setup.target_quality), -np.inf)
+        tied = np.nonzero(score >= np.max(score) - 1e-12)[0]
+        pick = int(tied[np.argmin(batch.opening[tied])])
     else:
-        score = np.where(status != COLLAPSED, qual, -np.inf)
-        pick = int(np.argmax(score)) if np.any(np.isfinite(score)) else 0
+        score = np.where(batch.status != COLLAPSED, batch.quality, -np.inf)
+        pick = int(np.argmax(score))
 
     # re-run the chosen start, recording its trajectory (deterministic)
-    traj = np.empty((max_iter + 1, 4))
-    a, b, st, it = _run_pair(s0[pick, 0], s0[pick, 1], curve, code, params, target,
-                             min_d, stall, max_iter, traj)
+    if refine is None:
+        refine = fractions.shape[0] > 1
+    target = REFINE_THETA * setup.alpha if refine else setup.target
+    curve = contour.kernel_args
+    traj = np.empty((setup.max_iter + 1, 4))
+    a, b, st, it = _run_pair(batch.start[pick, 0], batch.start[pick, 1], curve, setup.code,
+                             setup.params, target, setup.min_d, setup.stall,
+                             setup.max_iter, traj)
     s = np.array([a, b])
     frame = contour.evaluate(s)
-    phi = _pair_states(s[None, :], curve)[0, :2]
-    theta = np.abs(phi)
+    theta = np.abs(_pair_states(s[None, :], curve)[0, :2])
+    alpha = setup.alpha
     q = (alpha - float(np.max(theta))) / alpha
     fc = bool(np.max(theta) <= alpha and st != COLLAPSED)
     status_name = STATUS_NAMES[st]
     reason = _describe(status_name, float(np.max(theta)), alpha, q, it)
     if not fc and fractions.shape[0] > 1:
-        counts = {name: int(np.sum(status == code_)) for code_, name in enumerate(STATUS_NAMES)}
+        counts = {name: int(np.sum(batch.status == k)) for k, name in enumerate(STATUS_NAMES)}
         parts = ", ".join(f"{v} {k}" for k, v in counts.items() if v)
         reason = (f"no force-closure grasp from {fractions.shape[0]} starts ({parts}); "
                   f"closest: {reason}")
@@ -193,7 +294,7 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     return Grasp(
         contour=contour, mu=float(mu), s=s, points=frame.points, normals=frame.normals,
         theta=theta, quality=q, force_closure=fc, status=status_name, reason=reason,
-        iterations=int(it), law=law.name, start=s0[pick], trajectory=traj[:it + 1, :2],
-        trajectory_theta=traj[:it + 1, 2:], target_quality=float(target_quality),
-        n_starts=int(fractions.shape[0]), total_iterations=int(np.sum(iters)),
-        elapsed_s=time.perf_counter() - t0)
+        iterations=int(it), law=setup.law.name, start=batch.start[pick],
+        trajectory=traj[:it + 1, :2], trajectory_theta=traj[:it + 1, 2:],
+        target_quality=setup.target_quality, n_starts=int(fractions.shape[0]),
+        total_iterations=int(np.sum(batch.iterations)), elapsed_s=time.perf_counter() - t0)
