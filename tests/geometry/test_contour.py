@@ -64,7 +64,7 @@ def test_default_harmonics_follow_the_outline():
     assert round_c.harmonics == HARMONICS_LADDER[0]
     assert phone.harmonics >= 4 * round_c.harmonics
     for c in (round_c, phone):
-        assert c.fit_residual <= 1e-3 * c.scale * 1.0001
+        assert c.fit_residual <= 5e-4 * c.scale * 1.0001
 
 
 def test_exact_shapes_behind_the_same_interface():

@@ -16,8 +16,9 @@ __all__ = ["Contour", "CurveFrame", "HARMONICS_LADDER"]
 #: Harmonic counts tried, smallest first, when ``harmonics=None``.
 HARMONICS_LADDER = (8, 12, 16, 24, 32, 48, 64, 96, 128)
 
-#: Default fit tolerance, relative to the contour's radius ``R = L / (2 pi)``.
-DEFAULT_RELATIVE_TOLERANCE = 1e-3
+#: Default fit tolerance (RMS distance of the input points from the fit),
+#: relative to the outline's radius ``R = perimeter / (2 pi)``.
+DEFAULT_RELATIVE_TOLERANCE = 5e-4
 
 
 @dataclass(frozen=True)
@@ -71,8 +72,8 @@ class Contour:
     nodes : int, optional
         Intervals of the arc-length table.
     fit_residual : float, optional
-        Largest distance from the fitted input points to the curve, if the
-        curve was fitted.
+        RMS distance from the fitted input points to the curve (at their own
+        parameter), if the curve was fitted.
     n_input_points : int, optional
         Number of input points the curve was fitted to.
 
@@ -126,10 +127,14 @@ class Contour:
             closing point. The first point becomes ``s = 0``.
         harmonics : int, optional
             Number of harmonics ``H``. By default the smallest ``H`` of
-            :data:`HARMONICS_LADDER` (at most ``(N - 1) // 2``) whose fit stays
-            within ``tolerance`` of every input point and does not cross itself.
+            :data:`HARMONICS_LADDER` (at most ``(N - 1) // 2``) whose fit
+            passes within ``tolerance`` (RMS) of the input points and does not
+            cross itself. The RMS residual falls with ``H`` until it reaches
+            the noise of the outline (about 0.25 px for a traced silhouette),
+            so the rule stops before the fit follows the noise; round outlines
+            stop at 8, rectangle-like ones need 24 to 64.
         tolerance : float, optional
-            Fit tolerance in the input's units; default ``1e-3 R`` with
+            RMS fit tolerance in the input's units; default ``5e-4 R`` with
             ``R = perimeter / (2 pi)`` of the input polygon.
         nodes : int, optional
             Intervals of the arc-length table.
@@ -171,7 +176,7 @@ class Contour:
         for h in candidates:
             coef = pyefd.elliptic_fourier_descriptors(pts, order=h)
             fit = evaluate_u(coef, center, u_pts)[:, :2]
-            residual = float(np.max(np.linalg.norm(fit - pts, axis=1)))
+            residual = float(np.sqrt(np.mean(np.sum((fit - pts) ** 2, axis=1))))
             simple = not self_intersects(evaluate_u(
                 coef, center, np.arange(8 * max(h, 32)) / (8 * max(h, 32)))[:, :2])
             best = (h, coef, residual, simple)
@@ -254,7 +259,7 @@ class Contour:
 
     @property
     def fit_residual(self) -> float | None:
-        """float or None: largest distance from the input points to the fit."""
+        """float or None: RMS distance from the input points to the fit."""
         return self._fit_residual
 
     @property

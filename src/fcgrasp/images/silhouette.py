@@ -20,9 +20,10 @@ __all__ = ["Outline", "read_image", "segment", "outline_from_mask", "outline_fro
 #: File suffixes read as images.
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".tif", ".tiff", ".bmp")
 
-#: Fit tolerance for traced outlines, pixels (marching squares on a binary
-#: mask deviates from the true edge by up to about half a pixel).
-PIXEL_TOLERANCE = 0.5
+#: RMS fit tolerance for traced outlines, pixels: marching squares on a
+#: binary mask deviates from the true edge by about 0.25 px RMS (the
+#: staircase), and a fit closer than that follows the staircase.
+PIXEL_TOLERANCE = 0.3
 
 
 @dataclass(frozen=True)
