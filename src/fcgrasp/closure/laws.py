@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from ..geometry.fourier import _wrap
 from .errors import _pair_state
 
 __all__ = ["GradientLaw", "TanhLaw", "LevenbergMarquardt", "LAWS", "get_law",
@@ -208,8 +209,8 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
     s1, s2, status, iterations
     """
     length = curve[4]
-    s1 = s1 % length
-    s2 = s2 % length
+    s1 = _wrap(s1, length)
+    s2 = _wrap(s2, length)
     phi1, phi2, j11, j12, j21, j22, d = _pair_state(s1, s2, curve)
     _record(traj, 0, s1, s2, phi1, phi2)
     status = MAX_ITER
@@ -237,12 +238,16 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
             d1 = -(h22 * g1 - h12 * g2) / det
             d2 = -(h11 * g2 - h12 * g1) / det
             norm = math.sqrt(d1 * d1 + d2 * d2)
+            if norm < stall_tol:
+                status = STALLED  # a critical point of V (or V at machine precision)
+                it -= 1
+                break
             if norm > params[3]:
                 d1 *= params[3] / norm
                 d2 *= params[3] / norm
                 norm = params[3]
-            t1 = (s1 + d1) % length
-            t2 = (s2 + d2) % length
+            t1 = _wrap(s1 + d1, length)
+            t2 = _wrap(s2 + d2, length)
             q1, q2, k11, k12, k21, k22, dn = _pair_state(t1, t2, curve)
             vn = 0.5 * (q1 * q1 + q2 * q2)
             if dn >= min_d and vn < v:
@@ -253,9 +258,6 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
                 nu = max(nu / 3.0, params[1])
                 rejected_close = False
                 _record(traj, it, s1, s2, phi1, phi2)
-                if norm < stall_tol and max(abs(phi1), abs(phi2)) > target:
-                    status = STALLED
-                    break
             else:
                 rejected_close = dn < min_d
                 nu *= 4.0
@@ -270,8 +272,8 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
             else:
                 d1 = -params[0] * math.tanh(params[1] * g1)
                 d2 = -params[0] * math.tanh(params[1] * g2)
-            s1 = (s1 + d1) % length
-            s2 = (s2 + d2) % length
+            s1 = _wrap(s1 + d1, length)
+            s2 = _wrap(s2 + d2, length)
             phi1, phi2, j11, j12, j21, j22, d = _pair_state(s1, s2, curve)
             _record(traj, it, s1, s2, phi1, phi2)
             if d < min_d:

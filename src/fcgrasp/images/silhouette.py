@@ -69,11 +69,16 @@ def read_image(path) -> np.ndarray:
     """
     import imageio.v3 as iio
 
+    path = os.fspath(path)
     try:
-        img = np.asarray(iio.imread(os.fspath(path), index=0))
-    except Exception as exc:  # imageio raises many types for unreadable files
-        raise ValueError(f"path: cannot read image {os.fspath(path)!r} "
-                         f"({type(exc).__name__})") from None
+        with open(path, "rb") as fh:  # read the bytes here: imageio leaks the
+            data = fh.read()          # file handle when decoding fails
+    except OSError as exc:
+        raise ValueError(f"path: cannot read image {path!r} ({exc.strerror})") from None
+    try:
+        img = np.asarray(iio.imread(data, index=0, extension=os.path.splitext(path)[1] or None))
+    except Exception as exc:  # imageio raises many types for undecodable files
+        raise ValueError(f"path: cannot read image {path!r} ({type(exc).__name__})") from None
     if img.ndim == 3 and img.shape[2] in (3, 4):
         rgb = img[..., :3].astype(float)
         img = rgb @ np.array([0.2126, 0.7152, 0.0722])

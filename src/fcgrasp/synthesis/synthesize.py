@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..closure.errors import _pair_states, friction_half_angle
-from ..closure.laws import COLLAPSED, STATUS_NAMES, _run_batch, _run_pair, get_law
+from ..closure.laws import COLLAPSED, CONVERGED, STALLED, STATUS_NAMES, _run_batch, _run_pair, get_law
 from .result import Grasp
 
 __all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "DEFAULT_STARTS",
@@ -21,8 +21,6 @@ DEFAULT_STARTS = 32
 DEFAULT_TARGET_QUALITY = 0.99
 #: Contacts closer than this (times ``R``) have collapsed together.
 MIN_OPENING = 1e-3
-#: ``refine`` runs until ``max theta <= REFINE_THETA * alpha``.
-REFINE_THETA = 1e-9
 #: Steps shorter than this (times ``R``) mean no more progress.
 STALL_STEP = {"lm": 1e-12, "gradient": 1e-9, "tanh": 1e-9}
 
@@ -233,9 +231,10 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         Iteration cap per start (default: the law's).
     refine : bool, optional
         Continue the chosen run past ``target_quality`` until it stops
-        improving (``theta <= 1e-9 alpha``, a stall or ``max_iter``), so that
-        the reported grasp is the best of its basin. Default: on for several
-        starts, off for a single ``start``.
+        improving (a stall, at machine precision for the default law, or
+        ``max_iter``), so that the reported grasp is the best of its basin;
+        its status is ``"converged"`` if it reached ``target_quality``.
+        Default: on for several starts, off for a single ``start``.
 
     Returns
     -------
@@ -271,7 +270,7 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     # re-run the chosen start, recording its trajectory (deterministic)
     if refine is None:
         refine = fractions.shape[0] > 1
-    target = REFINE_THETA * setup.alpha if refine else setup.target
+    target = 0.0 if refine else setup.target
     curve = contour.kernel_args
     traj = np.empty((setup.max_iter + 1, 4))
     a, b, st, it = _run_pair(batch.start[pick, 0], batch.start[pick, 1], curve, setup.code,
@@ -283,6 +282,8 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     alpha = setup.alpha
     q = (alpha - float(np.max(theta))) / alpha
     fc = bool(np.max(theta) <= alpha and st != COLLAPSED)
+    if refine and st == STALLED and np.max(theta) <= setup.target:
+        st = CONVERGED  # refined until no more progress, past the target
     status_name = STATUS_NAMES[st]
     reason = _describe(status_name, float(np.max(theta)), alpha, q, it)
     if not fc and fractions.shape[0] > 1:

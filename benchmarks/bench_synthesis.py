@@ -1,0 +1,158 @@
+"""Speed of grasp synthesis by control, against the paper and a brute-force search.
+
+Run:  python3 benchmarks/bench_synthesis.py [--quick]
+
+Prints, on the same contours (an exact ellipse and a phone-like EFD outline with
+H = 16, 32, 64):
+1. microseconds per control iteration, one pair and per pair in a batch;
+2. time from a random start to force closure (alpha = 20 deg, m >= 0.5), median and p90;
+3. the multi-start best grasp against a brute-force search over all pairs of N = 256 and
+   1024 arc-length samples, with the speed ratio.
+The paper's figure is 1/2500 s = 400 us per iteration (Matlab, Intel i3 2.13 GHz).
+Timings are wall-clock medians on this machine (in process, compiled kernels warmed up).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+import fcgrasp
+from fcgrasp.closure.laws import _run_batch, _run_pair
+from fcgrasp.shapes import ellipse, phone_outline
+from fcgrasp.synthesis.synthesize import _setup
+
+MU = 0.364
+PAPER_US_PER_ITER = 1e6 / 2500
+EMPTY = np.empty((0, 4))
+
+
+def contours():
+    pts = phone_outline()
+    out = {"ellipse 3x2 (exact)": ellipse(3.0, 2.0)}
+    for h in (16, 32, 64):
+        out[f"phone EFD H={h}"] = fcgrasp.Contour.from_points(pts, harmonics=h)
+    return out
+
+
+def _call(setup, curve, a, b, target=None, max_iter=None, traj=EMPTY):
+    return _run_pair(a, b, curve, setup.code, setup.params,
+                     setup.target if target is None else target, setup.min_d, setup.stall,
+                     setup.max_iter if max_iter is None else max_iter, traj)
+
+
+def per_iteration(c, rng, n_batch):
+    curve = c.kernel_args
+    # one pair: the paper's gradient law with a tiny step never stops, so the loop
+    # runs exactly n iterations (one pair evaluation each)
+    g = _setup(c, MU, fcgrasp.GradientLaw(dt=1e-9), 0.5, None)
+    n = 200_000
+    _call(g, curve, 0.3, 0.5 * c.length, target=0.0, max_iter=10)
+    t = time.perf_counter()
+    a, b, st, it = _run_pair(0.3, 0.5 * c.length, curve, g.code, g.params, 0.0, g.min_d, 0.0,
+                             n, EMPTY)
+    one_gradient = (time.perf_counter() - t) / it * 1e6
+    # one pair, LM, one Python call per run (includes the call)
+    lm = _setup(c, MU, "lm", 0.99, None)
+    starts = rng.uniform(0, c.length, (n_batch, 2))
+    t = time.perf_counter()
+    total = 0
+    for a, b in starts:
+        total += _call(lm, curve, a, b)[3]
+    one_lm = (time.perf_counter() - t) / total * 1e6
+    # batch
+    t = time.perf_counter()
+    _, _, iters = _run_batch(starts, curve, lm.code, lm.params, lm.target, lm.min_d, lm.stall,
+                             lm.max_iter)
+    batch_lm = (time.perf_counter() - t) / iters.sum() * 1e6
+    return one_gradient, one_lm, batch_lm
+
+
+def time_to_fc(c, law, rng, n):
+    """Per random start: wall time of one in-process run to m >= 0.5."""
+    s = _setup(c, MU, law, 0.5, None)
+    curve = c.kernel_args
+    starts = rng.uniform(0, c.length, (n, 2))
+    times, iters, ok = [], [], []
+    for a, b in starts:
+        t = time.perf_counter_ns()
+        r = _call(s, curve, a, b)
+        times.append((time.perf_counter_ns() - t) / 1e3)
+        iters.append(r[3])
+        ok.append(r[2] == 0)
+    times, iters, ok = np.array(times), np.array(iters), np.array(ok)
+    return {"success": ok.mean(), "median_us": np.median(times[ok]) if ok.any() else np.nan,
+            "p90_us": np.percentile(times[ok], 90) if ok.any() else np.nan,
+            "median_iter": np.median(iters[ok]) if ok.any() else np.nan}
+
+
+def best_of(fn, repeats):
+    times = []
+    out = None
+    for _ in range(repeats):
+        t = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t)
+    return out, float(np.median(times))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer starts and repeats")
+    args = ap.parse_args()
+    n = 200 if args.quick else 1000
+    reps = 3 if args.quick else 15
+    rng = np.random.default_rng(2026)
+    shapes = contours()
+    # warm up every kernel (compilation or cache load)
+    w = shapes["ellipse 3x2 (exact)"]
+    fcgrasp.synthesize(w, mu=MU)
+    fcgrasp.brute_force(w, mu=MU, samples=16)
+    for law in ("gradient", "tanh"):
+        fcgrasp.synthesize(w, mu=MU, law=law)
+
+    print("1. Time per control iteration (us); paper: %.0f us (Matlab, i3 2.13 GHz)" %
+          PAPER_US_PER_ITER)
+    print(f"{'contour':22s} {'one pair, gradient':>19s} {'one pair, LM (call)':>20s} "
+          f"{'batch, LM, per pair':>20s} {'paper':>7s}")
+    for name, c in shapes.items():
+        g1, l1, b1 = per_iteration(c, rng, n)
+        print(f"{name:22s} {g1:19.3f} {l1:20.3f} {b1:20.3f} {PAPER_US_PER_ITER:7.0f}")
+    print("   target: <= 0.5 us per iteration for one pair on H = 32")
+
+    print()
+    print(f"2. From a random start to force closure, alpha = 20 deg, m >= 0.5 ({n} starts, "
+          "in process)")
+    print(f"{'contour':22s} {'law':9s} {'success':>8s} {'median us':>10s} {'p90 us':>9s} "
+          f"{'median iter':>12s} {'paper us':>9s}")
+    for name, c in shapes.items():
+        for law in ("lm", "gradient", "tanh"):
+            r = time_to_fc(c, law, rng, n)
+            paper = r["median_iter"] * PAPER_US_PER_ITER
+            print(f"{name:22s} {law:9s} {r['success']:8.1%} {r['median_us']:10.1f} "
+                  f"{r['p90_us']:9.1f} {r['median_iter']:12.0f} {paper:9.0f}")
+    print("   target: median <= 20 us (default law); 'paper us' = median iterations x 400 us")
+
+    print()
+    print("3. Best grasp: multi-start (32 spread starts, LM, refined) against brute force")
+    print(f"{'contour':22s} {'method':24s} {'quality m':>10s} {'opening':>8s} {'time ms':>9s} "
+          f"{'BF1024 / this':>14s}")
+    for name, c in shapes.items():
+        bf256, t256 = best_of(lambda: fcgrasp.brute_force(c, mu=MU, samples=256), reps)
+        bf1024, t1024 = best_of(lambda: fcgrasp.brute_force(c, mu=MU, samples=1024), reps)
+        ms, tms = best_of(lambda: fcgrasp.synthesize(c, mu=MU), reps)
+        rows = [("multi-start (synthesize)", ms, tms), ("brute force N=256", bf256, t256),
+                ("brute force N=1024", bf1024, t1024)]
+        for label, g, t in rows:
+            print(f"{name:22s} {label:24s} {g.quality:10.6f} {g.opening:8.4f} {t * 1e3:9.3f} "
+                  f"{t1024 / t:14.1f}")
+        verdict = "yes" if ms.quality >= bf1024.quality else "NO"
+        print(f"{'':22s} multi-start at least as good as N=1024: {verdict}; "
+              f"{t1024 / tms:.0f}x faster")
+    print("   target: multi-start m >= brute force N=1024 and >= 10x faster")
+
+
+if __name__ == "__main__":
+    main()
