@@ -117,6 +117,7 @@ def main():
           PAPER_US_PER_ITER)
     print(f"{'contour':22s} {'one pair, gradient':>19s} {'one pair, LM (call)':>20s} "
           f"{'batch, LM, per pair':>20s} {'paper':>7s}")
+    print(f"{'':22s} {'(in-loop)':>19s} {'(one call per run)':>20s} {'(2 cores)':>20s}")
     for name, c in shapes.items():
         g1, l1, b1 = per_iteration(c, rng, n)
         print(f"{name:22s} {g1:19.3f} {l1:20.3f} {b1:20.3f} {PAPER_US_PER_ITER:7.0f}")
@@ -148,9 +149,10 @@ def main():
         for label, g, t in rows:
             print(f"{name:22s} {label:24s} {g.quality:10.6f} {g.opening:8.4f} {t * 1e3:9.3f} "
                   f"{t1024 / t:14.1f}")
-        verdict = "yes" if ms.quality >= bf1024.quality else "NO"
-        print(f"{'':22s} multi-start at least as good as N=1024: {verdict}; "
-              f"{t1024 / tms:.0f}x faster")
+        # both are at machine precision when m = 1: compare to 1e-12
+        verdict = "yes" if ms.quality >= bf1024.quality - 1e-12 else "NO"
+        print(f"{'':22s} multi-start at least as good as N=1024 (to 1e-12): {verdict}; "
+              f"m difference {ms.quality - bf1024.quality:+.1e}; {t1024 / tms:.0f}x faster")
     print("   target: multi-start m >= brute force N=1024 and >= 10x faster")
 
 

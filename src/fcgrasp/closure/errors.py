@@ -97,7 +97,7 @@ def _as_pairs(s) -> tuple[np.ndarray, tuple]:
     arr = np.asarray(s, dtype=float)
     if arr.ndim == 0 or arr.shape[-1] != 2:
         raise ValueError(f"s: wrong shape {arr.shape}, expected (..., 2)")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError("s: contains NaN or infinite values")
     return np.ascontiguousarray(arr.reshape(-1, 2)), arr.shape[:-1]
 

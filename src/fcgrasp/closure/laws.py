@@ -56,6 +56,10 @@ STATUS_NAMES = ("converged", "stalled", "max_iter", "collapsed")
 _GRADIENT = 0
 _TANH = 1
 _LM = 2
+#: An accepted LM step that lowers V by less than this fraction is a stall:
+#: near a zero of e the decrease is quadratic, so a creeping decrease means a
+#: local minimum of V with e != 0 (or a plateau of it).
+_SLOW = 1e-6
 
 
 def _positive(value, name):
@@ -132,7 +136,7 @@ class LevenbergMarquardt:
     """
 
     damping: float = 1e-2
-    max_step: float = 0.3
+    max_step: float = 1.0
     name = "lm"
     default_max_iter = 100
 
@@ -254,10 +258,14 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
                 s1 = t1
                 s2 = t2
                 phi1, phi2, j11, j12, j21, j22, d = q1, q2, k11, k12, k21, k22, dn
+                slow = v - vn < _SLOW * v
                 v = vn
                 nu = max(nu / 3.0, params[1])
                 rejected_close = False
                 _record(traj, it, s1, s2, phi1, phi2)
+                if slow and max(abs(phi1), abs(phi2)) > target:
+                    status = STALLED  # creeping into a local minimum
+                    break
             else:
                 rejected_close = dn < min_d
                 nu *= 4.0
@@ -285,15 +293,18 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
     return s1, s2, status, it
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def _run_batch(starts, curve, law, params, target, min_d, stall_tol, max_iter):
-    """Run a batch of starts ``(B, 2)``; returns final ``s (B, 2)``, status, iterations."""
+    """Run a batch of starts ``(B, 2)``; returns final ``s (B, 2)``, status, iterations.
+
+    The starts are independent and run on all cores (``numba.prange``).
+    """
     n = starts.shape[0]
     final = np.empty((n, 2))
     status = np.empty(n, dtype=np.int64)
     iters = np.empty(n, dtype=np.int64)
     empty = np.empty((0, 4))
-    for i in range(n):
+    for i in numba.prange(n):
         a, b, st, it = _run_pair(starts[i, 0], starts[i, 1], curve, law, params, target,
                                  min_d, stall_tol, max_iter, empty)
         final[i, 0] = a

@@ -89,10 +89,10 @@ class Contour:
         coef = np.asarray(coefficients, dtype=float)
         if coef.ndim != 2 or coef.shape[1] != 4 or coef.shape[0] < 1:
             raise ValueError(f"coefficients: wrong shape {coef.shape}, expected (H, 4) with H >= 1")
-        if not np.all(np.isfinite(coef)):
+        if not np.isfinite(coef).all():
             raise ValueError("coefficients: contains NaN or infinite values")
         ctr = np.asarray(center, dtype=float)
-        if ctr.shape != (2,) or not np.all(np.isfinite(ctr)):
+        if ctr.shape != (2,) or not np.isfinite(ctr).all():
             raise ValueError(f"center: expected two finite numbers, got shape {ctr.shape}")
         if not isinstance(nodes, (int, np.integer)) or nodes < 16:
             raise ValueError(f"nodes: expected an integer >= 16, got {nodes!r}")
@@ -291,7 +291,7 @@ class Contour:
         s = np.atleast_1d(np.asarray(s, dtype=float))
         if s.ndim != 1:
             raise ValueError(f"s: wrong shape {s.shape}, expected (M,)")
-        if not np.all(np.isfinite(s)):
+        if not np.isfinite(s).all():
             raise ValueError("s: contains NaN or infinite values")
         f = evaluate_s(self._kernel_args, s)
         tangents = f[:, 2:4]

@@ -59,10 +59,10 @@ def _check_fractions(value, name) -> np.ndarray:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1:
         raise ValueError(f"{name}: wrong shape {np.shape(value)}, expected (2,) or (B, 2)")
-    if not np.all(np.isfinite(arr)) or np.any(arr < 0.0) or np.any(arr >= 1.0):
+    if not np.isfinite(arr).all() or arr.min() < 0.0 or arr.max() >= 1.0:
         raise ValueError(f"{name}: fractions must lie in [0, 1)")
     gap = np.abs(arr[:, 0] - arr[:, 1])
-    if np.any(np.minimum(gap, 1.0 - gap) < 1e-9):
+    if np.minimum(gap, 1.0 - gap).min() < 1e-9:
         raise ValueError(f"{name}: the two contacts of a start must differ")
     return arr
 
@@ -160,7 +160,7 @@ def _batch(contour, setup: _Setup, s0: np.ndarray) -> StartsResult:
                                       setup.max_iter)
     state = _pair_states(final, curve)
     theta = np.abs(state[:, :2])
-    theta_max = np.max(theta, axis=1)
+    theta_max = theta.max(axis=1)
     return StartsResult(start=s0, s=final, theta=theta, opening=state[:, 6],
                         quality=(setup.alpha - theta_max) / setup.alpha,
                         force_closure=(theta_max <= setup.alpha) & (status != COLLAPSED),
@@ -259,9 +259,9 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     fractions = _start_fractions(start, starts)
     batch = _batch(contour, setup, fractions * contour.length)
     ok = batch.force_closure
-    if np.any(ok):
+    if ok.any():
         score = np.where(ok, np.minimum(batch.quality, setup.target_quality), -np.inf)
-        tied = np.nonzero(score >= np.max(score) - 1e-12)[0]
+        tied = np.nonzero(score >= score.max() - 1e-12)[0]
         pick = int(tied[np.argmin(batch.opening[tied])])
     else:
         score = np.where(batch.status != COLLAPSED, batch.quality, -np.inf)
@@ -280,12 +280,13 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     frame = contour.evaluate(s)
     theta = np.abs(_pair_states(s[None, :], curve)[0, :2])
     alpha = setup.alpha
-    q = (alpha - float(np.max(theta))) / alpha
-    fc = bool(np.max(theta) <= alpha and st != COLLAPSED)
-    if refine and st == STALLED and np.max(theta) <= setup.target:
+    theta_max = float(max(theta[0], theta[1]))
+    q = (alpha - theta_max) / alpha
+    fc = bool(theta_max <= alpha and st != COLLAPSED)
+    if refine and st == STALLED and theta_max <= setup.target:
         st = CONVERGED  # refined until no more progress, past the target
     status_name = STATUS_NAMES[st]
-    reason = _describe(status_name, float(np.max(theta)), alpha, q, it)
+    reason = _describe(status_name, theta_max, alpha, q, it)
     if not fc and fractions.shape[0] > 1:
         counts = {name: int(np.sum(batch.status == k)) for k, name in enumerate(STATUS_NAMES)}
         parts = ", ".join(f"{v} {k}" for k, v in counts.items() if v)
@@ -298,4 +299,4 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         iterations=int(it), law=setup.law.name, start=batch.start[pick],
         trajectory=traj[:it + 1, :2], trajectory_theta=traj[:it + 1, 2:],
         target_quality=setup.target_quality, n_starts=int(fractions.shape[0]),
-        total_iterations=int(np.sum(batch.iterations)), elapsed_s=time.perf_counter() - t0)
+        total_iterations=int(batch.iterations.sum()), elapsed_s=time.perf_counter() - t0)
