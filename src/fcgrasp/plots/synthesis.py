@@ -128,6 +128,9 @@ def plot_errors(grasp, *, ax=None):
         ax.plot(it, th[:, i], "-", color=c, label=f"theta{i + 1}")
     ax.axhline(math.degrees(grasp.alpha), color="k", ls="--", lw=1,
                label=f"alpha = {math.degrees(grasp.alpha):.1f} deg")
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("iteration")
     ax.set_ylabel("angle (deg)")
     ax.set_ylim(bottom=0)
