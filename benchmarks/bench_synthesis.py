@@ -20,13 +20,13 @@ import time
 import numpy as np
 
 import fcgrasp
-from fcgrasp.closure.laws import _run_batch, _run_pair
+from fcgrasp.closure.laws import NO_CONSTRAINTS, _run_batch, _run_pair
 from fcgrasp.shapes import ellipse, phone_outline
 from fcgrasp.synthesis.synthesize import _setup
 
 MU = 0.364
 PAPER_US_PER_ITER = 1e6 / 2500
-EMPTY = np.empty((0, 4))
+EMPTY = np.empty((0, 5))
 
 
 def contours():
@@ -40,7 +40,8 @@ def contours():
 def _call(setup, curve, a, b, target=None, max_iter=None, traj=EMPTY):
     return _run_pair(a, b, curve, setup.code, setup.params,
                      setup.target if target is None else target, setup.min_d, setup.stall,
-                     setup.max_iter if max_iter is None else max_iter, traj)
+                     setup.max_iter if max_iter is None else max_iter, traj, setup.ckind,
+                     setup.cparam, setup.cgain)
 
 
 def per_iteration(c, rng, n_batch):
@@ -52,7 +53,7 @@ def per_iteration(c, rng, n_batch):
     _call(g, curve, 0.3, 0.5 * c.length, target=0.0, max_iter=10)
     t = time.perf_counter()
     a, b, st, it = _run_pair(0.3, 0.5 * c.length, curve, g.code, g.params, 0.0, g.min_d, 0.0,
-                             n, EMPTY)
+                             n, EMPTY, *NO_CONSTRAINTS)
     one_gradient = (time.perf_counter() - t) / it * 1e6
     # one pair, LM, one Python call per run (includes the call)
     lm = _setup(c, MU, "lm", 0.99, None)
@@ -65,7 +66,7 @@ def per_iteration(c, rng, n_batch):
     # batch
     t = time.perf_counter()
     _, _, iters = _run_batch(starts, curve, lm.code, lm.params, lm.target, lm.min_d, lm.stall,
-                             lm.max_iter)
+                             lm.max_iter, *NO_CONSTRAINTS)
     batch_lm = (time.perf_counter() - t) / iters.sum() * 1e6
     return one_gradient, one_lm, batch_lm
 

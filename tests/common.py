@@ -71,3 +71,16 @@ def ellipse_frame(a, b, t):
     n = np.column_stack([-tau[:, 1], tau[:, 0]])
     kappa = a * b / sp**3
     return p, n, kappa
+
+
+def superellipse_normals(points, a, b, n):
+    """Exact inward unit normals of |x/a|^n + |y/b|^n = 1 at (nearby) points (B, 2)."""
+    x, y = points[:, 0], points[:, 1]
+    gx = n * np.abs(x / a) ** (n - 1) * np.sign(x) / a
+    gy = n * np.abs(y / b) ** (n - 1) * np.sign(y) / b
+    g = np.column_stack([gx, gy])
+    return -g / np.linalg.norm(g, axis=1)[:, None]
+
+
+def superellipse_residual(points, a, b, n):
+    return np.abs(np.abs(points[:, 0] / a) ** n + np.abs(points[:, 1] / b) ** n - 1)

@@ -1,6 +1,7 @@
 """Exact analytic curves and example outlines (re-exported from :mod:`fcgrasp.geometry.shapes`)."""
 
-from .geometry.shapes import (ellipse, phone_outline, rounded_rectangle_outline, star,
+from .geometry.shapes import (ellipse, pen, phone_outline, rounded_rectangle_outline, star,
                               superellipse)
 
-__all__ = ["ellipse", "star", "superellipse", "rounded_rectangle_outline", "phone_outline"]
+__all__ = ["ellipse", "star", "superellipse", "pen", "rounded_rectangle_outline",
+           "phone_outline"]

@@ -60,6 +60,26 @@ def _number(text: str) -> float:
     return value
 
 
+def _arc(text: str):
+    parts = text.split(":")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"expected F1:F2, got {text!r}")
+    try:
+        return float(parts[0]), float(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected two fractions F1:F2, got {text!r}") from None
+
+
+def _gain(text: str):
+    name, sep, value = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"expected NAME=GAIN, got {text!r}")
+    try:
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number after {name}=, got {value!r}") from None
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``fcgrasp``."""
     from .. import __version__
@@ -92,6 +112,23 @@ def build_parser() -> argparse.ArgumentParser:
                        help=f"number of spread starts (default {DEFAULT_STARTS})")
     synth.add_argument("--harmonics", type=_positive_int, metavar="H",
                        help="EFD harmonics (default: chosen from the fit)")
+    cons = synth.add_argument_group("constraints (Section V)")
+    cons.add_argument("--max-opening", type=_number, metavar="D",
+                      help="maximal finger opening d_max (hard)")
+    cons.add_argument("--opening-goal", type=_number, metavar="D",
+                      help="opening the d_max constraint drives to (default d_max / 2)")
+    cons.add_argument("--min-opening", type=_number, metavar="D",
+                      help="minimal finger opening (hard)")
+    cons.add_argument("--prefer-center", action="store_true",
+                      help="rank grasps by how near their midpoint is to the centroid (soft)")
+    cons.add_argument("--prefer-flat", action="store_true",
+                      help="rank grasps by low curvature at the contacts (soft)")
+    cons.add_argument("--avoid", type=_arc, action="append", metavar="F1:F2",
+                      help="keep the contacts out of this arc of perimeter fractions "
+                      "(repeatable; F2 < F1 wraps through 0)")
+    cons.add_argument("--gain", type=_gain, action="append", metavar="NAME=G",
+                      help="gain of a constraint as a multiple of the force-closure gain "
+                      "(> 1, eq. (20)); NAME in max_opening, min_opening, avoid, center, flat")
     common(synth)
 
     demo = sub.add_parser("demo", help="the phone example of the paper's Fig. 5")
@@ -128,6 +165,12 @@ def _summary(grasp, title: str) -> str:
              f"{grasp.total_iterations})   time = {1e3 * grasp.elapsed_s:.2f} ms",
              f"  opening = {grasp.opening:.6g}   contour: length {grasp.contour.length:.6g}, "
              f"{grasp.contour.harmonics} harmonics"]
+    for c in grasp.constraints:
+        limit = "" if c["limit"] is None else f" (limit {c['limit']})"
+        value = c["value"]
+        value = ", ".join(f"{v:.4g}" for v in value) if isinstance(value, list) else f"{value:.6g}"
+        lines.append(f"  constraint {c['name']}: {value}{limit} "
+                     f"{'holds' if c['holds'] else 'VIOLATED'}")
     for i in range(2):
         p, n = grasp.points[i], grasp.normals[i]
         lines.append(f"  contact {i + 1}: s/L = {grasp.fractions[i]:.4f}  point = "
@@ -158,11 +201,44 @@ def _synth(args) -> int:
     _check_output(args.plot, "--plot")
     if args.start is not None and args.starts is not None:
         raise UsageError("--start: give either --start or --starts, not both")
+    constraints = _constraints(args)
     contour = load_contour(args.input, harmonics=args.harmonics)
     grasp = synthesize(contour, mu=args.mu, start=args.start, starts=args.starts,
                        law=args.law, target_quality=args.target_quality,
-                       max_iter=args.max_iter)
+                       max_iter=args.max_iter, constraints=constraints)
     return _report(grasp, args, os.path.basename(args.input))
+
+
+def _constraints(args) -> list:
+    from ..closure import constraints as c
+
+    gains = {}
+    for name, value in args.gain or []:
+        if name not in c.GAIN_NAMES:
+            raise UsageError(f"--gain: unknown constraint {name!r}, expected one of "
+                             f"{', '.join(c.GAIN_NAMES)}")
+        gains[name] = value
+
+    def kw(name):
+        return {"gain": gains[name]} if name in gains else {}
+
+    out = []
+    if args.opening_goal is not None and args.max_opening is None:
+        raise UsageError("--opening-goal: needs --max-opening")
+    if args.max_opening is not None:
+        out.append(c.MaxOpening(args.max_opening, goal=args.opening_goal, **kw("max_opening")))
+    if args.min_opening is not None:
+        out.append(c.MinOpening(args.min_opening, **kw("min_opening")))
+    for f0, f1 in args.avoid or []:
+        out.append(c.AvoidArc(f0, f1, **kw("avoid")))
+    if args.prefer_center:
+        out.append(c.NearCenter(**kw("center")))
+    if args.prefer_flat:
+        out.append(c.LowCurvature(**kw("flat")))
+    unused = set(gains) - {x.name for x in out}
+    if unused:
+        raise UsageError(f"--gain: no {sorted(unused)[0]} constraint was given")
+    return out
 
 
 def _demo(args) -> int:

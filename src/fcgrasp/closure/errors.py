@@ -56,13 +56,11 @@ def friction_half_angle(mu) -> float:
 
 
 @numba.njit(cache=True, inline="always")
-def _pair_state(s1, s2, curve):
-    """Signed errors, their Jacobian and the opening at one contact pair.
+def _pair_from_frames(x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2):
+    """Signed errors, their Jacobian and the opening from the two contact frames.
 
     Returns ``(phi1, phi2, j11, j12, j21, j22, d)``.
     """
-    x1, y1, t1x, t1y, k1 = _frame_at_s(s1, curve)
-    x2, y2, t2x, t2y, k2 = _frame_at_s(s2, curve)
     dx = x2 - x1
     dy = y2 - y1
     d = math.sqrt(dx * dx + dy * dy)
@@ -81,6 +79,17 @@ def _pair_state(s1, s2, curve):
     a1 = (-ly * t1x + lx * t1y) / d
     a2 = (-ly * t2x + lx * t2y) / d
     return phi1, phi2, -a1 - k1, a2, -a1, a2 - k2, d
+
+
+@numba.njit(cache=True, inline="always")
+def _pair_state(s1, s2, curve):
+    """Signed errors, their Jacobian and the opening at one contact pair.
+
+    Returns ``(phi1, phi2, j11, j12, j21, j22, d)``.
+    """
+    x1, y1, t1x, t1y, k1 = _frame_at_s(s1, curve)
+    x2, y2, t2x, t2y, k2 = _frame_at_s(s2, curve)
+    return _pair_from_frames(x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2)
 
 
 @numba.njit(cache=True)

@@ -110,6 +110,7 @@ class Contour:
         self._length = float(length)
         self._area = area
         self._fit_residual = fit_residual
+        self._centroid = None
         self._n_input = n_input_points
         self._kernel_args = (self._coef, self._center, self._tab_u, self._tab_du, self._length,
                              self._tab_ddu)
@@ -249,7 +250,12 @@ class Contour:
     @property
     def centroid(self) -> np.ndarray:
         """ndarray of shape (2,): the centroid of the enclosed area."""
-        k = 4096
+        if self._centroid is None:
+            self._centroid = _readonly(self._compute_centroid())
+        return self._centroid
+
+    def _compute_centroid(self) -> np.ndarray:
+        k = max(4096, 8 * self.harmonics)
         f = evaluate_u(self._coef, self._center, np.arange(k) / k)
         x, y, dx, dy = f[:, 0], f[:, 1], f[:, 2], f[:, 3]
         # Green: A c = (1/3) int (x, y) (x y' - y x') du, exact for a

@@ -167,6 +167,49 @@ def _frame_at_s(s, curve):
 
 
 @numba.njit(cache=True)
+def _third_at_u(u, coef):
+    """First, second and third ``u``-derivatives ``(x1, y1, x2, y2, x3, y3)`` at one ``u``."""
+    c1 = math.cos(_TWO_PI * u)
+    s1 = math.sin(_TWO_PI * u)
+    cn = c1
+    sn = s1
+    dx = 0.0
+    dy = 0.0
+    ddx = 0.0
+    ddy = 0.0
+    d3x = 0.0
+    d3y = 0.0
+    for n in range(coef.shape[0]):
+        k = _TWO_PI * (n + 1)
+        xc = coef[n, 0] * cn + coef[n, 1] * sn
+        yc = coef[n, 2] * cn + coef[n, 3] * sn
+        xs = coef[n, 1] * cn - coef[n, 0] * sn
+        ys = coef[n, 3] * cn - coef[n, 2] * sn
+        dx += k * xs
+        dy += k * ys
+        ddx -= k * k * xc
+        ddy -= k * k * yc
+        d3x -= k * k * k * xs
+        d3y -= k * k * k * ys
+        cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
+    return dx, dy, ddx, ddy, d3x, d3y
+
+
+@numba.njit(cache=True)
+def _dkappa_ds(s, curve):
+    """Arc-length derivative of the signed curvature at ``s``."""
+    coef, center, tab_u, tab_du, length, tab_ddu = curve
+    u = _u_of_s(s, tab_u, tab_du, tab_ddu, length)
+    dx, dy, ddx, ddy, d3x, d3y = _third_at_u(u, coef)
+    sp2 = dx * dx + dy * dy
+    sp = math.sqrt(sp2)
+    num = dx * ddy - dy * ddx
+    dnum = dx * d3y - dy * d3x
+    dk_du = dnum / (sp2 * sp) - 3.0 * num * (dx * ddx + dy * ddy) / (sp2 * sp2 * sp)
+    return dk_du / sp
+
+
+@numba.njit(cache=True)
 def _frames_batch(s, curve):
     out = np.empty((s.shape[0], 5))
     for i in range(s.shape[0]):

@@ -17,7 +17,8 @@ import numpy as np
 from .contour import Contour
 from .fourier import DEFAULT_NODES
 
-__all__ = ["ellipse", "star", "superellipse", "rounded_rectangle_outline", "phone_outline"]
+__all__ = ["ellipse", "star", "superellipse", "pen", "rounded_rectangle_outline",
+           "phone_outline"]
 
 
 def _positive(value, name):
@@ -114,6 +115,22 @@ def superellipse(a: float, b: float, *, exponent: float = 4.0, center=(0.0, 0.0)
     h = int(big[-1]) + 1 if big.size else 1
     coef, ctr = _place(coef[:h], center, angle)
     return Contour(coef, ctr, nodes=nodes)
+
+
+def pen(length: float = 10.0, width: float = 1.0, *, exponent: float = 4.0,
+        center=(0.0, 0.0), angle: float = 0.0, nodes: int = DEFAULT_NODES) -> Contour:
+    """A pen-like outline (the paper's Fig. 6): a superellipse ``length x width``.
+
+    Along ``x`` before rotation; ``s = 0`` is the tip at ``+x``. Its ends are
+    rounded, so force-closure grasps across the taper near a tip can be
+    narrower than ``width`` (0.63 for the default 10 x 1 at ``mu = 0.364``).
+    """
+    length = _positive(length, "length")
+    width = _positive(width, "width")
+    if width >= length:
+        raise ValueError(f"width: expected less than the length {length:g}, got {width:g}")
+    return superellipse(0.5 * length, 0.5 * width, exponent=exponent, center=center,
+                        angle=angle, max_harmonics=1024, nodes=nodes)
 
 
 def rounded_rectangle_outline(width: float, height: float, radius: float, *,

@@ -21,7 +21,7 @@ __all__ = ["brute_force"]
 
 
 @numba.njit(cache=True)
-def _best_pair(frames, min_d):
+def _best_pair(frames, min_d, max_d):
     n = frames.shape[0]
     best = -np.inf  # the largest min(cos theta1, cos theta2) = the smallest max theta
     best_d = np.inf
@@ -36,7 +36,7 @@ def _best_pair(frames, min_d):
             dx = frames[j, 0] - x1
             dy = frames[j, 1] - y1
             d = math.sqrt(dx * dx + dy * dy)
-            if d < min_d:
+            if d < min_d or d >= max_d:
                 continue
             lx = dx / d
             ly = dy / d
@@ -53,7 +53,8 @@ def _best_pair(frames, min_d):
     return bi, bj, best
 
 
-def brute_force(contour, *, mu: float, samples: int = 256) -> Grasp:
+def brute_force(contour, *, mu: float, samples: int = 256, max_opening: float | None = None,
+                min_opening: float | None = None) -> Grasp:
     """The best grasp among all pairs of ``samples`` points uniform in arc length.
 
     Parameters
@@ -63,6 +64,9 @@ def brute_force(contour, *, mu: float, samples: int = 256) -> Grasp:
         Friction coefficient.
     samples : int
         Number ``N`` of arc-length samples; ``N (N - 1) / 2`` pairs are tried.
+    max_opening, min_opening : float, optional
+        Only pairs with ``min_opening < |p1 - p2| < max_opening`` are tried
+        (the baseline for the opening constraints).
 
     Returns
     -------
@@ -77,7 +81,19 @@ def brute_force(contour, *, mu: float, samples: int = 256) -> Grasp:
         raise ValueError(f"samples: expected an integer >= 3, got {samples!r}")
     s_all = np.arange(samples) * (contour.length / samples)
     frames = _frames_batch(s_all, contour.kernel_args)
-    i, j, _ = _best_pair(frames, 1e-3 * contour.scale)
+    lo = 1e-3 * contour.scale
+    hi = np.inf
+    if max_opening is not None:
+        if not (isinstance(max_opening, (int, float)) and max_opening > 0):
+            raise ValueError(f"max_opening: expected a positive number, got {max_opening!r}")
+        hi = float(max_opening)
+    if min_opening is not None:
+        if not (isinstance(min_opening, (int, float)) and min_opening > 0):
+            raise ValueError(f"min_opening: expected a positive number, got {min_opening!r}")
+        lo = max(lo, float(min_opening) * (1 + 1e-12))
+    i, j, best = _best_pair(frames, lo, hi)
+    if not np.isfinite(best):
+        raise ValueError("max_opening: no sampled pair has an opening in the allowed range")
     s = s_all[[i, j]]
     f = contour.evaluate(s)
     d = f.points[1] - f.points[0]

@@ -34,11 +34,14 @@ class Grasp:
     quality : float
         ``m = (alpha - max theta) / alpha``; ``>= 0`` iff force closure.
     force_closure : bool
+        The pair is a grasp: force closure, every hard constraint satisfied,
+        contacts not collapsed.
     status : str
         ``"converged"`` (target quality reached), ``"stalled"`` (a local
         minimum or no more progress), ``"max_iter"``, ``"collapsed"`` (the
         contacts ran together) or, for a multi-start search that found no
-        grasp, ``"no_force_closure"``.
+        grasp, ``"no_force_closure"`` or ``"violated:NAME"`` (no force-closure
+        grasp satisfies the hard constraint ``NAME``).
     reason : str
         One sentence on why the run stopped.
     iterations : int
@@ -58,6 +61,13 @@ class Grasp:
         Iterations over all starts.
     elapsed_s : float
         Wall time of the synthesis, seconds.
+    trajectory_active : ndarray of bool, shape (T, k)
+        Which hard constraint was on (``kappa = 1``) at every iteration.
+    constraints : tuple of dict
+        ``name``, ``value``, ``limit``, ``holds`` of every constraint at the
+        final pair.
+    hard_constraints : tuple of str
+        Names of the hard constraints, the columns of ``trajectory_active``.
     """
 
     contour: object = field(repr=False)
@@ -79,6 +89,9 @@ class Grasp:
     n_starts: int = 1
     total_iterations: int = 0
     elapsed_s: float = 0.0
+    trajectory_active: np.ndarray = field(default=None, repr=False)
+    constraints: tuple = ()
+    hard_constraints: tuple = ()
 
     def __post_init__(self):
         for name in ("s", "points", "normals", "theta", "start", "trajectory",
@@ -86,6 +99,12 @@ class Grasp:
             arr = np.array(getattr(self, name), dtype=float)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
+        active = self.trajectory_active
+        if active is None:
+            active = np.zeros((self.trajectory.shape[0], len(self.hard_constraints)), dtype=bool)
+        active = np.array(active, dtype=bool)
+        active.setflags(write=False)
+        object.__setattr__(self, "trajectory_active", active)
 
     @property
     def alpha(self) -> float:
@@ -136,4 +155,5 @@ class Grasp:
             "contour": {"length": float(self.contour.length),
                         "harmonics": int(self.contour.harmonics)},
             "contacts": contacts,
+            "constraints": [dict(c) for c in self.constraints],
         }

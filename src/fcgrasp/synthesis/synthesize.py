@@ -8,8 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..closure.constraints import _violations, build_constraints, constraint_terms, kernel_arrays
 from ..closure.errors import _pair_states, friction_half_angle
-from ..closure.laws import COLLAPSED, CONVERGED, STALLED, STATUS_NAMES, _run_batch, _run_pair, get_law
+from ..closure.laws import COLLAPSED, CONVERGED, STATUS_NAMES, _run_batch, _run_pair, get_law
 from .result import Grasp
 
 __all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "DEFAULT_STARTS",
@@ -21,6 +22,11 @@ DEFAULT_STARTS = 32
 DEFAULT_TARGET_QUALITY = 0.99
 #: Contacts closer than this (times ``R``) have collapsed together.
 MIN_OPENING = 1e-3
+#: ``refine`` runs until ``max theta <= REFINE_THETA * alpha``, a stall, or
+#: ``REFINE_ITER`` iterations past those the run needed to reach the target
+#: (near a degenerate grasp -- parallel flat faces -- convergence is linear).
+REFINE_THETA = 1e-12
+REFINE_ITER = 20
 #: Steps shorter than this (times ``R``) mean no more progress.
 STALL_STEP = {"lm": 1e-12, "gradient": 1e-9, "tanh": 1e-9}
 
@@ -104,7 +110,11 @@ class StartsResult:
         Final ``|p1 - p2|``.
     quality : ndarray of shape (B,)
     force_closure : ndarray of bool, shape (B,)
-        Force closure and not collapsed.
+        Force closure, every hard constraint satisfied, not collapsed: a grasp.
+    violations : ndarray of bool, shape (B, k)
+        Which hard constraint (in ``constraint_names`` order) each final state violates.
+    constraint_names : tuple of str
+        The hard constraints.
     status : ndarray of int, shape (B,)
         Codes into :data:`fcgrasp.closure.laws.STATUS_NAMES`.
     iterations : ndarray of int, shape (B,)
@@ -116,6 +126,8 @@ class StartsResult:
     opening: np.ndarray
     quality: np.ndarray
     force_closure: np.ndarray
+    violations: np.ndarray
+    constraint_names: tuple
     status: np.ndarray
     iterations: np.ndarray
 
@@ -123,6 +135,11 @@ class StartsResult:
     def status_names(self) -> list[str]:
         """list of str: the status of each start by name."""
         return [STATUS_NAMES[k] for k in self.status]
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """ndarray of bool, shape (B,): no hard constraint violated."""
+        return ~self.violations.any(axis=1)
 
 
 @dataclass(frozen=True)
@@ -136,9 +153,15 @@ class _Setup:
     stall: float
     max_iter: int
     target_quality: float
+    constraints: tuple
+    hard: tuple
+    soft: tuple
+    ckind: np.ndarray
+    cparam: np.ndarray
+    cgain: np.ndarray
 
 
-def _setup(contour, mu, law, target_quality, max_iter) -> _Setup:
+def _setup(contour, mu, law, target_quality, max_iter, constraints=()) -> _Setup:
     alpha = friction_half_angle(mu)
     law = get_law(law)
     if isinstance(target_quality, bool) or not isinstance(target_quality, (int, float)) \
@@ -147,29 +170,38 @@ def _setup(contour, mu, law, target_quality, max_iter) -> _Setup:
     max_iter = law.default_max_iter if max_iter is None else _check_int(max_iter, "max_iter")
     scale = contour.scale
     code, params = law.kernel_params(scale)
+    constraints = tuple(constraints)
+    ckind, cparam, cgain = kernel_arrays(constraints, contour)
     return _Setup(alpha=alpha, law=law, code=code, params=params,
                   target=alpha * (1.0 - float(target_quality)), min_d=MIN_OPENING * scale,
                   stall=STALL_STEP[law.name] * scale, max_iter=max_iter,
-                  target_quality=float(target_quality))
+                  target_quality=float(target_quality), constraints=constraints,
+                  hard=tuple(c for c in constraints if c.hard),
+                  soft=tuple(c for c in constraints if not c.hard),
+                  ckind=ckind, cparam=cparam, cgain=cgain)
 
 
 def _batch(contour, setup: _Setup, s0: np.ndarray) -> StartsResult:
     curve = contour.kernel_args
     final, status, iters = _run_batch(np.ascontiguousarray(s0, dtype=float), curve, setup.code,
                                       setup.params, setup.target, setup.min_d, setup.stall,
-                                      setup.max_iter)
+                                      setup.max_iter, setup.ckind, setup.cparam, setup.cgain)
     state = _pair_states(final, curve)
     theta = np.abs(state[:, :2])
     theta_max = theta.max(axis=1)
+    violations = _violations(final, curve, setup.ckind, setup.cparam)
     return StartsResult(start=s0, s=final, theta=theta, opening=state[:, 6],
                         quality=(setup.alpha - theta_max) / setup.alpha,
-                        force_closure=(theta_max <= setup.alpha) & (status != COLLAPSED),
+                        force_closure=((theta_max <= setup.alpha) & (status != COLLAPSED)
+                                       & ~violations.any(axis=1)),
+                        violations=violations,
+                        constraint_names=tuple(c.name for c in setup.hard),
                         status=status, iterations=iters)
 
 
 def run_starts(contour, *, mu: float, starts, law=None,
                target_quality: float = DEFAULT_TARGET_QUALITY,
-               max_iter: int | None = None) -> StartsResult:
+               max_iter: int | None = None, **constraint_options) -> StartsResult:
     """Run a batch of starts to a stop, in one compiled loop.
 
     Parameters
@@ -181,12 +213,15 @@ def run_starts(contour, *, mu: float, starts, law=None,
         ``s / L`` in ``[0, 1)``.
     law, target_quality, max_iter
         As in :func:`synthesize`.
+    **constraint_options
+        The constraint keywords of :func:`synthesize`.
 
     Returns
     -------
     StartsResult
     """
-    setup = _setup(contour, mu, law, target_quality, max_iter)
+    setup = _setup(contour, mu, law, target_quality, max_iter,
+                   build_constraints(**constraint_options))
     return _batch(contour, setup, _start_fractions(None, starts) * contour.length)
 
 
@@ -203,13 +238,76 @@ def _start_fractions(start, starts) -> np.ndarray:
     return _check_fractions(starts, "starts")
 
 
+def _soft_cost(contour, setup, s) -> np.ndarray:
+    """Sum of the soft preferences' Lyapunov functions at final states ``(B, 2)``."""
+    cost = np.zeros(s.shape[0])
+    for c in setup.soft:
+        cost += constraint_terms(contour, c, s)[0]
+    return cost
+
+
+def _pick(contour, setup, batch) -> int:
+    """The best grasp of a batch: quality up to the target, then preferences, then opening."""
+    ok = batch.force_closure
+    score = np.where(ok, np.minimum(batch.quality, setup.target_quality), -np.inf)
+    tied = np.nonzero(score >= score.max() - 1e-12)[0]
+    if setup.soft:
+        cost = _soft_cost(contour, setup, batch.s[tied])
+        near = cost <= cost.min() + 1e-9
+        tied = tied[near]
+    return int(tied[np.argmin(batch.opening[tied])])
+
+
+def _pick_failure(batch) -> int:
+    """The run closest to a grasp: feasible first, then quality."""
+    usable = batch.status != COLLAPSED
+    feasible = batch.feasible & usable
+    pool = feasible if feasible.any() else usable
+    if not pool.any():
+        return 0
+    score = np.where(pool, batch.quality, -np.inf)
+    return int(np.argmax(score))
+
+
+def _blocking(contour, setup, fractions, batch) -> tuple[str, str]:
+    """Status and reason when no start gave a grasp under hard constraints."""
+    n = fractions.shape[0]
+    names = batch.constraint_names
+    free = _setup(contour, math.tan(setup.alpha), setup.law,
+                  setup.target_quality, setup.max_iter)
+    unconstrained = _batch(contour, free, fractions * contour.length)
+    if not unconstrained.force_closure.any():
+        fc = (batch.quality >= 0) & (batch.status != COLLAPSED)
+        if fc.any():  # force closure reached only outside the constraints
+            name = names[int(np.argmax(batch.violations[fc].sum(axis=0)))]
+            return (f"violated:{name}", f"every force-closure state of the {n} starts "
+                    f"violates {name}")
+        return "no_force_closure", ""
+    viol = _violations(unconstrained.s[unconstrained.force_closure], contour.kernel_args,
+                       setup.ckind, setup.cparam)
+    counts = viol.sum(axis=0)
+    name = names[int(np.argmax(counts))]
+    detail = ""
+    if name in ("max_opening", "min_opening"):
+        op = unconstrained.opening[unconstrained.force_closure]
+        detail = (f" (the force-closure grasps found have openings "
+                  f"{op.min():.4g} to {op.max():.4g})")
+    return (f"violated:{name}", f"no force-closure grasp satisfies {name}{detail}; "
+            f"{int(counts.max())} of {int(unconstrained.force_closure.sum())} unconstrained "
+            f"grasps violate it")
+
+
 def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
                target_quality: float = DEFAULT_TARGET_QUALITY,
-               max_iter: int | None = None, refine: bool | None = None) -> Grasp:
-    """Find two force-closure grasping points by control (Section IV).
+               max_iter: int | None = None, refine: bool | None = None,
+               max_opening: float | None = None, opening_goal: float | None = None,
+               min_opening: float | None = None, prefer_center: bool = False,
+               prefer_flat: bool = False, avoid=None, constraints=None) -> Grasp:
+    """Find two force-closure grasping points by control (Sections IV-V).
 
     The contacts move along the contour under the control law until the
-    grasp reaches ``target_quality``, stalls, or hits ``max_iter``.
+    grasp reaches ``target_quality`` inside every hard constraint, stalls, or
+    hits ``max_iter``.
 
     Parameters
     ----------
@@ -231,20 +329,37 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         Iteration cap per start (default: the law's).
     refine : bool, optional
         Continue the chosen run past ``target_quality`` until it stops
-        improving (a stall, at machine precision for the default law, or
-        ``max_iter``), so that the reported grasp is the best of its basin;
-        its status is ``"converged"`` if it reached ``target_quality``.
+        improving (a stall, machine precision, or 20 more iterations), so
+        that the reported grasp is the best of its basin;
+        its status is ``"converged"`` if it is past ``target_quality``.
         Default: on for several starts, off for a single ``start``.
+    max_opening : float, optional
+        Hard limit ``d_max`` on ``|p1 - p2|`` (eq. (10)-(14)).
+    opening_goal : float, optional
+        The opening ``d`` the ``max_opening`` constraint drives to (eq. (11));
+        default ``max_opening / 2``.
+    min_opening : float, optional
+        Hard lower limit on ``|p1 - p2|``.
+    prefer_center, prefer_flat : bool
+        Soft preferences: rank grasps of equal quality by the distance of the
+        contacts' midpoint from the area centroid, or by the curvature at the
+        contacts.
+    avoid : list of (float, float), optional
+        Arcs ``(start, end)`` of perimeter fractions the contacts must stay out of.
+    constraints : list of Constraint, optional
+        Further constraint objects (:mod:`fcgrasp.closure.constraints`).
 
     Returns
     -------
     Grasp
-        For several starts: the force-closure run of highest quality, where
-        qualities at or above ``target_quality`` count as equal and the
-        smaller finger opening wins among them. Runs whose contacts collapsed
-        are never reported as grasps. If no run reaches force closure, the
-        run closest to it is returned with ``force_closure=False`` and
-        ``status="no_force_closure"``.
+        For several starts: the best grasp -- force closure, every hard
+        constraint satisfied -- of highest quality, where qualities at or above
+        ``target_quality`` count as equal and, among them, the soft
+        preferences and then the smaller opening win. Runs whose contacts
+        collapsed are never reported as grasps. If no run gives a grasp, the
+        run closest to one is returned with ``force_closure=False`` and the
+        reason in ``status`` (``"no_force_closure"``, or ``"violated:NAME"``
+        naming the hard constraint that no force-closure grasp satisfies).
 
     Examples
     --------
@@ -253,50 +368,70 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     >>> g = fcgrasp.synthesize(ellipse(3.0, 2.0), mu=0.364, start=(0.1, 0.4))
     >>> bool(g.force_closure), g.status
     (True, 'converged')
+    >>> g = fcgrasp.synthesize(ellipse(3.0, 2.0), mu=0.364, max_opening=3.0)
+    >>> bool(g.force_closure), g.status
+    (False, 'violated:max_opening')
     """
     t0 = time.perf_counter()
-    setup = _setup(contour, mu, law, target_quality, max_iter)
+    cons = build_constraints(constraints=constraints, max_opening=max_opening,
+                             opening_goal=opening_goal, min_opening=min_opening,
+                             prefer_center=prefer_center, prefer_flat=prefer_flat, avoid=avoid)
+    setup = _setup(contour, mu, law, target_quality, max_iter, cons)
     fractions = _start_fractions(start, starts)
     batch = _batch(contour, setup, fractions * contour.length)
-    ok = batch.force_closure
-    if ok.any():
-        score = np.where(ok, np.minimum(batch.quality, setup.target_quality), -np.inf)
-        tied = np.nonzero(score >= score.max() - 1e-12)[0]
-        pick = int(tied[np.argmin(batch.opening[tied])])
-    else:
-        score = np.where(batch.status != COLLAPSED, batch.quality, -np.inf)
-        pick = int(np.argmax(score))
+    success = bool(batch.force_closure.any())
+    pick = _pick(contour, setup, batch) if success else _pick_failure(batch)
 
     # re-run the chosen start, recording its trajectory (deterministic)
     if refine is None:
         refine = fractions.shape[0] > 1
-    target = 0.0 if refine else setup.target
+    target = REFINE_THETA * setup.alpha if refine and success else setup.target
     curve = contour.kernel_args
-    traj = np.empty((setup.max_iter + 1, 4))
+    budget = setup.max_iter
+    if refine and success:
+        budget = min(setup.max_iter, int(batch.iterations[pick]) + REFINE_ITER)
+    traj = np.empty((budget + 1, 5))
     a, b, st, it = _run_pair(batch.start[pick, 0], batch.start[pick, 1], curve, setup.code,
-                             setup.params, target, setup.min_d, setup.stall,
-                             setup.max_iter, traj)
+                             setup.params, target, setup.min_d, setup.stall, budget,
+                             traj, setup.ckind, setup.cparam, setup.cgain)
     s = np.array([a, b])
     frame = contour.evaluate(s)
     theta = np.abs(_pair_states(s[None, :], curve)[0, :2])
     alpha = setup.alpha
     theta_max = float(max(theta[0], theta[1]))
     q = (alpha - theta_max) / alpha
-    fc = bool(theta_max <= alpha and st != COLLAPSED)
-    if refine and st == STALLED and theta_max <= setup.target:
-        st = CONVERGED  # refined until no more progress, past the target
+    violated = _violations(s[None, :], curve, setup.ckind, setup.cparam)[0]
+    fc = bool(theta_max <= alpha and st != COLLAPSED and not violated.any())
+    if refine and st != CONVERGED and theta_max <= setup.target and fc:
+        st = CONVERGED  # refined as far as it went, past the target
     status_name = STATUS_NAMES[st]
     reason = _describe(status_name, theta_max, alpha, q, it)
+    if violated.any():
+        names = [c.name for c, v in zip(setup.hard, violated) if v]
+        reason = f"{reason}; violates {', '.join(names)}"
     if not fc and fractions.shape[0] > 1:
         counts = {name: int(np.sum(batch.status == k)) for k, name in enumerate(STATUS_NAMES)}
         parts = ", ".join(f"{v} {k}" for k, v in counts.items() if v)
-        reason = (f"no force-closure grasp from {fractions.shape[0]} starts ({parts}); "
-                  f"closest: {reason}")
         status_name = "no_force_closure"
+        why = ""
+        if setup.hard:
+            status_name, why = _blocking(contour, setup, fractions, batch)
+        reason = (f"no force-closure grasp from {fractions.shape[0]} starts ({parts})"
+                  + (f": {why}" if why else "") + f"; closest: {reason}")
+    elif not fc and violated.any():
+        status_name = f"violated:{names[0]}"
+    reports = tuple(c.report(contour, s) for c in setup.constraints)
     return Grasp(
         contour=contour, mu=float(mu), s=s, points=frame.points, normals=frame.normals,
         theta=theta, quality=q, force_closure=fc, status=status_name, reason=reason,
         iterations=int(it), law=setup.law.name, start=batch.start[pick],
-        trajectory=traj[:it + 1, :2], trajectory_theta=traj[:it + 1, 2:],
+        trajectory=traj[:it + 1, :2], trajectory_theta=traj[:it + 1, 2:4],
+        trajectory_active=_mask_bits(traj[:it + 1, 4], len(setup.hard)),
         target_quality=setup.target_quality, n_starts=int(fractions.shape[0]),
-        total_iterations=int(batch.iterations.sum()), elapsed_s=time.perf_counter() - t0)
+        total_iterations=int(batch.iterations.sum()), elapsed_s=time.perf_counter() - t0,
+        constraints=reports, hard_constraints=tuple(c.name for c in setup.hard))
+
+
+def _mask_bits(mask: np.ndarray, k: int) -> np.ndarray:
+    m = mask.astype(np.int64)
+    return (m[:, None] >> np.arange(k)[None, :]) & 1 == 1
