@@ -7,7 +7,9 @@ H = 16, 32, 64):
 1. microseconds per control iteration, one pair and per pair in a batch;
 2. time from a random start to force closure (alpha = 20 deg, m >= 0.5), median and p90;
 3. the multi-start best grasp against a brute-force search over all pairs of N = 256 and
-   1024 arc-length samples, with the speed ratio.
+   1024 arc-length samples, with the speed ratio;
+4. the same under the maximal-opening constraint on the pen of Fig. 6 (10 x 1, d_max = 3),
+   against the unconstrained run and the brute force filtered by opening.
 The paper's figure is 1/2500 s = 400 us per iteration (Matlab, Intel i3 2.13 GHz).
 Timings are wall-clock medians on this machine (in process, compiled kernels warmed up).
 """
@@ -21,7 +23,8 @@ import numpy as np
 
 import fcgrasp
 from fcgrasp.closure.laws import NO_CONSTRAINTS, _run_batch, _run_pair
-from fcgrasp.shapes import ellipse, phone_outline
+from fcgrasp.closure.constraints import MaxOpening
+from fcgrasp.shapes import ellipse, pen, phone_outline
 from fcgrasp.synthesis.synthesize import _setup
 
 MU = 0.364
@@ -41,7 +44,7 @@ def _call(setup, curve, a, b, target=None, max_iter=None, traj=EMPTY):
     return _run_pair(a, b, curve, setup.code, setup.params,
                      setup.target if target is None else target, setup.min_d, setup.stall,
                      setup.max_iter if max_iter is None else max_iter, traj, setup.ckind,
-                     setup.cparam, setup.cgain)
+                     setup.cparam, setup.cgain, setup.target if target is None else target)
 
 
 def per_iteration(c, rng, n_batch):
@@ -53,7 +56,7 @@ def per_iteration(c, rng, n_batch):
     _call(g, curve, 0.3, 0.5 * c.length, target=0.0, max_iter=10)
     t = time.perf_counter()
     a, b, st, it = _run_pair(0.3, 0.5 * c.length, curve, g.code, g.params, 0.0, g.min_d, 0.0,
-                             n, EMPTY, *NO_CONSTRAINTS)
+                             n, EMPTY, *NO_CONSTRAINTS, 0.0)
     one_gradient = (time.perf_counter() - t) / it * 1e6
     # one pair, LM, one Python call per run (includes the call)
     lm = _setup(c, MU, "lm", 0.99, None)
@@ -66,14 +69,14 @@ def per_iteration(c, rng, n_batch):
     # batch
     t = time.perf_counter()
     _, _, iters = _run_batch(starts, curve, lm.code, lm.params, lm.target, lm.min_d, lm.stall,
-                             lm.max_iter, *NO_CONSTRAINTS)
+                             lm.max_iter, *NO_CONSTRAINTS, lm.target)
     batch_lm = (time.perf_counter() - t) / iters.sum() * 1e6
     return one_gradient, one_lm, batch_lm
 
 
-def time_to_fc(c, law, rng, n):
+def time_to_fc(c, law, rng, n, constraints=()):
     """Per random start: wall time of one in-process run to m >= 0.5."""
-    s = _setup(c, MU, law, 0.5, None)
+    s = _setup(c, MU, law, 0.5, None, constraints)
     curve = c.kernel_args
     starts = rng.uniform(0, c.length, (n, 2))
     times, iters, ok = [], [], []
@@ -150,11 +153,40 @@ def main():
         for label, g, t in rows:
             print(f"{name:22s} {label:24s} {g.quality:10.6f} {g.opening:8.4f} {t * 1e3:9.3f} "
                   f"{t1024 / t:14.1f}")
-        # both are at machine precision when m = 1: compare to 1e-12
-        verdict = "yes" if ms.quality >= bf1024.quality - 1e-12 else "NO"
-        print(f"{'':22s} multi-start at least as good as N=1024 (to 1e-12): {verdict}; "
+        # refined runs stop at theta <= 1e-9 alpha: compare to 1e-9
+        verdict = "yes" if ms.quality >= bf1024.quality - 1e-9 else "NO"
+        print(f"{'':22s} multi-start at least as good as N=1024 (to 1e-9): {verdict}; "
               f"m difference {ms.quality - bf1024.quality:+.1e}; {t1024 / tms:.0f}x faster")
     print("   target: multi-start m >= brute force N=1024 and >= 10x faster")
+
+    exact_pen = pen(10.0, 1.0)
+    pens = {f"exact pen (H={exact_pen.harmonics})": exact_pen,
+            "EFD pen (H=32)": fcgrasp.Contour.from_points(exact_pen.sample(600), harmonics=32)}
+    d_max = 3.0
+    for name, c in pens.items():
+        print()
+        print(f"4. {name}, 10 x 1, maximal opening d_max = {d_max:g} (Fig. 6)")
+        print(f"{'run':40s} {'success':>8s} {'median us':>10s} {'p90 us':>9s} "
+              f"{'median iter':>12s}")
+        for label, cons in (("random start, unconstrained", ()),
+                            (f"random start, d_max = {d_max:g}", (MaxOpening(d_max),))):
+            r = time_to_fc(c, "lm", rng, n, cons)
+            print(f"{label:40s} {r['success']:8.1%} {r['median_us']:10.1f} {r['p90_us']:9.1f} "
+                  f"{r['median_iter']:12.0f}")
+        print(f"{'best grasp':40s} {'quality m':>10s} {'opening':>8s} {'time ms':>9s} "
+              f"{'BF1024 / this':>14s}")
+        free, tf = best_of(lambda: fcgrasp.synthesize(c, mu=MU), reps)
+        held, th = best_of(lambda: fcgrasp.synthesize(c, mu=MU, max_opening=d_max), reps)
+        b256, t256 = best_of(lambda: fcgrasp.brute_force(c, mu=MU, samples=256,
+                                                         max_opening=d_max), reps)
+        b1024, t1024 = best_of(lambda: fcgrasp.brute_force(c, mu=MU, samples=1024,
+                                                           max_opening=d_max), reps)
+        for label, g, t in (("multi-start, unconstrained", free, tf),
+                            (f"multi-start, d_max = {d_max:g}", held, th),
+                            (f"brute force N=256, opening < {d_max:g}", b256, t256),
+                            (f"brute force N=1024, opening < {d_max:g}", b1024, t1024)):
+            print(f"{label:40s} {g.quality:10.6f} {g.opening:8.4f} {t * 1e3:9.3f} "
+                  f"{t1024 / t:14.1f}")
 
 
 if __name__ == "__main__":

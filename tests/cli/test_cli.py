@@ -183,3 +183,53 @@ def test_console_script_is_installed():
     assert exe is not None, "the fcgrasp console script is not on PATH"
     r = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and r.stdout.startswith("fcgrasp ")
+
+
+@pytest.fixture
+def pen_npy(tmp_path):
+    from fcgrasp.shapes import pen
+
+    path = tmp_path / "pen.npy"
+    np.save(path, pen(10.0, 1.0).sample(600))
+    return path
+
+
+def test_synth_with_constraints_writes_their_report(pen_npy):
+    r = run("synth", pen_npy, "--max-opening", "3", "--prefer-center", "--avoid", "0.9:0.95",
+            "--min-opening", "0.5", "--gain", "max_opening=6", "--json", "-")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    _check_json(doc)
+    assert doc["opening"] < 3.0
+    assert [c["name"] for c in doc["constraints"]] == ["max_opening", "min_opening", "avoid",
+                                                       "center"]
+    assert all(c["holds"] for c in doc["constraints"])
+
+
+def test_no_grasp_within_the_constraints_exits_1_naming_it(pen_npy, tmp_path):
+    out = tmp_path / "g.json"
+    r = run("synth", pen_npy, "--max-opening", "0.3", "--json", out)
+    assert r.returncode == 1, r.stderr
+    doc = json.loads(out.read_text())
+    assert doc["force_closure"] is False
+    assert doc["status"] == "violated:max_opening"
+    assert doc["constraints"][0]["name"] == "max_opening"
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--max-opening", "0"], "max_opening: expected a positive number"),
+    (["--max-opening", "-1"], "max_opening: expected a positive number"),
+    (["--max-opening", "2", "--min-opening", "3"], "must be below max_opening"),
+    (["--opening-goal", "1"], "--opening-goal: needs --max-opening"),
+    (["--avoid", "0.2:1.5"], "avoid end: expected a fraction"),
+    (["--avoid", "0.5:0.49"], "covers the whole contour"),
+    (["--avoid", "0.5"], "expected F1:F2"),
+    (["--max-opening", "3", "--gain", "max_opening=0.5"], "breaks the priority order"),
+    (["--max-opening", "3", "--gain", "speed=2"], "--gain: unknown constraint 'speed'"),
+    (["--gain", "center=2"], "--gain: no center constraint was given"),
+])
+def test_bad_constraint_options_exit_2(pen_npy, args, needle):
+    r = run("synth", pen_npy, *args)
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], r.stderr

@@ -244,7 +244,7 @@ def _constraints(mask, ckind, cparam, cgain, s1, s2, x1, y1, t1x, t1y, k1, x2, y
 
 @numba.njit(cache=True)
 def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, traj,
-              ckind, cparam, cgain):
+              ckind, cparam, cgain, good):
     """Run one contact pair to a stop, under the hard constraints given.
 
     Parameters
@@ -273,6 +273,11 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
     ckind, cparam, cgain : ndarray of shape (k,), (k, 4), (k,)
         Hard constraints (see :mod:`fcgrasp.closure.constraints`); ``k = 0``
         for none.
+    good : float
+        Once ``max theta <= good`` (a grasp good enough), also stop as
+        converged when a step fails to halve ``V``: the convergence has become
+        linear (a degenerate grasp, or a fixed-step law) and going on to
+        ``target`` would only creep. Pass ``good = target`` to stop at ``target``.
 
     Returns
     -------
@@ -344,7 +349,6 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
             x2, y2, t2x, t2y, k2 = _frame_at_s(s2, curve)
             phi1, phi2, j11, j12, j21, j22, d = _pair_from_frames(x1, y1, t1x, t1y, k1,
                                                                   x2, y2, t2x, t2y, k2)
-            v = 0.5 * (phi1 * phi1 + phi2 * phi2)
             mask, violated, cu1, cu2 = _constraints(mask, ckind, cparam, cgain, s1, s2,
                                                     x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y,
                                                     k2, curve, law, cstep)
@@ -352,6 +356,13 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
             if d < min_d:
                 status = COLLAPSED
                 break
+            vn = 0.5 * (phi1 * phi1 + phi2 * phi2)
+            if mask == 0 and not violated and max(abs(phi1), abs(phi2)) <= good \
+                    and vn > 0.5 * v:
+                status = CONVERGED  # good enough, and only creeping on
+                v = vn
+                break
+            v = vn
             if max(abs(d1), abs(d2)) < stall_tol and (max(abs(phi1), abs(phi2)) > target
                                                        or violated):
                 status = STALLED
@@ -391,11 +402,16 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
             phi1, phi2, j11, j12, j21, j22, d = q1, q2, m11, m12, m21, m22, dn
             mask, violated, cu1, cu2 = tmask, tviol, tu1, tu2
             slow = v - vn < _SLOW * v
+            creep = vn > 0.5 * v
             v = vn
             nu = max(nu / 3.0, params[1])
             rejected_close = False
             _record(traj, it, s1, s2, phi1, phi2, mask)
-            if slow and max(abs(phi1), abs(phi2)) > target:
+            theta = max(abs(phi1), abs(phi2))
+            if creep and theta <= good:
+                status = CONVERGED  # good enough, and only creeping on
+                break
+            if slow and theta > target:
                 status = STALLED  # creeping into a local minimum
                 break
         else:
@@ -410,7 +426,7 @@ def _run_pair(s1, s2, curve, law, params, target, min_d, stall_tol, max_iter, tr
 
 @numba.njit(cache=True, parallel=True)
 def _run_batch(starts, curve, law, params, target, min_d, stall_tol, max_iter, ckind, cparam,
-               cgain):
+               cgain, good):
     """Run a batch of starts ``(B, 2)``; returns final ``s (B, 2)``, status, iterations.
 
     The starts are independent and run on all cores (``numba.prange``).
@@ -422,7 +438,8 @@ def _run_batch(starts, curve, law, params, target, min_d, stall_tol, max_iter, c
     empty = np.empty((0, 5))
     for i in numba.prange(n):
         a, b, st, it = _run_pair(starts[i, 0], starts[i, 1], curve, law, params, target,
-                                 min_d, stall_tol, max_iter, empty, ckind, cparam, cgain)
+                                 min_d, stall_tol, max_iter, empty, ckind, cparam, cgain,
+                                 good)
         final[i, 0] = a
         final[i, 1] = b
         status[i] = st

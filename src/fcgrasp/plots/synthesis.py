@@ -50,8 +50,10 @@ def plot_contour(contour, *, ax=None, n: int = 1024, **style):
 
 def _normals(ax, points, normals, length, colors=_COLORS):
     for p, n, c in zip(points, normals, colors):
-        ax.annotate("", xy=p + length * n, xytext=p,
+        tip = p + length * n
+        ax.annotate("", xy=tip, xytext=p, annotation_clip=False,
                     arrowprops={"arrowstyle": "->", "color": c, "lw": 1.5})
+        ax.update_datalim([tip])  # keep the arrow inside the view
 
 
 def _cones(ax, points, normals, alpha, length, colors=_COLORS):
@@ -88,7 +90,7 @@ def plot_contacts(grasp, *, ax=None, initial: bool = False, trajectories: bool =
     ax = _axes(ax)
     contour = grasp.contour
     plot_contour(contour, ax=ax)
-    size = 0.35 * contour.scale
+    size = 0.35 * min(contour.scale, float(np.ptp(contour.sample(256), axis=0).min()))
     if initial:
         f = contour.evaluate(grasp.start)
         ax.plot(f.points[:, 0], f.points[:, 1], "o", color="k", ms=5)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -22,11 +23,14 @@ DEFAULT_STARTS = 32
 DEFAULT_TARGET_QUALITY = 0.99
 #: Contacts closer than this (times ``R``) have collapsed together.
 MIN_OPENING = 1e-3
-#: ``refine`` runs until ``max theta <= REFINE_THETA * alpha``, a stall, or
-#: ``REFINE_ITER`` iterations past those the run needed to reach the target
-#: (near a degenerate grasp -- parallel flat faces -- convergence is linear).
-REFINE_THETA = 1e-12
-REFINE_ITER = 20
+#: With ``refine``, runs go on past the target quality until
+#: ``max theta <= REFINE_THETA * alpha``, or until a step fails to halve V
+#: (linear convergence: degenerate grasps, fixed-step laws).
+REFINE_THETA = 1e-9
+#: Qualities within this of the best tie (then preferences, then the opening decide).
+QUALITY_TOLERANCE = 1e-6
+#: ... and within this when soft preferences are given, so that they can act.
+PREFERENCE_TOLERANCE = 0.05
 #: Steps shorter than this (times ``R``) mean no more progress.
 STALL_STEP = {"lm": 1e-12, "gradient": 1e-9, "tanh": 1e-9}
 
@@ -149,6 +153,7 @@ class _Setup:
     code: int
     params: np.ndarray
     target: float
+    good: float
     min_d: float
     stall: float
     max_iter: int
@@ -173,7 +178,8 @@ def _setup(contour, mu, law, target_quality, max_iter, constraints=()) -> _Setup
     constraints = tuple(constraints)
     ckind, cparam, cgain = kernel_arrays(constraints, contour)
     return _Setup(alpha=alpha, law=law, code=code, params=params,
-                  target=alpha * (1.0 - float(target_quality)), min_d=MIN_OPENING * scale,
+                  target=alpha * (1.0 - float(target_quality)),
+                  good=alpha * (1.0 - float(target_quality)), min_d=MIN_OPENING * scale,
                   stall=STALL_STEP[law.name] * scale, max_iter=max_iter,
                   target_quality=float(target_quality), constraints=constraints,
                   hard=tuple(c for c in constraints if c.hard),
@@ -185,7 +191,8 @@ def _batch(contour, setup: _Setup, s0: np.ndarray) -> StartsResult:
     curve = contour.kernel_args
     final, status, iters = _run_batch(np.ascontiguousarray(s0, dtype=float), curve, setup.code,
                                       setup.params, setup.target, setup.min_d, setup.stall,
-                                      setup.max_iter, setup.ckind, setup.cparam, setup.cgain)
+                                      setup.max_iter, setup.ckind, setup.cparam, setup.cgain,
+                                      setup.good)
     state = _pair_states(final, curve)
     theta = np.abs(state[:, :2])
     theta_max = theta.max(axis=1)
@@ -246,11 +253,11 @@ def _soft_cost(contour, setup, s) -> np.ndarray:
     return cost
 
 
-def _pick(contour, setup, batch) -> int:
-    """The best grasp of a batch: quality up to the target, then preferences, then opening."""
+def _pick(contour, setup, batch, tolerance) -> int:
+    """The best grasp of a batch: quality (to ``tolerance``), then preferences, then opening."""
     ok = batch.force_closure
-    score = np.where(ok, np.minimum(batch.quality, setup.target_quality), -np.inf)
-    tied = np.nonzero(score >= score.max() - 1e-12)[0]
+    score = np.where(ok, batch.quality, -np.inf)
+    tied = np.nonzero(score >= score.max() - tolerance)[0]
     if setup.soft:
         cost = _soft_cost(contour, setup, batch.s[tied])
         near = cost <= cost.min() + 1e-9
@@ -300,7 +307,7 @@ def _blocking(contour, setup, fractions, batch) -> tuple[str, str]:
 def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
                target_quality: float = DEFAULT_TARGET_QUALITY,
                max_iter: int | None = None, refine: bool | None = None,
-               max_opening: float | None = None, opening_goal: float | None = None,
+               quality_tolerance: float | None = None, max_opening: float | None = None, opening_goal: float | None = None,
                min_opening: float | None = None, prefer_center: bool = False,
                prefer_flat: bool = False, avoid=None, constraints=None) -> Grasp:
     """Find two force-closure grasping points by control (Sections IV-V).
@@ -328,11 +335,15 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     max_iter : int, optional
         Iteration cap per start (default: the law's).
     refine : bool, optional
-        Continue the chosen run past ``target_quality`` until it stops
-        improving (a stall, machine precision, or 20 more iterations), so
-        that the reported grasp is the best of its basin;
-        its status is ``"converged"`` if it is past ``target_quality``.
-        Default: on for several starts, off for a single ``start``.
+        Run past ``target_quality`` while the errors keep converging fast
+        (until ``max theta <= 1e-9 alpha``, or a step that does not halve
+        ``V``), so that every run ends at the best grasp of its basin and
+        qualities compare; a run past ``target_quality`` is ``"converged"``. Default: on for several
+        starts, off for a single ``start`` (which then stops at the target).
+    quality_tolerance : float, optional
+        Grasps whose quality is within this of the best count as equally
+        good; among them the soft preferences, then the smaller opening,
+        decide. Default ``1e-6``, or ``0.05`` with soft preferences.
     max_opening : float, optional
         Hard limit ``d_max`` on ``|p1 - p2|`` (eq. (10)-(14)).
     opening_goal : float, optional
@@ -353,9 +364,8 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     -------
     Grasp
         For several starts: the best grasp -- force closure, every hard
-        constraint satisfied -- of highest quality, where qualities at or above
-        ``target_quality`` count as equal and, among them, the soft
-        preferences and then the smaller opening win. Runs whose contacts
+        constraint satisfied -- of highest quality (to ``quality_tolerance``;
+        then the soft preferences, then the smaller opening). Runs whose contacts
         collapsed are never reported as grasps. If no run gives a grasp, the
         run closest to one is returned with ``force_closure=False`` and the
         reason in ``status`` (``"no_force_closure"``, or ``"violated:NAME"``
@@ -378,22 +388,27 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
                              prefer_center=prefer_center, prefer_flat=prefer_flat, avoid=avoid)
     setup = _setup(contour, mu, law, target_quality, max_iter, cons)
     fractions = _start_fractions(start, starts)
-    batch = _batch(contour, setup, fractions * contour.length)
-    success = bool(batch.force_closure.any())
-    pick = _pick(contour, setup, batch) if success else _pick_failure(batch)
-
-    # re-run the chosen start, recording its trajectory (deterministic)
     if refine is None:
         refine = fractions.shape[0] > 1
-    target = REFINE_THETA * setup.alpha if refine and success else setup.target
+    if quality_tolerance is None:
+        quality_tolerance = PREFERENCE_TOLERANCE if setup.soft else QUALITY_TOLERANCE
+    elif isinstance(quality_tolerance, bool) or not isinstance(quality_tolerance, (int, float)) \
+            or not (0.0 <= quality_tolerance <= 1.0):
+        raise ValueError(f"quality_tolerance: expected a number in [0, 1], got "
+                         f"{quality_tolerance!r}")
+    run = setup
+    if refine:
+        run = dataclasses.replace(setup, target=REFINE_THETA * setup.alpha)
+    batch = _batch(contour, run, fractions * contour.length)
+    success = bool(batch.force_closure.any())
+    pick = _pick(contour, setup, batch, quality_tolerance) if success else _pick_failure(batch)
+
+    # re-run the chosen start, recording its trajectory (deterministic)
     curve = contour.kernel_args
-    budget = setup.max_iter
-    if refine and success:
-        budget = min(setup.max_iter, int(batch.iterations[pick]) + REFINE_ITER)
-    traj = np.empty((budget + 1, 5))
-    a, b, st, it = _run_pair(batch.start[pick, 0], batch.start[pick, 1], curve, setup.code,
-                             setup.params, target, setup.min_d, setup.stall, budget,
-                             traj, setup.ckind, setup.cparam, setup.cgain)
+    traj = np.empty((setup.max_iter + 1, 5))
+    a, b, st, it = _run_pair(batch.start[pick, 0], batch.start[pick, 1], curve, run.code,
+                             run.params, run.target, run.min_d, run.stall, run.max_iter,
+                             traj, run.ckind, run.cparam, run.cgain, run.good)
     s = np.array([a, b])
     frame = contour.evaluate(s)
     theta = np.abs(_pair_states(s[None, :], curve)[0, :2])

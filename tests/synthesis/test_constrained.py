@@ -1,0 +1,133 @@
+"""Synthesis under unilateral constraints (Section V), checked on the exact pen shapes."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fcgrasp import brute_force, synthesize
+from fcgrasp.shapes import pen
+from fcgrasp.synthesis import run_starts
+from common import ALPHA, MU, exact_theta, superellipse_normals, superellipse_residual
+
+EXPONENT = 4.0
+
+
+def _exact_check(points, length, width):
+    """Force closure of a pair on the exact superellipse, from its implicit equation."""
+    a, b = 0.5 * length, 0.5 * width
+    assert superellipse_residual(points, a, b, EXPONENT).max() < 1e-9
+    n = superellipse_normals(points, a, b, EXPONENT)
+    return np.max(exact_theta(points, n))
+
+
+def test_fig6_pen_with_and_without_the_opening_constraint():
+    c = pen(10.0, 1.0)
+    start = (0.02, 0.52)  # fingers near the two ends
+    free = synthesize(c, mu=MU, start=start)
+    assert free.force_closure
+    np.testing.assert_allclose(np.sort(free.points[:, 0]), [-5.0, 5.0], atol=1e-3)
+    assert _exact_check(free.points, 10, 1) <= ALPHA
+    held = synthesize(c, mu=MU, start=start, max_opening=3.0)
+    assert held.force_closure and held.opening <= 3.0
+    np.testing.assert_allclose(np.sort(held.points[:, 1]), [-0.5, 0.5], atol=1e-3)
+    assert np.abs(held.points[:, 0]).max() < 1.0  # across the width, not at an end
+    assert _exact_check(held.points, 10, 1) <= ALPHA
+    assert held.trajectory_active[0, 0] and not held.trajectory_active[-1, 0]
+    assert held.constraints[0] == {"name": "max_opening", "value": pytest.approx(held.opening),
+                                   "limit": 3.0, "holds": True}
+
+
+@pytest.mark.parametrize("length,d_max", [(4.0, 2.0), (6.0, 1.5), (10.0, 3.0), (10.0, 7.0)])
+def test_every_grasp_from_1000_starts_respects_d_max_on_the_exact_pen(length, d_max):
+    c = pen(length, 1.0)
+    starts = np.random.default_rng(int(length * 10 + d_max)).uniform(0, 1, (1000, 2))
+    starts = starts[np.abs(starts[:, 0] - starts[:, 1]) > 1e-6]
+    r = run_starts(c, mu=MU, starts=starts, max_opening=d_max)
+    ok = r.force_closure
+    assert ok.mean() > 0.5, f"only {ok.mean():.1%} of starts reached a grasp"
+    p = np.stack([c.point(r.s[ok, 0]), c.point(r.s[ok, 1])], axis=1)
+    assert np.all(np.linalg.norm(p[:, 0] - p[:, 1], axis=1) < d_max)
+    worst = max(_exact_check(pair, length, 1.0) for pair in p)
+    assert worst <= ALPHA
+    # the multi-start answer too
+    g = synthesize(c, mu=MU, max_opening=d_max)
+    assert g.force_closure and g.opening < d_max
+    assert _exact_check(g.points, length, 1.0) <= ALPHA
+
+
+@pytest.mark.parametrize("length", [4.0, 10.0])
+def test_d_max_below_the_narrowest_grasp_is_no_grasp_every_time(length):
+    c = pen(length, 1.0)
+    # the narrowest force-closure opening, by brute force over 1024 samples: rounded tips
+    # allow grasps across the taper a little narrower than the width
+    narrowest = None
+    for d in np.linspace(0.3, 1.0, 15):
+        if brute_force(c, mu=MU, samples=1024, max_opening=d).force_closure:
+            narrowest = d
+            break
+    assert narrowest is not None and narrowest < 1.0
+    d_max = 0.8 * narrowest
+    starts = np.random.default_rng(3).uniform(0, 1, (1000, 2))
+    starts = starts[np.abs(starts[:, 0] - starts[:, 1]) > 1e-6]
+    r = run_starts(c, mu=MU, starts=starts, max_opening=d_max)
+    assert not r.force_closure.any()
+    g = synthesize(c, mu=MU, max_opening=d_max)
+    assert not g.force_closure
+    assert g.status == "violated:max_opening"
+    assert "no force-closure grasp satisfies max_opening" in g.reason
+    assert g.opening < d_max  # what is returned is inside the constraint, but no grasp
+
+
+def test_min_opening_and_avoided_arcs_hold_on_every_grasp():
+    c = pen(6.0, 1.0)
+    starts = np.random.default_rng(5).uniform(0, 1, (300, 2))
+    r = run_starts(c, mu=MU, starts=starts, min_opening=2.0)
+    ok = r.force_closure
+    assert ok.any() and np.all(r.opening[ok] > 2.0)
+    g = synthesize(c, mu=MU, min_opening=2.0)
+    assert g.force_closure and g.opening > 2.0
+    np.testing.assert_allclose(np.sort(np.abs(g.points[:, 0])), [3.0, 3.0], atol=1e-3)
+    # keep out of the middle of both long sides: the grasp moves along them
+    arcs = [(0.2, 0.3), (0.7, 0.8)]
+    g = synthesize(c, mu=MU, avoid=arcs, max_opening=2.0)
+    assert g.force_closure
+    f = g.fractions
+    for a, b in arcs:
+        assert np.all((f < a) | (f >= b)), f
+    assert all(rep["holds"] for rep in g.constraints)
+    r = run_starts(c, mu=MU, starts=starts, avoid=arcs)
+    f = r.s[r.force_closure] / c.length
+    for a, b in arcs:
+        assert np.all((f < a) | (f >= b))
+
+
+def test_soft_preferences_rank_grasps_of_equal_quality():
+    c = pen(10.0, 1.0, center=(2.0, 1.0))
+    near = synthesize(c, mu=MU, max_opening=3.0, prefer_center=True)
+    assert near.force_closure
+    mid = near.points.mean(axis=0)
+    assert np.linalg.norm(mid - c.centroid) < 0.05
+    assert near.constraints[1]["name"] == "center" and near.constraints[1]["holds"]
+    # the preference picked, among the grasps found, the one nearest the centroid
+    r = run_starts(c, mu=MU, starts=32, max_opening=3.0)
+    ok = r.force_closure & (r.quality >= 0.99)
+    mids = 0.5 * (c.point(r.s[ok, 0]) + c.point(r.s[ok, 1]))
+    assert np.linalg.norm(mid - c.centroid) <= np.linalg.norm(mids - c.centroid, axis=1).min() + 1e-6
+    flat = synthesize(c, mu=MU, prefer_flat=True)
+    assert flat.force_closure
+    assert np.abs(flat.contour.curvature(flat.s)).max() < 0.05  # the flat sides, not the tips
+    tips = synthesize(c, mu=MU, min_opening=5.0)
+    assert np.abs(tips.contour.curvature(tips.s)).max() > np.abs(flat.contour.curvature(flat.s)).max()
+
+
+def test_to_dict_reports_every_constraint():
+    c = pen(6.0, 1.0)
+    d = synthesize(c, mu=MU, max_opening=2.0, min_opening=0.5, prefer_center=True,
+                   avoid=[(0.9, 0.95)]).to_dict()
+    names = [x["name"] for x in d["constraints"]]
+    assert names == ["max_opening", "min_opening", "avoid", "center"]
+    for x in d["constraints"]:
+        assert set(x) == {"name", "value", "limit", "holds"}
+        assert x["holds"] is True
+    assert math.isclose(d["constraints"][0]["value"], d["opening"], rel_tol=1e-9)
