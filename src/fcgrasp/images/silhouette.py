@@ -14,8 +14,8 @@ from scipy import ndimage
 from skimage import measure
 from skimage.filters import threshold_otsu
 
-__all__ = ["Outline", "read_image", "segment", "outline_from_mask", "outline_from_image",
-           "IMAGE_SUFFIXES"]
+__all__ = ["Outline", "read_image", "to_gray", "segment", "outline_from_mask",
+           "outline_from_array", "outline_from_image", "IMAGE_SUFFIXES"]
 
 #: File suffixes read as images.
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".tif", ".tiff", ".bmp")
@@ -79,16 +79,37 @@ def read_image(path) -> np.ndarray:
         img = np.asarray(iio.imread(data, index=0, extension=os.path.splitext(path)[1] or None))
     except Exception as exc:  # imageio raises many types for undecodable files
         raise ValueError(f"path: cannot read image {path!r} ({type(exc).__name__})") from None
+    return to_gray(img, "path")
+
+
+def to_gray(image, name: str = "image") -> np.ndarray:
+    """An image array as float gray levels in ``[0, 1]``.
+
+    Parameters
+    ----------
+    image : array_like of shape (rows, cols), (rows, cols, 1), (rows, cols, 3) or (rows, cols, 4)
+        Gray, RGB or RGBA (alpha is ignored), any numeric type.
+    name : str
+        Argument name used in error messages.
+
+    Returns
+    -------
+    ndarray of shape (rows, cols)
+    """
+    img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4):
         rgb = img[..., :3].astype(float)
         img = rgb @ np.array([0.2126, 0.7152, 0.0722])
     elif img.ndim == 3 and img.shape[2] == 1:
         img = img[..., 0]
     if img.ndim != 2 or min(img.shape) < 3:
-        raise ValueError(f"path: expected a 2-D image, got shape {img.shape}")
-    img = img.astype(float)
-    if not np.all(np.isfinite(img)):
-        raise ValueError("path: the image contains NaN or infinite values")
+        raise ValueError(f"{name}: expected a 2-D image, got shape {img.shape}")
+    try:
+        img = img.astype(float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a numeric image") from None
+    if not np.isfinite(img).all():
+        raise ValueError(f"{name}: the image contains NaN or infinite values")
     lo, hi = float(img.min()), float(img.max())
     return (img - lo) / (hi - lo) if hi > lo else np.zeros_like(img)
 
@@ -163,6 +184,22 @@ def outline_from_mask(mask: np.ndarray) -> Outline:
     xy = np.ascontiguousarray(rc[:, ::-1])  # (row, col) -> (x, y)
     return Outline(points=xy, tolerance=PIXEL_TOLERANCE, n_objects=max(n_objects, 1),
                    image_shape=tuple(mask.shape), mask=obj)
+
+
+def outline_from_array(image) -> Outline:
+    """The outline of the largest object in an image array.
+
+    Parameters
+    ----------
+    image : array_like of shape (rows, cols) or (rows, cols, 3|4)
+        A silhouette or an object on a plain background.
+
+    Returns
+    -------
+    Outline
+        ``x`` = column, ``y`` = row.
+    """
+    return outline_from_mask(segment(to_gray(image)))
 
 
 def outline_from_image(path) -> Outline:
