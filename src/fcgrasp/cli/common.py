@@ -14,7 +14,7 @@ import os
 import sys
 
 __all__ = ["UsageError", "EXIT_GRASP", "EXIT_NO_GRASP", "EXIT_USAGE", "fractions", "positive_int",
-           "number", "arc", "gain", "write_json", "check_output", "add_law_options"]
+           "number", "arc", "gain", "roi", "write_json", "check_output", "add_law_options"]
 
 EXIT_GRASP = 0
 EXIT_NO_GRASP = 1
@@ -64,6 +64,17 @@ def arc(text: str):
         return float(parts[0]), float(parts[1])
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected two fractions F1:F2, got {text!r}") from None
+
+
+def roi(text: str):
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X0,Y0,X1,Y1, got {text!r}") from None
+    if len(values) != 4:
+        raise argparse.ArgumentTypeError(f"expected X0,Y0,X1,Y1, got {text!r}")
+    return values
 
 
 def gain(text: str):

@@ -6,7 +6,7 @@ import math
 import os
 
 from .common import (EXIT_GRASP, EXIT_NO_GRASP, UsageError, add_law_options, arc, check_output,
-                     fractions, gain, number, positive_int, write_json)
+                     fractions, gain, number, positive_int, roi, write_json)
 
 __all__ = ["register", "run_synth", "run_demo", "summary", "constraints_from_args"]
 
@@ -23,6 +23,13 @@ def register(sub, _options=None) -> None:
                        help=f"number of spread starts (default {DEFAULT_STARTS})")
     synth.add_argument("--harmonics", type=positive_int, metavar="H",
                        help="EFD harmonics (default: chosen from the fit)")
+    img = synth.add_argument_group("image inputs")
+    img.add_argument("--roi", type=roi, metavar="X0,Y0,X1,Y1",
+                     help="search the object in this region only (pixels)")
+    img.add_argument("--depth", metavar="FILE",
+                     help="depth image of the same size: what stands above the table plane")
+    img.add_argument("--scale", type=number, metavar="MM_PER_PX",
+                     help="also report lengths in millimetres")
     add_constraint_options(synth)
     add_law_options(synth)
     synth.set_defaults(handler=run_synth)
@@ -76,34 +83,72 @@ def summary(grasp, title: str) -> str:
     return "\n".join(lines)
 
 
-def _report(grasp, args, title: str) -> int:
-    if args.json:
-        write_json(args.json, grasp.to_dict())
-    if args.plot:
-        from ..plots import plot_synthesis, save_figure
+def image_report(traced, grasp, scale=None) -> dict:
+    """The JSON fields of an image input: objects found, segmentation, millimetres."""
+    rows, cols = traced.image_shape
+    out = {"image": {"width": int(cols), "height": int(rows), "n_objects": int(traced.n_objects),
+                     "segmentation": traced.method,
+                     "fit_rms_px": float(grasp.contour.fit_residual or 0.0)}}
+    if scale is not None:
+        out["scale_mm_per_px"] = float(scale)
+        out["opening_mm"] = grasp.opening * scale
+        out["contour_length_mm"] = grasp.contour.length * scale
+    return out
 
-        save_figure(plot_synthesis(grasp), args.plot)
+
+def _report(grasp, args, title: str, traced=None) -> int:
+    payload = grasp.to_dict()
+    scale = getattr(args, "scale", None)
+    if traced is not None:
+        payload.update(image_report(traced, grasp, scale))
+    elif scale is not None:
+        payload["scale_mm_per_px"] = float(scale)
+        payload["opening_mm"] = grasp.opening * scale
+    if args.json:
+        write_json(args.json, payload)
+    if args.plot:
+        from ..plots import plot_overlay, plot_synthesis, save_figure
+
+        if traced is not None:
+            from matplotlib.figure import Figure
+
+            from ..images.pipeline import read_color_image
+
+            fig = Figure(figsize=(9, 7), layout="constrained")
+            plot_overlay(read_color_image(args.input), grasp, outline=traced.outline,
+                         ax=fig.subplots())
+        else:
+            fig = plot_synthesis(grasp)
+        save_figure(fig, args.plot)
     if args.json != "-":
         print(summary(grasp, title))
+        if traced is not None:
+            print(f"  image: {traced.n_objects} object(s) found, segmentation {traced.method}, "
+                  f"fit RMS {grasp.contour.fit_residual:.2f} px")
+        if scale is not None:
+            print(f"  opening = {grasp.opening * scale:.4g} mm at {scale:g} mm/px")
         if args.plot:
             print(f"  figure: {args.plot}")
     return EXIT_GRASP if grasp.force_closure else EXIT_NO_GRASP
 
 
 def run_synth(args) -> int:
-    from ..io.inputs import load_contour
+    from ..io.inputs import load_input
     from ..synthesis import synthesize
 
     check_output(args.json, "--json")
     check_output(args.plot, "--plot")
     if args.start is not None and args.starts is not None:
         raise UsageError("--start: give either --start or --starts, not both")
+    if args.scale is not None and args.scale <= 0:
+        raise UsageError(f"--scale: expected a positive number of mm per pixel, got {args.scale:g}")
     constraints = constraints_from_args(args)
-    contour = load_contour(args.input, harmonics=args.harmonics)
+    contour, traced = load_input(args.input, harmonics=args.harmonics, depth=args.depth,
+                                 roi=args.roi)
     grasp = synthesize(contour, mu=args.mu, start=args.start, starts=args.starts,
                        law=args.law, target_quality=args.target_quality,
                        max_iter=args.max_iter, constraints=constraints)
-    return _report(grasp, args, os.path.basename(args.input))
+    return _report(grasp, args, os.path.basename(args.input), traced)
 
 
 def constraints_from_args(args) -> list:

@@ -196,21 +196,21 @@ class Contour:
         Parameters
         ----------
         path : str or path-like
-            A binary silhouette or a plain-background image.
+            A binary silhouette or a photo of an object on a plain background
+            (see :func:`fcgrasp.images.pipeline.contour_from_image` for depth
+            and a region of interest).
         harmonics : int, optional
-            As in :meth:`from_points`; by default chosen for a fit within
-            half a pixel.
+            As in :meth:`from_points`; by default chosen against the traced
+            outline's noise.
 
         Returns
         -------
         Contour
             In pixel coordinates, ``x`` = column and ``y`` = row.
         """
-        from ..images import outline_from_image
+        from ..images.pipeline import contour_from_image
 
-        outline = outline_from_image(path)
-        return cls.from_points(outline.points, harmonics=harmonics,
-                               tolerance=outline.tolerance)
+        return contour_from_image(path, harmonics=harmonics).contour
 
     # ------------------------------------------------------------- properties
     @property

@@ -173,12 +173,15 @@ def outline_from_mask(mask: np.ndarray) -> Outline:
     sizes = np.bincount(labels.ravel())[1:]
     largest = int(np.argmax(sizes)) + 1
     n_objects = int(np.sum(sizes >= max(16, 0.01 * sizes.max())))
-    obj = ndimage.binary_fill_holes(labels == largest)
-    padded = np.pad(obj.astype(float), 1)
+    box = ndimage.find_objects((labels == largest).astype(np.int8))[0]  # trace its box only
+    crop = ndimage.binary_fill_holes(labels[box] == largest)
+    obj = np.zeros_like(mask)
+    obj[box] = crop
+    padded = np.pad(crop.astype(float), 1)
     contours = measure.find_contours(padded, 0.5)
     if not contours:
         raise ValueError("path: no object outline found in the image")
-    rc = max(contours, key=len) - 1.0
+    rc = max(contours, key=len) - 1.0 + np.array([box[0].start, box[1].start])
     if np.allclose(rc[0], rc[-1]):
         rc = rc[:-1]
     xy = np.ascontiguousarray(rc[:, ::-1])  # (row, col) -> (x, y)

@@ -9,7 +9,7 @@ import numpy as np
 from ..geometry.contour import Contour
 from ..images.silhouette import IMAGE_SUFFIXES
 
-__all__ = ["CONTOUR_SUFFIXES", "read_points", "load_contour"]
+__all__ = ["CONTOUR_SUFFIXES", "read_points", "load_contour", "load_input"]
 
 #: File suffixes read as contour files.
 CONTOUR_SUFFIXES = (".csv", ".txt", ".npy")
@@ -95,3 +95,37 @@ def load_contour(path, *, harmonics: int | None = None) -> Contour:
     except ValueError as exc:
         msg = str(exc)
         raise ValueError("input: " + msg[4:] if msg.startswith("xy: ") else msg) from None
+
+
+def load_input(path, *, harmonics: int | None = None, depth=None, roi=None):
+    """A contour from a contour file or an image, with the image's tracing if any.
+
+    Parameters
+    ----------
+    path : str or path-like
+    harmonics : int, optional
+    depth : str or path-like, optional
+        A depth image of the same size (images only).
+    roi : (x0, y0, x1, y1), optional
+        Region of interest in pixels (images only).
+
+    Returns
+    -------
+    contour : Contour
+    traced : ImageContour or None
+        For an image: the outline, objects found, segmentation cue, mask.
+    """
+    from ..images.pipeline import contour_from_image
+
+    path = os.fspath(path)
+    suffix = os.path.splitext(path)[1].lower()
+    if suffix in IMAGE_SUFFIXES:
+        if not os.path.isfile(path):
+            raise ValueError(f"input: no such file {path!r}")
+        if depth is not None and not os.path.isfile(os.fspath(depth)):
+            raise ValueError(f"depth: no such file {os.fspath(depth)!r}")
+        traced = contour_from_image(path, depth=depth, roi=roi, harmonics=harmonics)
+        return traced.contour, traced
+    if depth is not None or roi is not None:
+        raise ValueError("depth: --depth and --roi apply to image inputs only")
+    return load_contour(path, harmonics=harmonics), None

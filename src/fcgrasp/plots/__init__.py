@@ -1,8 +1,10 @@
 """Figures (matplotlib), kept apart from computation."""
 
+from .overlay import plot_overlay
 from .synthesis import plot_contacts, plot_contour, plot_errors, plot_synthesis
 
-__all__ = ["plot_contacts", "plot_contour", "plot_errors", "plot_synthesis", "save_figure"]
+__all__ = ["plot_contacts", "plot_contour", "plot_errors", "plot_synthesis", "plot_overlay",
+           "save_figure"]
 
 
 def save_figure(figure, path, *, dpi: int = 120) -> None:

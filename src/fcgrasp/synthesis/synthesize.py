@@ -31,6 +31,9 @@ REFINE_THETA = 1e-9
 QUALITY_TOLERANCE = 1e-6
 #: ... and within this when soft preferences are given, so that they can act.
 PREFERENCE_TOLERANCE = 0.05
+#: Soft costs (dimensionless V of the preferences) within this of the best tie:
+#: 0.005 is a midpoint 0.1 R farther from the centroid, or |kappa| R 0.1 larger.
+SOFT_TOLERANCE = 0.005
 #: Steps shorter than this (times ``R``) mean no more progress.
 STALL_STEP = {"lm": 1e-12, "gradient": 1e-9, "tanh": 1e-9}
 
@@ -260,7 +263,7 @@ def _pick(contour, setup, batch, tolerance) -> int:
     tied = np.nonzero(score >= score.max() - tolerance)[0]
     if setup.soft:
         cost = _soft_cost(contour, setup, batch.s[tied])
-        near = cost <= cost.min() + 1e-9
+        near = cost <= cost.min() + SOFT_TOLERANCE
         tied = tied[near]
     return int(tied[np.argmin(batch.opening[tied])])
 

@@ -1,0 +1,314 @@
+"""One object on a plain background: photos from a camera over a table.
+
+Two cues, each optional, combined:
+
+* **colour** -- on white paper an object is darker or more coloured than the
+  paper: the channel ``max(1 - value, saturation)`` (HSV) is thresholded
+  (Otsu) to find the paper (the largest bright, unsaturated region, holes
+  filled), which removes a dark floor or a wall around it; inside the paper,
+  the channel is compared with the paper's own smooth shading (a robust
+  quadratic fit), so that thin and pale objects show (soft shadows do too);
+* **depth** -- a depth image of the same size: the table plane is fitted
+  robustly (RANSAC, then least squares on the inliers) to the *inverse* depth,
+  which is affine in the pixel coordinates for a plane seen by a pinhole
+  camera, and what stands above it by more than a few noise levels is object.
+  This is what separates a white box on white paper.
+
+Binary silhouettes (two grey levels, either polarity) go straight through
+:func:`fcgrasp.images.silhouette.segment`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from skimage.filters import threshold_otsu
+
+from .silhouette import segment, to_gray
+
+__all__ = ["Segmentation", "segment_photo", "table_height", "read_depth", "parse_roi"]
+
+#: Smallest object accepted, as a fraction of the image (or ROI) area.
+MIN_OBJECT_FRACTION = 2e-4
+
+
+@dataclass(frozen=True)
+class Segmentation:
+    """The object mask of a photo and how it was found.
+
+    Attributes
+    ----------
+    mask : ndarray of bool, shape (rows, cols)
+        The largest object, holes filled (full image size).
+    n_objects : int
+        Separate objects found (the largest is ``mask``).
+    method : str
+        ``"silhouette"``, ``"colour"``, ``"depth"`` or ``"colour+depth"``.
+    """
+
+    mask: np.ndarray
+    n_objects: int
+    method: str
+
+
+def parse_roi(roi, shape) -> tuple[slice, slice]:
+    """Validate a region of interest ``(x0, y0, x1, y1)`` in pixels; returns (rows, cols) slices.
+
+    Raises
+    ------
+    ValueError
+        If it is not four numbers, is empty, or lies outside the image.
+    """
+    try:
+        x0, y0, x1, y1 = (int(round(float(v))) for v in roi)
+    except (TypeError, ValueError):
+        raise ValueError(f"roi: expected X0,Y0,X1,Y1, got {roi!r}") from None
+    rows, cols = shape[:2]
+    if not (0 <= x0 < x1 <= cols and 0 <= y0 < y1 <= rows):
+        raise ValueError(f"roi: ({x0}, {y0}, {x1}, {y1}) is empty or outside the image "
+                         f"(x in [0, {cols}], y in [0, {rows}])")
+    if x1 - x0 < 8 or y1 - y0 < 8:
+        raise ValueError(f"roi: ({x0}, {y0}, {x1}, {y1}) is smaller than 8 x 8 pixels")
+    return slice(y0, y1), slice(x0, x1)
+
+
+def read_depth(path, shape) -> np.ndarray:
+    """Read a depth image (e.g. the Cornell ``.tiff``) of the given ``(rows, cols)``.
+
+    Raises
+    ------
+    ValueError
+        If it cannot be read, is not 2-D, or its size differs from the photo's.
+    """
+    import imageio.v3 as iio
+    import os
+
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read()
+        depth = np.asarray(iio.imread(data, index=0, extension=os.path.splitext(path)[1] or None),
+                           dtype=float)
+    except Exception as exc:
+        raise ValueError(f"depth: cannot read {path!r} ({type(exc).__name__})") from None
+    if depth.ndim == 3 and depth.shape[2] == 1:
+        depth = depth[..., 0]
+    if depth.ndim != 2:
+        raise ValueError(f"depth: expected a 2-D depth image, got shape {depth.shape}")
+    if depth.shape != tuple(shape[:2]):
+        raise ValueError(f"depth: size {depth.shape[1]}x{depth.shape[0]} differs from the "
+                         f"photo's {shape[1]}x{shape[0]}")
+    return depth
+
+
+def table_height(depth: np.ndarray, *, rng_seed: int = 0, iterations: int = 200):
+    """Height above the dominant plane, in units of the plane fit's noise.
+
+    Parameters
+    ----------
+    depth : ndarray of shape (rows, cols)
+        Depth (distance from the camera); non-finite or non-positive pixels are
+        ignored.
+
+    Returns
+    -------
+    height : ndarray of shape (rows, cols)
+        ``(1/depth - plane) / noise``: positive towards the camera; NaN where
+        the depth is invalid.
+    inliers : float
+        Fraction of valid pixels on the plane.
+
+    Notes
+    -----
+    RANSAC on a subsample (three pixels a hypothesis, the plane with most
+    pixels within the tolerance), then least squares on its inliers; the
+    noise is the inliers' MAD.
+    """
+    rows, cols = depth.shape
+    valid = np.isfinite(depth) & (depth > 0)
+    if valid.sum() < 100:
+        raise ValueError("depth: fewer than 100 valid pixels")
+    inv = np.full(depth.shape, np.nan)
+    inv[valid] = 1.0 / depth[valid]
+    yy, xx = np.nonzero(valid)
+    z = inv[valid]
+    rng = np.random.default_rng(rng_seed)
+    sub = rng.choice(z.size, size=min(z.size, 4000), replace=False)
+    A = np.column_stack([xx[sub], yy[sub], np.ones(sub.size)]).astype(float)
+    zs = z[sub]
+    tol = 1.4826 * np.median(np.abs(np.diff(np.sort(zs)))) * 50 + 1e-12
+    best, best_n = None, -1
+    for _ in range(iterations):
+        idx = rng.choice(sub.size, 3, replace=False)
+        try:
+            coef = np.linalg.solve(A[idx], zs[idx])
+        except np.linalg.LinAlgError:
+            continue
+        n = int(np.sum(np.abs(A @ coef - zs) < tol))
+        if n > best_n:
+            best, best_n = coef, n
+    # refine: least squares on the inliers, twice, with a MAD-based tolerance
+    coef = best
+    for _ in range(2):
+        r = A @ coef - zs
+        mad = 1.4826 * np.median(np.abs(r - np.median(r)))
+        keep = np.abs(r) < max(3.0 * mad, 1e-12)
+        coef = np.linalg.lstsq(A[keep], zs[keep], rcond=None)[0]
+    r = A @ coef - zs
+    inl = np.abs(r) < 3.0 * (1.4826 * np.median(np.abs(r)) + 1e-15)
+    noise = 1.4826 * np.median(np.abs(r[inl])) + 1e-15
+    plane = coef[0] * np.arange(cols)[None, :] + coef[1] * np.arange(rows)[:, None] + coef[2]
+    return (inv - plane) / noise, float(inl.mean())
+
+
+def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
+    """The largest background region (paper), holes filled; None if it is small."""
+    paper = objectness <= thr
+    labels, n = ndimage.label(paper)
+    if n == 0:
+        return None
+    sizes = np.bincount(labels.ravel())[1:]
+    big = labels == (int(np.argmax(sizes)) + 1)
+    if big.mean() < 0.2:
+        return None
+    return ndimage.binary_fill_holes(big)
+
+
+def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000, seed: int = 0):
+    """``obj`` minus a quadratic surface fitted robustly over ``region``, and its noise.
+
+    The paper's lighting makes a smooth gradient in any colour channel; a thin
+    or pale object is only visible against it once it is removed.
+    """
+    rows, cols = obj.shape
+    yy, xx = np.nonzero(region)
+    rng = np.random.default_rng(seed)
+    pick = rng.choice(yy.size, size=min(samples, yy.size), replace=False)
+    x = xx[pick] / cols - 0.5
+    y = yy[pick] / rows - 0.5
+    basis = np.column_stack([np.ones_like(x), x, y, x * x, x * y, y * y])
+    z = obj[yy[pick], xx[pick]]
+    keep = np.ones(z.size, dtype=bool)
+    for _ in range(3):  # trimmed least squares: the object is an outlier
+        coef = np.linalg.lstsq(basis[keep], z[keep], rcond=None)[0]
+        r = z - basis @ coef
+        mad = 1.4826 * np.median(np.abs(r[keep] - np.median(r[keep]))) + 1e-12
+        keep = np.abs(r) < 2.5 * mad
+    gx = np.arange(cols) / cols - 0.5
+    gy = (np.arange(rows) / rows - 0.5)[:, None]
+    surface = (coef[0] + coef[1] * gx + coef[2] * gy + coef[3] * gx * gx + coef[4] * gx * gy
+               + coef[5] * gy * gy)
+    return obj - surface, mad
+
+
+def _components(mask: np.ndarray, min_size: int):
+    labels, n = ndimage.label(mask)
+    if n == 0:
+        return labels, np.zeros(0, dtype=int)
+    sizes = np.bincount(labels.ravel())[1:]
+    return labels, sizes
+
+
+def segment_photo(image, *, depth=None, roi=None, height_threshold: float = 8.0,
+                  colour_threshold: float = 6.0, colour_floor: float = 0.05) -> Segmentation:
+    """Segment the largest object of a photo (plain background), optionally with depth.
+
+    Parameters
+    ----------
+    image : array_like of shape (rows, cols) or (rows, cols, 3|4)
+    depth : ndarray of shape (rows, cols), optional
+        Depth image of the same size (see :func:`table_height`).
+    roi : (x0, y0, x1, y1), optional
+        Only this region is searched (pixels, x = column, y = row).
+    height_threshold : float
+        Depth cue: what stands above the table plane by more than this many
+        noise levels is object.
+    colour_threshold : float
+        Colour cue on paper: what differs from the paper's shading by more than
+        this many noise levels is object.
+    colour_floor : float
+        ... and by at least this much.
+
+    Returns
+    -------
+    Segmentation
+
+    Raises
+    ------
+    ValueError
+        If no object is found, or the whole image (region) is one object.
+    """
+    img = np.asarray(image)
+    if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype == np.uint8:
+        gray = img[..., :3].mean(axis=2, dtype=np.float32)  # only to tell binary images
+    else:
+        gray = to_gray(img, "image")
+    rows, cols = gray.shape
+    rs, cs = (slice(0, rows), slice(0, cols)) if roi is None else parse_roi(roi, gray.shape)
+    if depth is not None:
+        depth = np.asarray(depth, dtype=float)
+        if depth.shape != gray.shape:
+            raise ValueError(f"depth: size {depth.shape[1]}x{depth.shape[0]} differs from the "
+                             f"photo's {cols}x{rows}")
+    sub_gray = gray[rs, cs]
+    full = np.zeros(gray.shape, dtype=bool)
+    lo, hi = float(sub_gray.min()), float(sub_gray.max())
+    binary = not np.any((sub_gray != lo) & (sub_gray != hi))
+    if depth is None and binary:
+        mask = segment(sub_gray)
+        method = "silhouette"
+    else:
+        masks = []
+        methods = []
+        if img.ndim == 3 and img.shape[2] >= 3:
+            rgb = img[rs, cs, :3]
+            top = float(rgb.max()) or 1.0
+            value = rgb.max(axis=2).astype(np.float32)
+            low = rgb.min(axis=2).astype(np.float32)
+            # HSV value and saturation, without the hue
+            sat = np.where(value > 0, (value - low) / np.maximum(value, 1e-12), 0.0)
+            obj = np.maximum(1.0 - value / top, sat).astype(float)
+        else:
+            g = sub_gray
+            # the object is the minority that differs from the border's level
+            border = np.concatenate([g[0], g[-1], g[:, 0], g[:, -1]])
+            obj = np.abs(g - np.median(border))
+        if float(obj.max()) > float(obj.min()):
+            thr = threshold_otsu(obj)
+            colour = obj > thr
+            paper = _paper_region(img, obj, thr)
+            if paper is not None:
+                # inside the paper: the object against the paper's smooth shading
+                resid, noise = _deshade(obj, paper)
+                colour = paper & (resid > max(colour_threshold * noise, colour_floor))
+            masks.append(colour)
+            methods.append("colour")
+        if depth is not None:
+            h, _ = table_height(depth)
+            above = np.nan_to_num(h[rs, cs], nan=0.0) > height_threshold
+            above = ndimage.binary_opening(above, iterations=2)
+            masks.append(above)
+            methods.append("depth")
+        if not masks:
+            raise ValueError("image: no object found (the image is uniform)")
+        mask = np.logical_or.reduce(masks)
+        mask = ndimage.binary_opening(mask, iterations=1)
+        method = "+".join(methods)
+    if not mask.any():
+        raise ValueError("image: no object found")
+    if mask.all():
+        raise ValueError("image: the whole image is one object (no background)")
+    labels, sizes = _components(mask, 0)
+    min_size = max(16, int(MIN_OBJECT_FRACTION * mask.size))
+    if sizes.size == 0 or sizes.max() < min_size:
+        raise ValueError("image: no object found (nothing larger than "
+                         f"{min_size} pixels)")
+    largest = labels == (int(np.argmax(sizes)) + 1)
+    n_objects = int(np.sum(sizes >= max(min_size, 0.05 * sizes.max())))
+    box = ndimage.find_objects(largest.astype(np.int8))[0]
+    filled = np.zeros_like(largest)
+    filled[box] = ndimage.binary_fill_holes(largest[box])
+    full[rs, cs] = filled
+    return Segmentation(mask=full, n_objects=n_objects, method=method)

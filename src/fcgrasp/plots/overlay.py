@@ -1,0 +1,58 @@
+"""A grasp drawn over the photo or silhouette it was found on."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .synthesis import _COLORS, _cones, _normals
+
+__all__ = ["plot_overlay"]
+
+
+def plot_overlay(image, grasp, *, outline=None, ax=None, title: str | None = None):
+    """Draw the image, the traced outline, the fitted curve and the grasp.
+
+    Parameters
+    ----------
+    image : ndarray of shape (rows, cols) or (rows, cols, 3|4)
+    grasp : Grasp
+        Found on a contour in the image's pixel coordinates (x = col, y = row).
+    outline : ndarray of shape (N, 2), optional
+        The traced outline (marching squares), drawn thin.
+    ax : matplotlib Axes, optional
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        ax = Figure(figsize=(8, 6), layout="constrained").subplots()
+    img = np.asarray(image)
+    ax.imshow(img, cmap="gray" if img.ndim == 2 else None)
+    if outline is not None:
+        q = np.vstack([outline, outline[:1]])
+        ax.plot(q[:, 0], q[:, 1], "-", color="yellow", lw=0.8, label="traced outline")
+    c = grasp.contour
+    pts = c.sample(1024)
+    pts = np.vstack([pts, pts[:1]])
+    ax.plot(pts[:, 0], pts[:, 1], "-", color="cyan", lw=1.2,
+            label=f"EFD fit, {c.harmonics} harmonics")
+    size = 0.35 * min(c.scale, float(np.ptp(pts, axis=0).min()))
+    if grasp.force_closure:
+        _cones(ax, grasp.points, grasp.normals, grasp.alpha, 1.2 * size)
+    _normals(ax, grasp.points, grasp.normals, size)
+    ax.plot(grasp.points[:, 0], grasp.points[:, 1], "-", color="white", lw=1)
+    for p, col in zip(grasp.points, _COLORS):
+        ax.plot(p[0], p[1], "o", color=col, ms=6, mec="white")
+    label = "force closure" if grasp.force_closure else f"no force closure ({grasp.status})"
+    ax.set_title(title or f"{label}, m = {grasp.quality:.2f}, opening {grasp.opening:.1f} px, "
+                 f"theta = {math.degrees(grasp.theta.max()):.1f} deg")
+    ax.legend(loc="lower right", fontsize="small")
+    ax.set_xlim(0, img.shape[1])
+    ax.set_ylim(img.shape[0], 0)
+    return ax
