@@ -1,0 +1,214 @@
+"""Photos: segmentation on a shaded, noisy paper background, depth, ROI, the pipeline."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from fcgrasp import synthesize
+from fcgrasp.images.photo import parse_roi, segment_photo, table_height
+from fcgrasp.images.pipeline import contour_from_array, contour_from_image
+from common import ALPHA, MU, SHARED_DATA, exact_theta
+
+ROWS, COLS = 240, 320
+
+
+def _photo(mask, *, colour=(40, 40, 45), seed=0, floor=True):
+    """A camera-like photo: white paper with a shading gradient and noise, a dark floor
+    at the border, the object (``mask``) in ``colour``."""
+    rng = np.random.default_rng(seed)
+    yy, xx = np.mgrid[:ROWS, :COLS]
+    shade = 235 - 25 * (xx / COLS) - 15 * (yy / ROWS)  # lighting gradient
+    img = np.repeat(shade[..., None], 3, axis=2) + rng.normal(0, 3, (ROWS, COLS, 3))
+    img[..., 2] += 5  # paper slightly bluish
+    if floor:
+        border = (xx < 15) | (xx > COLS - 15) | (yy > ROWS - 12)
+        img[border] = (70, 60, 50) + rng.normal(0, 5, (border.sum(), 3))
+    img[mask] = np.asarray(colour) + rng.normal(0, 4, (mask.sum(), 3))
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
+def _ellipse_mask(cx=160, cy=120, a=60, b=25, angle=0.4):
+    yy, xx = np.mgrid[:ROWS, :COLS]
+    x, y = xx - cx, yy - cy
+    c, s = np.cos(angle), np.sin(angle)
+    u, v = c * x + s * y, -s * x + c * y
+    return (u / a) ** 2 + (v / b) ** 2 <= 1
+
+
+def _exact_theta_on_ellipse(points, cx, cy, a, b, angle):
+    """theta of a grasp on the exact ellipse of the drawing (normals from its equation)."""
+    c, s = np.cos(angle), np.sin(angle)
+    rot = np.array([[c, s], [-s, c]])
+    local = (points - [cx, cy]) @ rot.T
+    t = np.arctan2(local[:, 1] / b, local[:, 0] / a)
+    on = np.column_stack([a * np.cos(t), b * np.sin(t)])
+    grad = on / [a * a, b * b]
+    n_local = -grad / np.linalg.norm(grad, axis=1)[:, None]
+    world = on @ rot + [cx, cy]
+    return exact_theta(world, n_local @ rot), np.linalg.norm(world - points, axis=1)
+
+
+@pytest.mark.parametrize("colour", [(40, 40, 45), (200, 40, 40), (60, 150, 60)],
+                         ids=["dark", "red", "green"])
+def test_object_on_shaded_paper_with_a_dark_floor(colour):
+    mask = _ellipse_mask()
+    seg = segment_photo(_photo(mask, colour=colour))
+    assert seg.method == "colour" and seg.n_objects == 1
+    inter = (seg.mask & mask).sum()
+    assert inter / (seg.mask | mask).sum() > 0.95  # IoU with the drawn object
+
+
+def test_pipeline_grasp_holds_on_the_exact_drawn_shape():
+    cx, cy, a, b, angle = 160, 120, 60.5, 25.5, 0.4  # pixel edges: half a pixel out
+    traced = contour_from_array(_photo(_ellipse_mask(cx, cy, 60, 25, angle)))
+    g = synthesize(traced.contour, mu=MU)
+    assert g.force_closure
+    theta, off = _exact_theta_on_ellipse(g.points, cx, cy, a, b, angle)
+    assert off.max() < 1.5  # the contacts are on the drawn outline (pixels)
+    assert theta.max() <= ALPHA
+    # the noise-aware choice keeps few harmonics on a round object
+    assert traced.contour.harmonics <= 16
+    assert traced.tolerance >= 0.3
+
+
+def test_depth_finds_a_white_box_on_white_paper():
+    box = np.zeros((ROWS, COLS), dtype=bool)
+    box[90:150, 120:220] = True
+    photo = _photo(box, colour=(232, 232, 236), floor=False)  # nearly invisible in colour
+    yy, xx = np.mgrid[:ROWS, :COLS]
+    # a tilted table seen by a pinhole camera: inverse depth affine in pixels
+    inv = 1.0 / 1.2 + 1e-4 * xx + 3e-4 * yy
+    inv[box] += 0.05  # the box stands out of the table, towards the camera
+    rng = np.random.default_rng(1)
+    depth = 1.0 / inv + rng.normal(0, 5e-4, inv.shape)
+    height, inliers = table_height(depth)
+    assert inliers > 0.85
+    assert np.median(height[box]) > 20 and abs(np.median(height[~box])) < 2
+    seg = segment_photo(photo, depth=depth)
+    assert "depth" in seg.method
+    inter = (seg.mask & box).sum()
+    assert inter / (seg.mask | box).sum() > 0.9
+
+
+def test_roi_and_several_objects():
+    m1 = _ellipse_mask(90, 120, 40, 20, 0.0)
+    m2 = _ellipse_mask(240, 110, 25, 15, 0.3)
+    photo = _photo(m1 | m2)
+    seg = segment_photo(photo)
+    assert seg.n_objects == 2
+    assert (seg.mask & m1).sum() > 0.9 * m1.sum()  # the largest
+    seg2 = segment_photo(photo, roi=(190, 60, 300, 170))
+    assert (seg2.mask & m2).sum() > 0.9 * m2.sum() and not (seg2.mask & m1).any()
+
+
+@pytest.mark.parametrize("roi,match", [((0, 0, 400, 10), "outside the image"),
+                                       ((10, 10, 5, 50), "empty or outside"),
+                                       ((0, 0, 4, 4), "smaller than 8 x 8"),
+                                       (("a", 0, 1, 1), "expected X0,Y0,X1,Y1")])
+def test_bad_roi(roi, match):
+    with pytest.raises(ValueError, match=match):
+        parse_roi(roi, (ROWS, COLS))
+
+
+def test_bad_images_and_depth(tmp_path):
+    photo = _photo(_ellipse_mask())
+    with pytest.raises(ValueError, match="depth: size"):
+        segment_photo(photo, depth=np.ones((10, 10)))
+    plain = _photo(np.zeros((ROWS, COLS), dtype=bool), floor=False)
+    with pytest.raises(ValueError, match="no object"):
+        segment_photo(plain)
+    Image.fromarray(np.full((50, 60), 255, dtype=np.uint8)).save(tmp_path / "white.png")
+    with pytest.raises(ValueError, match="no object"):
+        contour_from_image(tmp_path / "white.png")
+    Image.fromarray(photo).save(tmp_path / "p.png")
+    np.save(tmp_path / "d.npy", np.ones((5, 5)))
+    (tmp_path / "bad.tiff").write_bytes(b"not a tiff")
+    with pytest.raises(ValueError, match="depth: cannot read"):
+        contour_from_image(tmp_path / "p.png", depth=tmp_path / "bad.tiff")
+
+
+def _run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "fcgrasp", *map(str, args)],
+                          capture_output=True, text=True, cwd=cwd, timeout=300,
+                          env=dict(os.environ, MPLBACKEND="Agg"))
+
+
+def test_cli_photo_with_scale_plot_and_objects(tmp_path):
+    m1 = _ellipse_mask(100, 120, 50, 22, 0.2)
+    m2 = _ellipse_mask(250, 100, 20, 12, 0.0)
+    path = tmp_path / "photo.png"
+    Image.fromarray(_photo(m1 | m2)).save(path)
+    r = _run("synth", path, "--scale", "0.5", "--plot", tmp_path / "o.png", "--json", "-")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["image"]["n_objects"] == 2 and doc["image"]["segmentation"] == "colour"
+    assert doc["opening_mm"] == pytest.approx(0.5 * doc["opening"])
+    assert doc["contour_length_mm"] == pytest.approx(0.5 * doc["contour"]["length"])
+    assert (tmp_path / "o.png").read_bytes()[:4] == b"\x89PNG"
+    for args, needle in ((["--roi", "0,0,999,9"], "roi:"), (["--depth", tmp_path / "x.tiff"],
+                                                             "depth: no such file")):
+        r = _run("synth", path, *args)
+        assert r.returncode == 2 and needle in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def _cornell_like(folder, n=3):
+    """A tiny Cornell-like folder: photos and positive rectangles across the object."""
+    folder.mkdir()
+    for k in range(n):
+        angle = 0.3 * k
+        mask = _ellipse_mask(160, 120, 50, 15, angle)
+        Image.fromarray(_photo(mask, seed=k)).save(folder / f"pcd{k:04d}r.png")
+        c, s = np.cos(angle), np.sin(angle)
+        u = np.array([-s, c])  # across the minor axis
+        v = np.array([c, s])
+        m = np.array([160.0, 120.0])
+        rect = [m - 18 * u - 10 * v, m + 18 * u - 10 * v, m + 18 * u + 10 * v, m - 18 * u + 10 * v]
+        np.savetxt(folder / f"pcd{k:04d}cpos.txt", np.array(rect))
+
+
+def test_cli_eval_cornell_on_a_folder_the_test_draws(tmp_path):
+    folder = tmp_path / "cornell"
+    _cornell_like(folder)
+    out = tmp_path / "rep.json"
+    r = _run("eval", "cornell", folder, "--max-opening", "80", "--json", out,
+             "--figures", tmp_path / "figs")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(out.read_text())
+    assert rep["success_rate"] == 1.0 and len(rep["images"]) == 3
+    assert all(im["correct"] for im in rep["images"])
+    assert len(list((tmp_path / "figs").glob("*.png"))) == 3
+    assert "success (rectangle metric): 100.0%" in r.stdout
+    r = _run("eval", "cornell", tmp_path / "nowhere")
+    assert r.returncode == 2 and "no such folder" in r.stderr
+    (tmp_path / "empty").mkdir()
+    r = _run("eval", "silhouettes", tmp_path / "empty")
+    assert r.returncode == 2 and "no silhouettes" in r.stderr
+
+
+CORNELL = SHARED_DATA / "cornell"
+MPEG7 = SHARED_DATA / "mpeg7"
+
+
+@pytest.mark.skipif(not CORNELL.is_dir(), reason=f"Cornell photos not found at {CORNELL}")
+def test_cornell_photos_regression():
+    from fcgrasp.evaluation import evaluate_cornell
+
+    rep = evaluate_cornell(CORNELL, max_opening=100.0, progress=False)
+    assert len(rep.images) == 50
+    assert not [r for r in rep.images if r.error], "every photo gives an outline"
+    assert rep.force_closure_rate >= 0.95
+    assert rep.success_rate >= 0.65  # measured 0.70 (README)
+
+
+@pytest.mark.skipif(not MPEG7.is_dir(), reason=f"MPEG-7 silhouettes not found at {MPEG7}")
+def test_silhouettes_have_force_closure_grasps():
+    from fcgrasp.evaluation import evaluate_silhouettes
+
+    rep = evaluate_silhouettes(MPEG7, progress=False)
+    assert len(rep.images) == 270
+    assert rep.force_closure_rate >= 0.98
