@@ -84,3 +84,16 @@ def superellipse_normals(points, a, b, n):
 
 def superellipse_residual(points, a, b, n):
     return np.abs(np.abs(points[:, 0] / a) ** n + np.abs(points[:, 1] / b) ** n - 1)
+
+
+def fd_gradient(f, s, h):
+    """4th-order central differences of ``f`` in each of the two arc lengths of ``s`` (..., 2).
+
+    Returns an array of shape ``f(s).shape + (2,)``: the last axis is d/ds1, d/ds2.
+    """
+    out = []
+    for j in range(2):
+        e = np.zeros(2)
+        e[j] = h
+        out.append((-f(s + 2 * e) + 8 * f(s + e) - 8 * f(s - e) + f(s - 2 * e)) / (12 * h))
+    return np.stack(out, axis=-1)

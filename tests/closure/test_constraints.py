@@ -10,16 +10,7 @@ from fcgrasp.closure.constraints import (AvoidArc, LowCurvature, MaxOpening, Min
                                          NearCenter, build_constraints, check_priorities,
                                          constraint_terms)
 from fcgrasp.shapes import ellipse, pen, star
-from common import MU
-
-
-def _fd(f, s, h):
-    out = []
-    for j in range(2):
-        e = np.zeros(2)
-        e[j] = h
-        out.append((-f(s + 2 * e) + 8 * f(s + e) - 8 * f(s - e) + f(s - 2 * e)) / (12 * h))
-    return np.stack(out, axis=-1)
+from common import MU, fd_gradient as _fd
 
 
 def _opening_error(contour, s, goal):

@@ -10,7 +10,7 @@ from fcgrasp.closure import (appendix_jacobians, contact_errors, error_jacobian,
                              friction_half_angle, is_force_closure, lyapunov_gradient, quality,
                              signed_errors)
 from fcgrasp.shapes import ellipse, phone_outline
-from common import MU, exact_shapes, exact_theta
+from common import MU, exact_shapes, exact_theta, fd_gradient as _fd
 
 FD_RTOL = 1e-6  # 4th-order central differences through the arc-length table
 
@@ -28,15 +28,6 @@ def _random_pairs(contour, n, rng, *, margin=0.05):
     d = np.linalg.norm(contour.point(s[:, 0]) - contour.point(s[:, 1]), axis=1)
     ok = (th.min(axis=1) > margin) & (th.max(axis=1) < math.pi - margin) & (d > 0.05 * contour.scale)
     return s[ok][:n]
-
-
-def _fd(f, s, h):
-    out = []
-    for j in range(2):
-        e = np.zeros(2)
-        e[j] = h
-        out.append((-f(s + 2 * e) + 8 * f(s + e) - 8 * f(s - e) + f(s - 2 * e)) / (12 * h))
-    return np.stack(out, axis=-1)
 
 
 def _shapes():

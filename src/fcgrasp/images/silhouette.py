@@ -6,7 +6,6 @@ with ``x = col`` and ``y = row`` -- once (``docs/conventions.md``).
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,19 +66,9 @@ def read_image(path) -> np.ndarray:
     ValueError
         If the file cannot be read as an image.
     """
-    import imageio.v3 as iio
+    from .pipeline import read_color_image
 
-    path = os.fspath(path)
-    try:
-        with open(path, "rb") as fh:  # read the bytes here: imageio leaks the
-            data = fh.read()          # file handle when decoding fails
-    except OSError as exc:
-        raise ValueError(f"path: cannot read image {path!r} ({exc.strerror})") from None
-    try:
-        img = np.asarray(iio.imread(data, index=0, extension=os.path.splitext(path)[1] or None))
-    except Exception as exc:  # imageio raises many types for undecodable files
-        raise ValueError(f"path: cannot read image {path!r} ({type(exc).__name__})") from None
-    return to_gray(img, "path")
+    return to_gray(read_color_image(path), "input")
 
 
 def to_gray(image, name: str = "image") -> np.ndarray:
