@@ -121,3 +121,10 @@ def test_evaluate_rejects_bad_s():
         c.evaluate([np.nan])
     with pytest.raises(ValueError, match="s: wrong shape"):
         c.evaluate(np.zeros((2, 2)))
+
+
+def test_the_closest_simple_fit_is_kept_when_none_meets_the_tolerance():
+    pts = phone_outline()
+    c = Contour.from_points(pts, tolerance=1e-12)  # unreachable: every rung is tried
+    assert c.harmonics == HARMONICS_LADDER[-1]
+    assert c.fit_residual > 1e-12

@@ -130,7 +130,8 @@ class Contour:
             Number of harmonics ``H``. By default the smallest ``H`` of
             :data:`HARMONICS_LADDER` (at most ``(N - 1) // 2``) whose fit
             passes within ``tolerance`` (RMS) of the input points and does not
-            cross itself. The RMS residual falls with ``H`` until it reaches
+            cross itself (if none does, the closest fit that does not cross
+            itself). The RMS residual falls with ``H`` until it reaches
             the noise of the outline (about 0.25 px for a traced silhouette),
             so the rule stops before the fit follows the noise; round outlines
             stop at 8, rectangle-like ones need 24 to 64.
@@ -173,17 +174,20 @@ class Contour:
             candidates = [h for h in HARMONICS_LADDER if h <= max_h] or [max_h]
         cx, cy = pyefd.calculate_dc_coefficients(pts)
         center = np.array([cx, cy])
-        best = None
+        best = None  # the simple fit of smallest residual so far
+        last = None
         for h in candidates:
             coef = pyefd.elliptic_fourier_descriptors(pts, order=h)
             fit = evaluate_u(coef, center, u_pts)[:, :2]
             residual = float(np.sqrt(np.mean(np.sum((fit - pts) ** 2, axis=1))))
             simple = not self_intersects(evaluate_u(
                 coef, center, np.arange(8 * max(h, 32)) / (8 * max(h, 32)))[:, :2])
-            best = (h, coef, residual, simple)
+            last = (h, coef, residual, simple)
+            if simple and (best is None or residual < best[2]):
+                best = last
             if simple and residual <= tolerance:
                 break
-        h, coef, residual, simple = best
+        h, coef, residual, simple = best if best is not None else last
         if not simple:
             raise ValueError(f"harmonics: the fit with {h} harmonics intersects itself; "
                              "give more points or other harmonics")
