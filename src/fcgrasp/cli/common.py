@@ -108,15 +108,15 @@ def check_output(path: str | None, name: str) -> None:
 
 
 
-def add_law_options(p) -> None:
+def add_law_options(p, *, default_law: str = "lm",
+                    law_help: str = "control law (default lm: damped Gauss-Newton)") -> None:
     """``--mu --law --max-iter --target-quality --json --plot``, shared by the grasp commands."""
     from ..closure.laws import LAWS
     from ..synthesis.synthesize import DEFAULT_TARGET_QUALITY
 
     p.add_argument("--mu", type=number, default=0.364,
                    help="friction coefficient (default 0.364, alpha = 20 deg)")
-    p.add_argument("--law", choices=sorted(LAWS), default="lm",
-                   help="control law (default lm: damped Gauss-Newton)")
+    p.add_argument("--law", choices=sorted(LAWS), default=default_law, help=law_help)
     p.add_argument("--max-iter", type=positive_int, default=None, metavar="K",
                    help="iteration cap per start (default: the law's)")
     p.add_argument("--target-quality", type=number, default=DEFAULT_TARGET_QUALITY,

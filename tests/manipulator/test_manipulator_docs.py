@@ -1,0 +1,16 @@
+"""The docstring examples of the manipulator modules run."""
+
+import doctest
+import importlib
+
+import pytest
+
+MODULES = ["fcgrasp.manipulator.robot", "fcgrasp.manipulator.reaching",
+           "fcgrasp.manipulator.files", "fcgrasp.manipulator.simulation"]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0, f"{name} has no examples"
+    assert result.failed == 0
