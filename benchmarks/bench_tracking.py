@@ -1,0 +1,195 @@
+"""Speed of grasp tracking (Section VI): the control update per frame, and whole-video throughput.
+
+Run:  python3 benchmarks/bench_tracking.py [--quick]
+
+Prints two tables.
+
+1. The per-frame control update, in process -- what the paper calls tracking "without any extra
+   computational effort": carrying both contacts to the new contour by world position and one
+   (or three) control iterations. ``update`` is the whole ``Tracker.update`` call (validation,
+   the compiled step, the frozen ``TrackFrame``) on a stream of contours built beforehand, as
+   ``fcgrasp.tracking.track`` runs it; ``kernel`` is the compiled step alone, repeated right
+   after (caches warm). Medians are the best of the runs, p90 over all. Target: <= 10 us.
+2. The whole pipeline on 640x480 frames decoded from an MP4 (synthetic videos rendered first):
+   decoding, outline (fcgrasp.images) and EFD contour (``track_frames``: two threads, frames
+   ahead), the tracker, and the JSON line; then the same with the overlay video written.
+   ``image ms`` is per frame and thread; ``control`` is the tracker's own time per frame there:
+   the image processing around each update evicts the caches, so it is several times the
+   back-to-back figure. Target: >= 30 frames per second.
+
+Timings are wall-clock medians on this machine (2 cores, shared); compiled kernels warmed up.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import tempfile
+import time
+
+import numpy as np
+
+from fcgrasp import Contour
+from fcgrasp.shapes import rounded_rectangle_outline
+from fcgrasp.tracking import Tracker, fig7_motion
+from fcgrasp.tracking.tracker import _track_step
+from fcgrasp.tracking.video import (VideoWriter, draw_overlay, open_frames, render_silhouette,
+                                    track_frames)
+
+MU = 0.364
+TARGET_US = 10.0
+TARGET_FPS = 30.0
+SIZE = (480, 640)
+
+
+def _ellipse_points(a, b, n, phase, angle, center):
+    t = phase + 2 * np.pi * np.arange(n) / n
+    p = np.column_stack([a * np.cos(t), b * np.sin(t)])
+    c, s = math.cos(angle), math.sin(angle)
+    return p @ np.array([[c, s], [-s, c]]) + center
+
+
+def efd_sequence(harmonics, frames):
+    """Fitted contours of a moving, deforming ellipse whose outline starts elsewhere each frame."""
+    out = []
+    for t in np.linspace(0.0, 1.0, frames):
+        pts = _ellipse_points(150 + 30 * t, 150 - 100 * t, 1000, 1.7 * t, t * math.pi / 4,
+                              (300 + 50 * t, 240))
+        out.append(Contour.from_points(pts, harmonics=harmonics, nodes=512))
+    return out
+
+
+def time_updates(contours, repeats, **options):
+    """Microseconds per frame of Tracker.update and of the compiled step alone: the median
+    of the best of ``repeats`` runs (the machine is shared: the others are slowed by load),
+    the 90th percentile over all; and the fraction of frames in force closure."""
+    kernel, update, grasps = [], [], 0
+    for _ in range(repeats):
+        tracker = Tracker(contours[0], mu=MU, history=1, **options)
+        k_run, u_run = [], []
+        for c in contours[1:]:
+            q = tracker._q.copy()
+            t0 = time.perf_counter()
+            frame = tracker.update(c)
+            t1 = time.perf_counter()
+            out = np.empty((11, 2))
+            args = (q, c.kernel_args, tracker._cfg, *tracker._carray, out)
+            t2 = time.perf_counter()
+            _track_step(*args)  # the same step again, alone
+            t3 = time.perf_counter()
+            u_run.append(t1 - t0)
+            k_run.append(t3 - t2)
+            grasps += frame.force_closure
+        kernel.append(np.array(k_run) * 1e6)
+        update.append(np.array(u_run) * 1e6)
+    k, u = np.array(kernel), np.array(update)
+    return (np.median(k, axis=1).min(), np.percentile(k, 90), np.median(u, axis=1).min(),
+            np.percentile(u, 90), grasps / k.size)
+
+
+def control_table(quick):
+    frames = 100 if quick else 200
+    repeats = 2 if quick else 5
+    motion = fig7_motion()
+    cases = [("Fig. 7 ellipse (exact, H=1)", [motion(t) for t in motion.times(frames)], {})]
+    for h in (8, 16, 32, 64):
+        cases.append((f"moving ellipse outline, EFD H={h}", efd_sequence(h, frames), {}))
+    rows = []
+    for name, contours, opts in cases:
+        for ipf in (1, 3):
+            rows.append((name, ipf, "-", *time_updates(contours, repeats,
+                                                       iterations_per_frame=ipf, **opts)))
+    contours = cases[2][1]
+    rows.append((cases[2][0], 1, "max_opening 320",
+                 *time_updates(contours, repeats, iterations_per_frame=1, max_opening=320.0)))
+    print(f"\n1. Control update per frame, in process (target <= {TARGET_US:g} us); "
+          f"{frames} frames x {repeats} runs")
+    head = (f"{'contour':34s} {'it/frame':>8s} {'constraint':>15s} {'kernel us':>10s} "
+            f"{'p90':>6s} {'update us':>10s} {'p90':>6s} {'FC frames':>9s} {'target':>8s}")
+    print(head)
+    print("-" * len(head))
+    for name, ipf, cons, km, kp, um, up, fc in rows:
+        ok = "ok" if um <= TARGET_US else "MISSED"
+        print(f"{name:34s} {ipf:8d} {cons:>15s} {km:10.2f} {kp:6.2f} {um:10.2f} {up:6.2f} "
+              f"{100 * fc:8.1f}% {ok:>8s}")
+
+
+def make_videos(folder, frames):
+    """Two synthetic 640x480 MP4s: an ellipse and a phone-like outline, moving and deforming."""
+    phone = rounded_rectangle_outline(190.0, 360.0, 28.0, n=800)
+    paths = {}
+    with VideoWriter(os.path.join(folder, "ellipse.mp4"), fps=30) as w:
+        for t in np.linspace(0.0, 1.0, frames):
+            pts = _ellipse_points(170 - 30 * t, 110 - 40 * t, 720, 0.0, t * math.pi / 3,
+                                  (260 + 120 * t, 240 + 20 * t))
+            w.write(render_silhouette(Contour.from_points(pts, harmonics=1), SIZE,
+                                      supersample=2))
+        paths["ellipse"] = w.path
+    with VideoWriter(os.path.join(folder, "phone.mp4"), fps=30) as w:
+        for t in np.linspace(0.0, 1.0, frames):
+            c, s = math.cos(t * math.pi / 2), math.sin(t * math.pi / 2)
+            pts = phone * (1.0 - 0.15 * t) @ np.array([[c, s], [-s, c]]) + (300 + 40 * t, 240)
+            w.write(render_silhouette(Contour.from_points(pts, harmonics=64), SIZE,
+                                      supersample=2))
+        paths["phone"] = w.path
+    return paths
+
+
+def pipeline(path, overlay_to=None):
+    """Frames per second of read + outline + contour + track + JSON (+ overlay video)."""
+    source = open_frames(path)
+    t0 = time.perf_counter()
+    results = []
+    if overlay_to is None:
+        for r in track_frames(source, mu=MU):
+            json.dumps(r.to_dict())
+            results.append(r)
+    else:
+        with VideoWriter(overlay_to, fps=source.fps or 30) as w:
+            for r in track_frames(source, mu=MU):
+                json.dumps(r.to_dict())
+                w.write(draw_overlay(r.image, r))
+                results.append(r)
+    wall = time.perf_counter() - t0
+    good = [r for r in results if r.ok]
+    return {"fps": len(results) / wall, "read": np.median([r.read_s for r in results]) * 1e3,
+            "image": np.median([r.image_s for r in results]) * 1e3,
+            "control": np.median([r.track.elapsed_s for r in good[1:]]) * 1e6,
+            "fc": sum(r.track.force_closure for r in good) / len(results),
+            "harmonics": int(np.median([r.track.contour.harmonics for r in good])),
+            "frames": len(results)}
+
+
+def pipeline_table(quick):
+    frames = 60 if quick else 150
+    print(f"\n2. Whole pipeline on {SIZE[1]}x{SIZE[0]} frames (target >= {TARGET_FPS:g} fps); "
+          f"{frames} frames per video")
+    head = (f"{'video':10s} {'output':14s} {'H':>3s} {'read ms':>8s} {'image ms':>9s} "
+            f"{'control us':>11s} {'FC frames':>9s} {'fps':>7s} {'target':>7s}")
+    print(head)
+    print("-" * len(head))
+    with tempfile.TemporaryDirectory() as folder:
+        videos = make_videos(folder, frames)
+        for name, path in videos.items():
+            pipeline(path)  # warm up (compilation, caches)
+            for label, out in (("jsonl", None), ("jsonl + mp4", os.path.join(folder, "o.mp4"))):
+                r = pipeline(path, out)
+                ok = "ok" if r["fps"] >= TARGET_FPS else "MISSED"
+                print(f"{name:10s} {label:14s} {r['harmonics']:3d} {r['read']:8.2f} "
+                      f"{r['image']:9.2f} {r['control']:11.1f} {100 * r['fc']:8.1f}% "
+                      f"{r['fps']:7.1f} {ok:>7s}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer frames and repeats")
+    args = parser.parse_args()
+    print(__doc__.split("\n\n")[0])
+    control_table(args.quick)
+    pipeline_table(args.quick)
+
+
+if __name__ == "__main__":
+    main()

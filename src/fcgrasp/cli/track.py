@@ -1,0 +1,214 @@
+"""``fcgrasp track``: keep a force-closure grasp through a video or a sequence of frames.
+
+Each frame goes through the image pipeline (outline, EFD contour) and then the
+tracker (:mod:`fcgrasp.tracking`): the contacts are carried to the new outline
+by their place in the image and the control law runs a few iterations.
+
+Exit codes: 0 every frame ended with a grasp; 1 the run was fine but some frame
+did not (a bad frame, or force closure lost and not recovered; the outputs are
+still written); 2 bad input or usage (no such input, a folder without images,
+an unreadable video, frames of changing size, no object in any frame).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import sys
+import time
+
+from .common import (EXIT_GRASP, EXIT_NO_GRASP, UsageError, check_output, number,
+                     positive_int)
+
+__all__ = ["register", "run"]
+
+#: Inputs at least this long (frames) get a progress line on a terminal.
+LONG_INPUT = 30
+
+
+def _non_negative_int(text: str) -> int:
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
+def register(sub, _options=None) -> None:
+    from ..closure.laws import LAWS
+    from ..synthesis.synthesize import DEFAULT_STARTS, DEFAULT_TARGET_QUALITY
+    from .synth import add_constraint_options
+
+    p = sub.add_parser("track", help="track a force-closure grasp through a video or frames",
+                       description="Track a two-finger force-closure grasp through a video "
+                       "file, a folder of frames or a glob of images (Section VI).")
+    p.add_argument("input", metavar="INPUT",
+                   help="video file (.mp4, .avi, .mov, .mkv, .webm, .gif, ...), folder of "
+                   "frames, or a glob such as 'frames/*.png' (quote it)")
+    p.add_argument("--mu", type=number, default=0.364,
+                   help="friction coefficient (default 0.364, alpha = 20 deg)")
+    p.add_argument("--iterations-per-frame", type=_non_negative_int, default=1, metavar="K",
+                   help="control iterations per frame (default 1)")
+    p.add_argument("--law", choices=sorted(LAWS), default="lm",
+                   help="control law (default lm: damped Gauss-Newton)")
+    p.add_argument("--target-quality", type=number, default=DEFAULT_TARGET_QUALITY,
+                   metavar="Q", help="a frame's control stops at quality m >= Q "
+                   f"(default {DEFAULT_TARGET_QUALITY})")
+    p.add_argument("--starts", type=positive_int, default=DEFAULT_STARTS, metavar="N",
+                   help=f"spread starts of the first synthesis and of a re-synthesis "
+                   f"(default {DEFAULT_STARTS})")
+    p.add_argument("--no-recover", action="store_true",
+                   help="do not re-synthesise when force closure is lost")
+    p.add_argument("--harmonics", type=positive_int, metavar="H",
+                   help="EFD harmonics of every frame's contour (default: chosen per frame)")
+    p.add_argument("--jsonl", metavar="PATH",
+                   help="write one JSON object per frame ('-': stdout)")
+    p.add_argument("--video", metavar="OUT",
+                   help="write the frames with the outline and the contacts (.mp4 or .gif)")
+    p.add_argument("--fps", type=number, metavar="FPS",
+                   help="frame rate of --video (default: the input's, else 10)")
+    p.add_argument("--plot", metavar="PATH",
+                   help="write a figure of the run like Fig. 7 (PNG)")
+    p.add_argument("--workers", type=positive_int, default=None, metavar="N",
+                   help="threads for the image pipeline (default 2, at most the CPUs)")
+    p.add_argument("--progress", choices=("auto", "always", "never"), default="auto",
+                   help="progress line on standard error (auto: on a terminal, for inputs "
+                   f"of {LONG_INPUT} frames or more)")
+    add_constraint_options(p)
+    p.set_defaults(handler=run)
+
+
+def _show_progress(mode: str, count) -> bool:
+    if mode != "auto":
+        return mode == "always"
+    return sys.stderr.isatty() and (count is None or count >= LONG_INPUT)
+
+
+@contextlib.contextmanager
+def _jsonl(path):
+    from ..io.atomic import atomic_path
+
+    if path is None:
+        yield None
+    elif path == "-":
+        yield sys.stdout
+        sys.stdout.flush()
+    else:
+        with atomic_path(path, suffix=".jsonl") as tmp:
+            with open(tmp, "w", encoding="utf-8") as fh:
+                yield fh
+                fh.flush()
+                os.fsync(fh.fileno())
+
+
+class _Stats:
+    def __init__(self):
+        self.frames = 0
+        self.bad = 0
+        self.grasps = 0
+        self.statuses: dict = {}
+        self.min_quality = math.inf
+        self.control_s: list = []
+        self.image_s: list = []
+        self.first_error = None
+
+    def add(self, result) -> None:
+        self.frames += 1
+        self.image_s.append(result.image_s + result.read_s)
+        if not result.ok:
+            self.bad += 1
+            self.statuses["bad_frame"] = self.statuses.get("bad_frame", 0) + 1
+            if self.first_error is None:
+                self.first_error = f"frame {result.index}: {result.error}"
+            return
+        t = result.track
+        self.statuses[t.status] = self.statuses.get(t.status, 0) + 1
+        self.grasps += bool(t.force_closure)
+        self.min_quality = min(self.min_quality, float(t.quality))
+        if t.index > 0:
+            self.control_s.append(t.elapsed_s)
+
+    def summary(self, name: str, wall: float) -> str:
+        import numpy as np
+
+        parts = ", ".join(f"{v} {k}" for k, v in sorted(self.statuses.items()))
+        lines = [f"{name}: {self.frames} frames, force closure in {self.grasps} ({parts})"]
+        if self.grasps:
+            lines.append(f"  min quality m = {self.min_quality:.4f}")
+        if self.control_s:
+            median = 1e6 * float(np.median(self.control_s))
+            lines.append(f"  control update: median {median:.1f} us per frame")
+        if self.image_s:
+            lines.append(f"  image pipeline (read, outline, contour): median "
+                         f"{1e3 * float(np.median(self.image_s)):.2f} ms per frame")
+        lines.append(f"  wall time {wall:.2f} s ({self.frames / wall if wall > 0 else 0.0:.1f} "
+                     f"frames per second)")
+        if self.first_error:
+            lines.append(f"  first bad frame: {self.first_error}")
+        return "\n".join(lines)
+
+
+def run(args) -> int:
+    from ..tracking.video import (OUTPUT_VIDEO_SUFFIXES, Progress, VideoWriter, draw_overlay,
+                                  open_frames, track_frames)
+    from .synth import constraints_from_args
+
+    check_output(args.jsonl, "--jsonl")
+    check_output(args.video, "--video")
+    check_output(args.plot, "--plot")
+    if args.video is not None and os.path.splitext(args.video)[1].lower() \
+            not in OUTPUT_VIDEO_SUFFIXES:
+        raise UsageError(f"--video: expected a file ending in "
+                         f"{' or '.join(OUTPUT_VIDEO_SUFFIXES)}, got {args.video!r}")
+    if args.fps is not None and args.fps <= 0:
+        raise UsageError(f"--fps: expected a positive number, got {args.fps:g}")
+    options = {"iterations_per_frame": args.iterations_per_frame, "law": args.law,
+               "target_quality": args.target_quality, "starts": args.starts,
+               "recover": not args.no_recover, "constraints": constraints_from_args(args)}
+    if args.plot:
+        options["history"] = None
+    source = open_frames(args.input)
+    fps = args.fps or source.fps or 10.0
+    stats = _Stats()
+    frames = []
+    progress = Progress(source.count, enabled=_show_progress(args.progress, source.count))
+    t0 = time.perf_counter()
+    with contextlib.ExitStack() as stack:
+        out = stack.enter_context(_jsonl(args.jsonl))
+        writer = stack.enter_context(VideoWriter(args.video, fps=fps)) if args.video else None
+        try:
+            for result in track_frames(source, mu=args.mu, harmonics=args.harmonics,
+                                       workers=args.workers, **options):
+                stats.add(result)
+                if out is not None:
+                    out.write(json.dumps(result.to_dict()) + "\n")
+                    if args.jsonl == "-":
+                        out.flush()  # a line per frame as it is tracked
+                if writer is not None:
+                    writer.write(draw_overlay(result.image, result))
+                if args.plot and result.ok:
+                    frames.append(result.track)
+                progress.update()
+        finally:
+            progress.close()
+        if stats.frames and stats.bad == stats.frames:
+            raise UsageError(f"INPUT: none of the {stats.frames} frames could be tracked "
+                             f"({stats.first_error})")
+    wall = time.perf_counter() - t0
+    if args.plot and frames:
+        from ..plots import save_figure
+        from ..plots.tracking import plot_track
+
+        save_figure(plot_track(frames, y_down=True), args.plot)
+    if args.jsonl != "-":
+        print(stats.summary(os.path.basename(os.path.normpath(args.input)), wall))
+        for label, path in (("jsonl", args.jsonl), ("video", args.video), ("figure", args.plot)):
+            if path:
+                print(f"  {label}: {path}")
+    return EXIT_GRASP if stats.grasps == stats.frames else EXIT_NO_GRASP
