@@ -10,8 +10,10 @@ from .closure import GradientLaw, LevenbergMarquardt, TanhLaw, contact_errors, q
 from . import shapes
 from .geometry import Contour
 from .synthesis import Grasp, brute_force, synthesize
+from .tracking import TrackFrame, Tracker, track
 
 __version__ = "0.1.0"
 
 __all__ = ["Contour", "Grasp", "synthesize", "brute_force", "shapes", "contact_errors",
-           "quality", "GradientLaw", "LevenbergMarquardt", "TanhLaw", "__version__"]
+           "quality", "GradientLaw", "LevenbergMarquardt", "TanhLaw", "Tracker", "TrackFrame",
+           "track", "__version__"]

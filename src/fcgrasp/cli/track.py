@@ -66,7 +66,8 @@ def register(sub, _options=None) -> None:
     p.add_argument("--no-recover", action="store_true",
                    help="do not re-synthesise when force closure is lost")
     p.add_argument("--harmonics", type=positive_int, metavar="H",
-                   help="EFD harmonics of every frame's contour (default: chosen per frame)")
+                   help="EFD harmonics of every frame's contour (default: chosen on the first "
+                   "frame with an object, then kept)")
     p.add_argument("--jsonl", metavar="PATH",
                    help="write one JSON object per frame ('-': stdout)")
     p.add_argument("--video", metavar="OUT",
