@@ -14,7 +14,7 @@ import os
 import sys
 
 __all__ = ["UsageError", "EXIT_GRASP", "EXIT_NO_GRASP", "EXIT_USAGE", "fractions", "positive_int",
-           "number", "arc", "gain", "roi", "write_json", "check_output", "add_law_options"]
+           "non_negative_int", "integer_at_least", "number", "arc", "gain", "roi", "write_json", "check_output", "add_law_options"]
 
 EXIT_GRASP = 0
 EXIT_NO_GRASP = 1
@@ -36,14 +36,24 @@ def fractions(text: str):
     return values
 
 
-def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return value
+def integer_at_least(low: int):
+    """An argument type: an integer >= ``low``."""
+    what = "a positive integer" if low == 1 else f"an integer >= {low}"
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        return value
+
+    return parse
+
+
+positive_int = integer_at_least(1)
+non_negative_int = integer_at_least(0)
 
 
 def number(text: str) -> float:

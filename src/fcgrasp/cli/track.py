@@ -19,25 +19,13 @@ import os
 import sys
 import time
 
-from .common import (EXIT_GRASP, EXIT_NO_GRASP, UsageError, check_output, number,
+from .common import (EXIT_GRASP, EXIT_NO_GRASP, UsageError, check_output, non_negative_int, number,
                      positive_int)
 
 __all__ = ["register", "run"]
 
 #: Inputs at least this long (frames) get a progress line on a terminal.
 LONG_INPUT = 30
-
-
-def _non_negative_int(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return value
 
 
 def register(sub, _options=None) -> None:
@@ -53,7 +41,7 @@ def register(sub, _options=None) -> None:
                    "frames, or a glob such as 'frames/*.png' (quote it)")
     p.add_argument("--mu", type=number, default=0.364,
                    help="friction coefficient (default 0.364, alpha = 20 deg)")
-    p.add_argument("--iterations-per-frame", type=_non_negative_int, default=1, metavar="K",
+    p.add_argument("--iterations-per-frame", type=non_negative_int, default=1, metavar="K",
                    help="control iterations per frame (default 1)")
     p.add_argument("--law", choices=sorted(LAWS), default="lm",
                    help="control law (default lm: damped Gauss-Newton)")
