@@ -233,3 +233,12 @@ def test_bad_constraint_options_exit_2(pen_npy, args, needle):
     assert r.returncode == 2, (r.stdout, r.stderr)
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], r.stderr
+
+
+def test_outputs_have_ordinary_permissions(tmp_path):
+    r = run("demo", "--json", tmp_path / "d.json", "--plot", tmp_path / "d.png", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    mask = os.umask(0)
+    os.umask(mask)
+    for name in ("d.json", "d.png"):
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o666 & ~mask

@@ -9,6 +9,13 @@ import tempfile
 __all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes"]
 
 
+def _file_mode() -> int:
+    """The mode a plain ``open(path, "w")`` would give: 0o666 less the umask."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 @contextlib.contextmanager
 def atomic_path(path, suffix: str = ""):
     """Yield a temporary path beside ``path``; rename it onto ``path`` on success.
@@ -27,6 +34,7 @@ def atomic_path(path, suffix: str = ""):
     os.close(fd)
     try:
         yield tmp
+        os.chmod(tmp, _file_mode())  # mkstemp makes it private (0o600)
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
