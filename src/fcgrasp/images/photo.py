@@ -103,64 +103,81 @@ def read_depth(path, shape) -> np.ndarray:
     return depth
 
 
-def table_height(depth: np.ndarray, *, rng_seed: int = 0, iterations: int = 200):
-    """Height above the dominant plane, in units of the plane fit's noise.
+def table_height(depth: np.ndarray, *, region=None, samples: int = 20000, rng_seed: int = 0):
+    """Height above the table, in units of the table fit's noise.
 
     Parameters
     ----------
     depth : ndarray of shape (rows, cols)
         Depth (distance from the camera); non-finite or non-positive pixels are
         ignored.
+    region : ndarray of bool, shape (rows, cols), optional
+        Where the table may be (e.g. the paper found by colour); default everywhere.
 
     Returns
     -------
     height : ndarray of shape (rows, cols)
-        ``(1/depth - plane) / noise``: positive towards the camera; NaN where
-        the depth is invalid.
+        ``(table - depth) / noise``: positive towards the camera; NaN where the
+        depth is invalid.
     inliers : float
-        Fraction of valid pixels on the plane.
+        Fraction of the fitted pixels on the table.
 
     Notes
     -----
-    RANSAC on a subsample (three pixels a hypothesis, the plane with most
-    pixels within the tolerance), then least squares on its inliers; the
-    noise is the inliers' MAD.
+    The table is fitted as a smooth surface in the image, not a plane: the depth
+    of a real table seen through a real lens departs from a plane by
+    centimetres (the Cornell photos: RMS 3-4 cm for a plane, 1 mm MAD for this
+    fit). A cubic in the pixel coordinates is fitted by trimmed least squares
+    (objects and walls are outliers) on a subsample, starting from the middle
+    of the view, and the noise is the inliers' MAD.
     """
     rows, cols = depth.shape
     valid = np.isfinite(depth) & (depth > 0)
+    if region is not None:
+        valid &= region
     if valid.sum() < 100:
         raise ValueError("depth: fewer than 100 valid pixels")
-    inv = np.full(depth.shape, np.nan)
-    inv[valid] = 1.0 / depth[valid]
     yy, xx = np.nonzero(valid)
-    z = inv[valid]
     rng = np.random.default_rng(rng_seed)
-    sub = rng.choice(z.size, size=min(z.size, 4000), replace=False)
-    A = np.column_stack([xx[sub], yy[sub], np.ones(sub.size)]).astype(float)
-    zs = z[sub]
-    tol = 1.4826 * np.median(np.abs(np.diff(np.sort(zs)))) * 50 + 1e-12
-    best, best_n = None, -1
-    for _ in range(iterations):
-        idx = rng.choice(sub.size, 3, replace=False)
-        try:
-            coef = np.linalg.solve(A[idx], zs[idx])
-        except np.linalg.LinAlgError:
-            continue
-        n = int(np.sum(np.abs(A @ coef - zs) < tol))
-        if n > best_n:
-            best, best_n = coef, n
-    # refine: least squares on the inliers, twice, with a MAD-based tolerance
-    coef = best
-    for _ in range(2):
-        r = A @ coef - zs
-        mad = 1.4826 * np.median(np.abs(r - np.median(r)))
-        keep = np.abs(r) < max(3.0 * mad, 1e-12)
-        coef = np.linalg.lstsq(A[keep], zs[keep], rcond=None)[0]
-    r = A @ coef - zs
-    inl = np.abs(r) < 3.0 * (1.4826 * np.median(np.abs(r)) + 1e-15)
-    noise = 1.4826 * np.median(np.abs(r[inl])) + 1e-15
-    plane = coef[0] * np.arange(cols)[None, :] + coef[1] * np.arange(rows)[:, None] + coef[2]
-    return (inv - plane) / noise, float(inl.mean())
+    pick = rng.choice(yy.size, size=min(samples, yy.size), replace=False)
+    x = xx[pick] / cols - 0.5
+    y = yy[pick] / rows - 0.5
+    z = depth[yy[pick], xx[pick]]
+
+    def basis(u, v):
+        return [np.ones_like(u), u, v, u * u, u * v, v * v, u ** 3, u * u * v, u * v * v, v ** 3]
+
+    A = np.column_stack(basis(x, y))
+    keep = (np.abs(x) < 0.3) & (np.abs(y) < 0.3)  # start where the table is
+    if keep.sum() < 20:
+        keep = np.ones(z.size, dtype=bool)
+    for _ in range(6):
+        coef = np.linalg.lstsq(A[keep], z[keep], rcond=None)[0]
+        r = z - A @ coef
+        mid = np.median(r[keep])  # the table's level: the fit may be pulled by objects
+        noise = 1.4826 * np.median(np.abs(r[keep] - mid)) + 1e-12
+        keep = np.abs(r - mid) < 3.0 * noise
+    # the cubic on the whole grid as (rows x 4) @ C @ (4 x cols): C[j, i] multiplies v^j u^i
+    powers = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3))
+    cmat = np.zeros((4, 4))
+    for c, (i, j) in zip(coef, powers):
+        cmat[j, i] = c
+    gu = (np.arange(cols) / cols - 0.5)[:, None] ** np.arange(4)
+    gv = (np.arange(rows) / rows - 0.5)[:, None] ** np.arange(4)
+    surface = gv @ cmat @ gu.T
+    height = np.full(depth.shape, np.nan)
+    ok = np.isfinite(depth) & (depth > 0)
+    height[ok] = (surface[ok] - depth[ok]) / noise
+    return height, float(keep.mean())
+
+
+def _off_border(mask: np.ndarray) -> np.ndarray:
+    """``mask`` without its components that touch the border (walls, the world around)."""
+    labels, n = ndimage.label(mask)
+    if n == 0:
+        return mask
+    edge = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+    return mask & ~np.isin(labels, edge[edge > 0])
 
 
 def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
@@ -262,6 +279,7 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = 8.0,
     else:
         masks = []
         methods = []
+        paper = None
         if img.ndim == 3 and img.shape[2] >= 3:
             rgb = img[rs, cs, :3]
             top = float(rgb.max()) or 1.0
@@ -286,11 +304,20 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = 8.0,
             masks.append(colour)
             methods.append("colour")
         if depth is not None:
+            # the whole view: the robust fit starts in the middle and trims walls,
+            # floor and objects as outliers
             h, _ = table_height(depth)
             above = np.nan_to_num(h[rs, cs], nan=0.0) > height_threshold
-            above = ndimage.binary_opening(above, iterations=2)
-            masks.append(above)
-            methods.append("depth")
+            above = _off_border(ndimage.binary_opening(above, iterations=2))
+            if above.sum() >= max(16, int(MIN_OBJECT_FRACTION * above.size)):
+                if masks:
+                    # depth says where the object stands (shadows lie on the table),
+                    # colour gives its edges, depth what colour cannot see (white on white)
+                    near = ndimage.binary_dilation(above, iterations=4)
+                    masks = [(masks[0] & near) | above]
+                else:
+                    masks = [above]
+                methods.append("depth")
         if not masks:
             raise ValueError("image: no object found (the image is uniform)")
         mask = np.logical_or.reduce(masks)
