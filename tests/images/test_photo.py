@@ -202,7 +202,7 @@ def test_cornell_photos_regression():
     assert len(rep.images) == 50
     assert not [r for r in rep.images if r.error], "every photo gives an outline"
     assert rep.force_closure_rate >= 0.95
-    assert rep.success_rate >= 0.65  # measured 0.70 (README)
+    assert rep.success_rate >= 0.8  # measured 0.84 with depth (README)
 
 
 @pytest.mark.skipif(not MPEG7.is_dir(), reason=f"MPEG-7 silhouettes not found at {MPEG7}")

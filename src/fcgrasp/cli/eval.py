@@ -21,8 +21,9 @@ def register(sub, _options=None) -> None:
     ev.add_argument("--center", type=number, default=0.5, metavar="K",
                     help="cornell: prefer grasps whose midpoint is within K R of the centroid "
                     "(default 0.5; 0: off)")
-    ev.add_argument("--with-depth", action="store_true",
-                    help="cornell: add the depth images (pcdNNNNd.tiff) to the segmentation")
+    ev.add_argument("--no-depth", action="store_true",
+                    help="cornell: ignore the depth images (pcdNNNNd.tiff); by default they "
+                    "are used where present")
     ev.add_argument("--figures", metavar="DIR", help="write an overlay per image here")
     ev.add_argument("--json", metavar="PATH", help="write the report as JSON ('-': stdout)")
     ev.set_defaults(handler=run)
@@ -42,7 +43,7 @@ def run(args) -> int:
         raise UsageError(f"--center: expected a number >= 0, got {args.center:g}")
     if args.dataset == "cornell":
         rep = evaluate_cornell(args.folder, mu=args.mu, max_opening=args.max_opening,
-                               center=args.center, use_depth=args.with_depth,
+                               center=args.center, use_depth=not args.no_depth,
                                figures=args.figures)
     else:
         rep = evaluate_silhouettes(args.folder, mu=args.mu, figures=args.figures)
@@ -63,7 +64,8 @@ def run(args) -> int:
         lines.append(f"success (rectangle metric): {rep.success_rate:.1%} of {len(rep.images)} "
                      f"photos; force closure {rep.force_closure_rate:.1%}; time per image "
                      f"median {rep.median_ms:.1f} ms, max {rep.max_ms:.1f} ms "
-                     f"(max opening {args.max_opening:g} px, centre {args.center:g} R)")
+                     f"(max opening {args.max_opening:g} px, centre {args.center:g} R, "
+                     f"depth {'off' if args.no_depth else 'on'})")
     else:
         lines.append(f"{'image':22s} {'FC':>3s} {'m':>6s} {'H':>4s} {'ms':>7s}  status")
         for r in rep.images:

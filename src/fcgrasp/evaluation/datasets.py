@@ -165,7 +165,7 @@ def _check_folder(folder, pattern, what):
 
 
 def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 100.0,
-                     center: float = 0.5, use_depth: bool = False, figures=None,
+                     center: float = 0.5, use_depth: bool = True, figures=None,
                      progress: bool | None = None) -> CornellReport:
     """Run the pipeline on every ``pcdNNNNr.png`` of a Cornell folder and score it.
 
@@ -180,7 +180,7 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
     center : float
         See :func:`grasp_near_center`.
     use_depth : bool
-        Add the depth cue to the segmentation.
+        Add the depth cue (``pcdNNNNd.tiff``, where present) to the segmentation.
     figures : str or path-like, optional
         Folder for per-image overlays.
     progress : bool, optional
@@ -208,7 +208,8 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
             labels = read_rectangles(labels_path)
             if labels.shape[0] == 0:
                 raise ValueError(f"labels: no positive rectangle in {labels_path}")
-            depth = path[:-5] + "d.tiff" if use_depth else None
+            depth = path[:-5] + "d.tiff"
+            depth = depth if use_depth and os.path.isfile(depth) else None
             traced = contour_from_image(path, depth=depth)
             g = grasp_near_center(traced.contour, mu=mu, max_opening=max_opening, center=center)
             elapsed = (time.perf_counter() - t0) * 1e3

@@ -103,7 +103,7 @@ def read_depth(path, shape) -> np.ndarray:
     return depth
 
 
-def table_height(depth: np.ndarray, *, region=None, samples: int = 20000, rng_seed: int = 0):
+def table_height(depth: np.ndarray, *, region=None, samples: int = 20000):
     """Height above the table, in units of the table fit's noise.
 
     Parameters
@@ -132,17 +132,19 @@ def table_height(depth: np.ndarray, *, region=None, samples: int = 20000, rng_se
     of the view, and the noise is the inliers' MAD.
     """
     rows, cols = depth.shape
-    valid = np.isfinite(depth) & (depth > 0)
-    if region is not None:
-        valid &= region
-    if valid.sum() < 100:
+    ok = np.isfinite(depth) & (depth > 0)
+    valid = ok if region is None else ok & region
+    # a regular subsample of about `samples` pixels
+    step = max(1, int(np.sqrt(rows * cols / samples)))
+    sub = valid[::step, ::step]
+    if sub.sum() < 100:
         raise ValueError("depth: fewer than 100 valid pixels")
-    yy, xx = np.nonzero(valid)
-    rng = np.random.default_rng(rng_seed)
-    pick = rng.choice(yy.size, size=min(samples, yy.size), replace=False)
-    x = xx[pick] / cols - 0.5
-    y = yy[pick] / rows - 0.5
-    z = depth[yy[pick], xx[pick]]
+    yy, xx = np.nonzero(sub)
+    yy = yy * step
+    xx = xx * step
+    x = xx / cols - 0.5
+    y = yy / rows - 0.5
+    z = depth[yy, xx]
 
     def basis(u, v):
         return [np.ones_like(u), u, v, u * u, u * v, v * v, u ** 3, u * u * v, u * v * v, v ** 3]
@@ -165,9 +167,7 @@ def table_height(depth: np.ndarray, *, region=None, samples: int = 20000, rng_se
     gu = (np.arange(cols) / cols - 0.5)[:, None] ** np.arange(4)
     gv = (np.arange(rows) / rows - 0.5)[:, None] ** np.arange(4)
     surface = gv @ cmat @ gu.T
-    height = np.full(depth.shape, np.nan)
-    ok = np.isfinite(depth) & (depth > 0)
-    height[ok] = (surface[ok] - depth[ok]) / noise
+    height = np.where(ok, (surface - depth) / noise, np.nan)
     return height, float(keep.mean())
 
 
@@ -193,20 +193,21 @@ def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
     return ndimage.binary_fill_holes(big)
 
 
-def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000, seed: int = 0):
+def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
     """``obj`` minus a quadratic surface fitted robustly over ``region``, and its noise.
 
     The paper's lighting makes a smooth gradient in any colour channel; a thin
     or pale object is only visible against it once it is removed.
     """
     rows, cols = obj.shape
-    yy, xx = np.nonzero(region)
-    rng = np.random.default_rng(seed)
-    pick = rng.choice(yy.size, size=min(samples, yy.size), replace=False)
-    x = xx[pick] / cols - 0.5
-    y = yy[pick] / rows - 0.5
+    step = max(1, int(np.sqrt(rows * cols / samples)))  # a regular subsample
+    yy, xx = np.nonzero(region[::step, ::step])
+    yy = yy * step
+    xx = xx * step
+    x = xx / cols - 0.5
+    y = yy / rows - 0.5
     basis = np.column_stack([np.ones_like(x), x, y, x * x, x * y, y * y])
-    z = obj[yy[pick], xx[pick]]
+    z = obj[yy, xx]
     keep = np.ones(z.size, dtype=bool)
     for _ in range(3):  # trimmed least squares: the object is an outlier
         coef = np.linalg.lstsq(basis[keep], z[keep], rcond=None)[0]
@@ -309,7 +310,11 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = 8.0,
             h, _ = table_height(depth)
             above = np.nan_to_num(h[rs, cs], nan=0.0) > height_threshold
             above = _off_border(ndimage.binary_opening(above, iterations=2))
-            if above.sum() >= max(16, int(MIN_OBJECT_FRACTION * above.size)):
+            lab, n = ndimage.label(above)
+            if n:  # the depth cue's object: its largest component, if it is one
+                sizes = np.bincount(lab.ravel())[1:]
+                above = lab == (int(np.argmax(sizes)) + 1)
+            if above.sum() >= 4 * max(16, int(MIN_OBJECT_FRACTION * above.size)):
                 if masks:
                     # depth says where the object stands (shadows lie on the table),
                     # colour gives its edges, depth what colour cannot see (white on white)
