@@ -95,6 +95,27 @@ def test_depth_finds_a_white_box_on_white_paper():
     assert inter / (seg.mask | box).sum() > 0.9
 
 
+def test_depth_separates_a_box_from_the_wall_it_touches():
+    # a wall rises from the top border (towards the camera, as in the Cornell photos);
+    # a white box stands at its foot: the two touch in the image, the depth steps
+    # between them. Without the cut the box goes with the wall (off the border).
+    box = np.zeros((ROWS, COLS), dtype=bool)
+    box[50:110, 140:180] = True
+    photo = _photo(box, colour=(232, 232, 236), floor=False)  # colour cannot see it
+    yy, xx = np.mgrid[:ROWS, :COLS]
+    inv = 1.0 / 1.2 + 1e-4 * xx + 3e-4 * yy
+    wall = yy < 60
+    inv[wall] += 5e-3 + 1.7e-3 * (60 - yy[wall])  # a wall, rising from its foot
+    inv[box] += 0.033  # the box's top: above the wall's foot, below its top
+    rng = np.random.default_rng(2)
+    depth = 1.0 / inv + rng.normal(0, 5e-4, inv.shape)
+    seg = segment_photo(photo, depth=depth)
+    assert "depth" in seg.method
+    inter = (seg.mask & box).sum()
+    assert inter / (seg.mask | box).sum() > 0.95
+    assert (seg.mask & wall & ~box).sum() < 0.01 * box.sum()
+
+
 def test_roi_and_several_objects():
     m1 = _ellipse_mask(90, 120, 40, 20, 0.0)
     m2 = _ellipse_mask(240, 110, 25, 15, 0.3)

@@ -8,11 +8,13 @@ Two cues, each optional, combined:
   filled), which removes a dark floor or a wall around it; inside the paper,
   the channel is compared with the paper's own smooth shading (a robust
   quadratic fit), so that thin and pale objects show (soft shadows do too);
-* **depth** -- a depth image of the same size: the table plane is fitted
-  robustly (RANSAC, then least squares on the inliers) to the *inverse* depth,
-  which is affine in the pixel coordinates for a plane seen by a pinhole
-  camera, and what stands above it by more than a few noise levels is object.
-  This is what separates a white box on white paper.
+* **depth** -- a depth image of the same size: the table is fitted robustly
+  as a smooth surface (trimmed least squares of a cubic in the pixel
+  coordinates, starting in the middle of the view; a real table through a
+  real lens is not a plane to better than centimetres), and what stands above
+  it by more than a few noise levels is object. This is what separates a white box on white paper. Raised surfaces that
+  reach the border (walls) are dropped, cut off from an object standing at
+  their foot where the depth steps between them.
 
 Binary silhouettes (two grey levels, either polarity) go straight through
 :func:`fcgrasp.images.silhouette.segment`.
@@ -29,6 +31,11 @@ from skimage.filters import threshold_otsu
 from .silhouette import segment, to_gray
 
 __all__ = ["Segmentation", "segment_photo", "table_height", "read_depth", "parse_roi"]
+
+#: Depth cue: a jump of this many height thresholds between raised neighbours
+#: separates two surfaces (an object from a wall behind it); walls and slanted
+#: faces seen from above rise by 1-4 noise levels per pixel.
+STEP_FACTOR = 3.0
 
 #: Smallest object accepted, as a fraction of the image (or ROI) area.
 MIN_OBJECT_FRACTION = 2e-4
@@ -171,6 +178,27 @@ def table_height(depth: np.ndarray, *, region=None, samples: int = 20000):
     return height, float(keep.mean())
 
 
+def _walls(above: np.ndarray, height: np.ndarray, step: float) -> np.ndarray:
+    """The raised surfaces of ``above`` that reach the border (walls), cut off at depth steps.
+
+    Where an object stands against another raised surface that reaches the
+    border (a box in front of a wall) the two touch in the image but the depth
+    jumps between them. Pixels that lie ``step`` or more below a raised
+    4-neighbour are cut (the far side of the jump; the object's edge is kept)
+    before the components reaching the border are found; the cut pixels next
+    to them go with them.
+    """
+    h = np.where(above, height, -1e300)
+    low = np.zeros_like(above)
+    low[1:] |= h[:-1] - h[1:] >= step
+    low[:-1] |= h[1:] - h[:-1] >= step
+    low[:, 1:] |= h[:, :-1] - h[:, 1:] >= step
+    low[:, :-1] |= h[:, 1:] - h[:, :-1] >= step
+    low &= above
+    walls = above & ~_off_border(above & ~low) & ~low
+    return walls | (low & ndimage.binary_dilation(walls))
+
+
 def _off_border(mask: np.ndarray) -> np.ndarray:
     """``mask`` without its components that touch the border (walls, the world around)."""
     labels, n = ndimage.label(mask)
@@ -308,7 +336,9 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = 8.0,
             # the whole view: the robust fit starts in the middle and trims walls,
             # floor and objects as outliers
             h, _ = table_height(depth)
-            above = np.nan_to_num(h[rs, cs], nan=0.0) > height_threshold
+            h = np.nan_to_num(h[rs, cs], nan=0.0)
+            above = h > height_threshold
+            above &= ~_walls(above, h, STEP_FACTOR * height_threshold)
             above = _off_border(ndimage.binary_opening(above, iterations=2))
             lab, n = ndimage.label(above)
             if n:  # the depth cue's object: its largest component, if it is one
