@@ -233,3 +233,26 @@ def test_silhouettes_have_force_closure_grasps():
     rep = evaluate_silhouettes(MPEG7, progress=False)
     assert len(rep.images) == 270
     assert rep.force_closure_rate >= 0.98
+
+
+def test_otsu_from_a_counted_histogram_matches_scikit_image():
+    from skimage.filters import threshold_otsu
+
+    from fcgrasp.images.photo import _otsu
+
+    rng = np.random.default_rng(3)
+    for k in range(4):
+        values = np.concatenate([rng.normal(0.1, 0.03, 5000), rng.normal(0.4 + 0.1 * k, 0.1, 2000)])
+        values = values.astype(np.float32).reshape(70, 100)
+        assert _otsu(values) == pytest.approx(float(threshold_otsu(values)), abs=1e-6)
+
+
+def test_fill_holes_matches_scipy():
+    from scipy import ndimage
+
+    from fcgrasp.images.photo import _fill_holes
+
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        mask = ndimage.binary_opening(rng.random((60, 80)) < 0.55)
+        assert np.array_equal(_fill_holes(mask), ndimage.binary_fill_holes(mask))

@@ -153,28 +153,30 @@ def table_height(depth: np.ndarray, *, region=None, samples: int = 20000):
     y = yy / rows - 0.5
     z = depth[yy, xx]
 
-    def basis(u, v):
-        return [np.ones_like(u), u, v, u * u, u * v, v * v, u ** 3, u * u * v, u * v * v, v ** 3]
-
-    A = np.column_stack(basis(x, y))
+    # the ten monomials u^i v^j, i + j <= 3, as rows
+    powers = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3))
+    xp = np.vstack([np.ones_like(x), x, x * x, x * x * x])
+    yp = np.vstack([np.ones_like(y), y, y * y, y * y * y])
+    At = np.vstack([xp[i] * yp[j] for i, j in powers])  # (10, n)
     keep = (np.abs(x) < 0.3) & (np.abs(y) < 0.3)  # start where the table is
     if keep.sum() < 20:
         keep = np.ones(z.size, dtype=bool)
     for _ in range(6):
-        coef = np.linalg.lstsq(A[keep], z[keep], rcond=None)[0]
-        r = z - A @ coef
-        mid = np.median(r[keep])  # the table's level: the fit may be pulled by objects
-        noise = 1.4826 * np.median(np.abs(r[keep] - mid)) + 1e-12
+        Ak = At[:, keep]
+        coef = np.linalg.lstsq(Ak @ Ak.T, Ak @ z[keep], rcond=None)[0]  # normal equations
+        r = z - coef @ At
+        rk = r[keep]
+        mid = np.median(rk)  # the table's level: the fit may be pulled by objects
+        noise = 1.4826 * np.median(np.abs(rk - mid)) + 1e-12
         keep = np.abs(r - mid) < 3.0 * noise
     # the cubic on the whole grid as (rows x 4) @ C @ (4 x cols): C[j, i] multiplies v^j u^i
-    powers = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3))
     cmat = np.zeros((4, 4))
     for c, (i, j) in zip(coef, powers):
         cmat[j, i] = c
     gu = (np.arange(cols) / cols - 0.5)[:, None] ** np.arange(4)
     gv = (np.arange(rows) / rows - 0.5)[:, None] ** np.arange(4)
-    surface = gv @ cmat @ gu.T
-    height = np.where(ok, (surface - depth) / noise, np.nan)
+    height = (gv @ cmat @ gu.T - depth) / noise
+    height[~ok] = np.nan
     return height, float(keep.mean())
 
 
@@ -204,8 +206,10 @@ def _off_border(mask: np.ndarray) -> np.ndarray:
     labels, n = ndimage.label(mask)
     if n == 0:
         return mask
-    edge = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
-    return mask & ~np.isin(labels, edge[edge > 0])
+    edge = np.zeros(n + 1, dtype=bool)
+    edge[labels[0]] = edge[labels[-1]] = edge[labels[:, 0]] = edge[labels[:, -1]] = True
+    edge[0] = True
+    return ~edge[labels]
 
 
 def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
@@ -218,7 +222,22 @@ def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
     big = labels == (int(np.argmax(sizes)) + 1)
     if big.mean() < 0.2:
         return None
-    return ndimage.binary_fill_holes(big)
+    return _fill_holes(big)
+
+
+def _fill_holes(mask: np.ndarray) -> np.ndarray:
+    """``mask`` with its holes filled: what of its complement does not reach the border.
+
+    The same as :func:`scipy.ndimage.binary_fill_holes` (4-connected holes), by
+    one labelling instead of an iterated dilation.
+    """
+    labels, n = ndimage.label(~mask)
+    if n == 0:
+        return mask.copy()
+    edge = np.zeros(n + 1, dtype=bool)
+    edge[labels[0]] = edge[labels[-1]] = edge[labels[:, 0]] = edge[labels[:, -1]] = True
+    edge[0] = False
+    return ~edge[labels]
 
 
 def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
@@ -244,9 +263,24 @@ def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
         keep = np.abs(r) < 2.5 * mad
     gx = np.arange(cols) / cols - 0.5
     gy = (np.arange(rows) / rows - 0.5)[:, None]
-    surface = (coef[0] + coef[1] * gx + coef[2] * gy + coef[3] * gx * gx + coef[4] * gx * gy
-               + coef[5] * gy * gy)
-    return obj - surface, mad
+    # the quadratic as (rows x 3) @ C @ (3 x cols): C[j, i] multiplies y^j x^i
+    cmat = np.array([[coef[0], coef[1], coef[3]], [coef[2], coef[4], 0.0], [coef[5], 0.0, 0.0]])
+    surface = (gy ** np.arange(3)) @ cmat @ (gx[:, None] ** np.arange(3)).T
+    return obj - surface.astype(obj.dtype), mad
+
+
+def _otsu(values: np.ndarray, nbins: int = 256) -> float:
+    """Otsu's threshold of ``values`` over ``nbins`` bins spanning their range.
+
+    :func:`skimage.filters.threshold_otsu`, given the histogram counted in one
+    pass (``np.bincount``) instead of by :func:`numpy.histogram`.
+    """
+    lo, hi = float(values.min()), float(values.max())
+    idx = ((values - lo) * (nbins / (hi - lo))).astype(np.intp).ravel()
+    np.minimum(idx, nbins - 1, out=idx)
+    counts = np.bincount(idx, minlength=nbins)
+    centers = lo + (np.arange(nbins) + 0.5) * ((hi - lo) / nbins)
+    return float(threshold_otsu(hist=(counts, centers)))
 
 
 def _components(mask: np.ndarray, min_size: int):
@@ -288,7 +322,8 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = 8.0,
     """
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype == np.uint8:
-        gray = img[..., :3].mean(axis=2, dtype=np.float32)  # only to tell binary images
+        # only to tell binary images: the channels' sum (exact in 16 bits)
+        gray = img[..., 0].astype(np.uint16) + img[..., 1] + img[..., 2]
     else:
         gray = to_gray(img, "image")
     rows, cols = gray.shape
@@ -310,20 +345,20 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = 8.0,
         methods = []
         paper = None
         if img.ndim == 3 and img.shape[2] >= 3:
-            rgb = img[rs, cs, :3]
-            top = float(rgb.max()) or 1.0
-            value = rgb.max(axis=2).astype(np.float32)
-            low = rgb.min(axis=2).astype(np.float32)
+            r, g, b = (img[rs, cs, k] for k in range(3))
+            value = np.maximum(np.maximum(r, g), b).astype(np.float32)
+            low = np.minimum(np.minimum(r, g), b).astype(np.float32)
+            top = float(value.max()) or 1.0
             # HSV value and saturation, without the hue
-            sat = np.where(value > 0, (value - low) / np.maximum(value, 1e-12), 0.0)
-            obj = np.maximum(1.0 - value / top, sat).astype(float)
+            sat = (value - low) / np.maximum(value, np.float32(1e-12))
+            obj = np.maximum(1.0 - value / np.float32(top), sat)
         else:
             g = sub_gray
             # the object is the minority that differs from the border's level
             border = np.concatenate([g[0], g[-1], g[:, 0], g[:, -1]])
             obj = np.abs(g - np.median(border))
         if float(obj.max()) > float(obj.min()):
-            thr = threshold_otsu(obj)
+            thr = _otsu(obj)
             colour = obj > thr
             paper = _paper_region(img, obj, thr)
             if paper is not None:
