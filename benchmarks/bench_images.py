@@ -4,8 +4,10 @@ Run:  python3 benchmarks/bench_images.py [DATA_DIR]
 
 DATA_DIR defaults to ../shared/data beside the repository (Cornell photos and
 MPEG-7 silhouettes; not shipped with fcgrasp). Prints median and p90 per stage:
-read, segmentation, tracing, EFD fit (harmonics chosen against the noise),
-synthesis (with d_max = 100 px for the photos). Target: under 100 ms per image.
+read (the photo and, for Cornell, its depth image), segmentation (colour and
+depth cues, as ``fcgrasp eval cornell`` does), tracing, EFD fit (harmonics
+chosen against the noise), synthesis (the evaluation's policy with
+d_max = 100 px for the photos). Target: under 100 ms per image.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import numpy as np
 
 import fcgrasp
 from fcgrasp.evaluation.datasets import grasp_near_center
-from fcgrasp.images.photo import segment_photo
+from fcgrasp.images.photo import read_depth, segment_photo
 from fcgrasp.images.pipeline import noise_tolerance, read_color_image
 from fcgrasp.images.silhouette import outline_from_mask
 
@@ -31,8 +33,11 @@ def run(files, photo: bool):
     for f in files:
         t = [time.perf_counter()]
         img = read_color_image(f)
+        depth_path = f[:-5] + "d.tiff"
+        depth = (read_depth(depth_path, img.shape[:2])
+                 if photo and os.path.isfile(depth_path) else None)
         t.append(time.perf_counter())
-        seg = segment_photo(img)
+        seg = segment_photo(img, depth=depth)
         t.append(time.perf_counter())
         outline = outline_from_mask(seg.mask)
         t.append(time.perf_counter())

@@ -128,3 +128,15 @@ def test_the_closest_simple_fit_is_kept_when_none_meets_the_tolerance():
     c = Contour.from_points(pts, tolerance=1e-12)  # unreachable: every rung is tried
     assert c.harmonics == HARMONICS_LADDER[-1]
     assert c.fit_residual > 1e-12
+
+
+def test_the_ladder_fit_is_the_direct_fit_at_the_chosen_harmonics():
+    """The ladder slices one set of coefficients; a direct fit at H must agree."""
+    t = 2 * np.pi * np.arange(600) / 600
+    wavy = np.column_stack([(3 + 0.2 * np.cos(21 * t)) * np.cos(t),
+                            (2 + 0.2 * np.cos(21 * t)) * np.sin(t)])  # needs more than 32
+    for pts in (phone_outline(), wavy):
+        chosen = Contour.from_points(pts)
+        direct = Contour.from_points(pts, harmonics=chosen.harmonics)
+        assert chosen.harmonics > HARMONICS_LADDER[0]
+        np.testing.assert_array_equal(chosen.coefficients, direct.coefficients)

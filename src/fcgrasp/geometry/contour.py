@@ -174,23 +174,40 @@ class Contour:
             candidates = [h for h in HARMONICS_LADDER if h <= max_h] or [max_h]
         cx, cy = pyefd.calculate_dc_coefficients(pts)
         center = np.array([cx, cy])
-        best = None  # the simple fit of smallest residual so far
-        last = None
+        # A harmonic's coefficients do not depend on how many are fitted: compute
+        # them once for the first rungs of the ladder, once more if it climbs higher.
+        pool = np.zeros((0, 4))
+
+        def coefficients(h):
+            nonlocal pool
+            if pool.shape[0] < h:
+                order = max(h, min(32, candidates[-1]) if h <= 32 else candidates[-1])
+                pool = pyefd.elliptic_fourier_descriptors(pts, order=order)
+            return pool[:h].copy()
+
+        def simple(h, coef):
+            m = 8 * max(h, 32)
+            return not self_intersects(evaluate_u(coef, center, np.arange(m) / m)[:, :2])
+
+        tried = []  # (residual, h, coef)
+        chosen = None
         for h in candidates:
-            coef = pyefd.elliptic_fourier_descriptors(pts, order=h)
+            coef = coefficients(h)
             fit = evaluate_u(coef, center, u_pts)[:, :2]
             residual = float(np.sqrt(np.mean(np.sum((fit - pts) ** 2, axis=1))))
-            simple = not self_intersects(evaluate_u(
-                coef, center, np.arange(8 * max(h, 32)) / (8 * max(h, 32)))[:, :2])
-            last = (h, coef, residual, simple)
-            if simple and (best is None or residual < best[2]):
-                best = last
-            if simple and residual <= tolerance:
+            tried.append((residual, h, coef))
+            if residual <= tolerance and simple(h, coef):
+                chosen = tried[-1]
                 break
-        h, coef, residual, simple = best if best is not None else last
-        if not simple:
-            raise ValueError(f"harmonics: the fit with {h} harmonics intersects itself; "
-                             "give more points or other harmonics")
+        if chosen is None:  # none within tolerance: the closest fit that does not cross itself
+            for entry in sorted(tried, key=lambda e: e[0]):
+                if simple(entry[1], entry[2]):
+                    chosen = entry
+                    break
+        if chosen is None:
+            raise ValueError(f"harmonics: the fit with {tried[-1][1]} harmonics intersects "
+                             "itself; give more points or other harmonics")
+        residual, h, coef = chosen
         return cls(coef, center, nodes=nodes, fit_residual=residual, n_input_points=n)
 
     @classmethod
