@@ -51,3 +51,31 @@ def test_panels_draw_on_given_axes():
 def test_result_plot_delegates():
     fig = _grasp().plot()
     assert isinstance(fig, Figure) and len(fig.get_axes()) == 3
+
+
+def test_overlay_draws_the_grasp_labels_and_rectangle_zoomed():
+    from fcgrasp.evaluation.rectangles import grasp_rectangle
+    from fcgrasp.plots import plot_overlay
+
+    g = _grasp()
+    lo = g.contour.sample(256).min(axis=0)
+    image = np.zeros((int(lo[1] + 400), int(lo[0] + 400)))  # larger than the object
+    rect = grasp_rectangle(g.points[0], g.points[1], 10.0)
+    labels = np.stack([rect + 1.0, rect - 1.0])
+    ax = plot_overlay(image, g, labels=labels, rectangle=rect, zoom=True)
+    drawn = [ln.get_xydata() for ln in ax.lines]
+
+    def is_drawn(ref):
+        return any(d.shape == ref.shape and np.allclose(d, ref) for d in drawn)
+
+    # each label's outline and its closing edge, and the grasp rectangle, closed
+    assert is_drawn(np.vstack([labels[1], labels[1][:1]])) and is_drawn(labels[0][:2])
+    assert is_drawn(np.vstack([rect, rect[:1]]))
+    # zoomed: the view holds the object and the labels, and not the whole image
+    (x0, x1), (y1, y0) = ax.get_xlim(), ax.get_ylim()
+    seen = np.vstack([g.contour.sample(256), labels.reshape(-1, 2)])
+    assert x0 <= seen[:, 0].min() and seen[:, 0].max() <= x1
+    assert y0 <= seen[:, 1].min() and seen[:, 1].max() <= y1
+    assert x1 - x0 < image.shape[1]
+    full = plot_overlay(image, g)
+    assert full.get_xlim() == (0.0, image.shape[1])

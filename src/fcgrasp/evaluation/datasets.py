@@ -141,7 +141,7 @@ class _Progress:
             sys.stderr.flush()
 
 
-def _write_figure(figures, name, path, grasp, traced, title):
+def _write_figure(figures, name, path, grasp, traced, title, *, labels=None, rectangle=None):
     if figures is None or grasp is None:
         return
     from matplotlib.figure import Figure
@@ -150,7 +150,8 @@ def _write_figure(figures, name, path, grasp, traced, title):
 
     fig = Figure(figsize=(8, 6), layout="constrained")
     ax = fig.subplots()
-    plot_overlay(read_color_image(path), grasp, outline=traced.outline, ax=ax, title=title)
+    plot_overlay(read_color_image(path), grasp, outline=traced.outline, labels=labels,
+                 rectangle=rectangle, zoom=labels is not None, ax=ax, title=title)
     save_figure(fig, os.path.join(figures, f"{name}.png"))
 
 
@@ -229,7 +230,7 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
             angle_deg=float(ang)))
         _write_figure(figures, name, path, g, traced,
                       f"{name}: {'correct' if ok else 'wrong'}, IoU {iou:.2f}, "
-                      f"angle {ang:.0f} deg, m = {g.quality:.2f}")
+                      f"angle {ang:.0f} deg, m = {g.quality:.2f}", labels=labels, rectangle=rect)
     bar.update(len(files), "")
     bar.close()
     times = np.array([r.elapsed_ms for r in results if r.error is None] or [np.nan])
