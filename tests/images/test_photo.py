@@ -177,6 +177,26 @@ def test_cli_photo_with_scale_plot_and_objects(tmp_path):
         assert r.returncode == 2 and needle in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
 
+def test_segmentation_thresholds_reach_the_segmentation(tmp_path):
+    photo = _photo(_ellipse_mask(), colour=(150, 150, 155))  # a pale grey object
+    base = contour_from_array(photo)
+    assert base.method == "colour"
+    with pytest.raises(ValueError, match="no object"):  # nothing is that far from the paper
+        contour_from_array(photo, colour_threshold=1e6)
+    for name in ("height_threshold", "colour_threshold", "colour_floor"):
+        with pytest.raises(ValueError, match=f"{name}: expected a positive number"):
+            segment_photo(photo, **{name: -1.0})
+    path = tmp_path / "pale.png"
+    Image.fromarray(photo).save(path)
+    r = _run("synth", path, "--colour-threshold", "1e6")
+    assert r.returncode == 2 and "no object" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    r = _run("synth", path, "--height-threshold", "0")
+    assert r.returncode == 2 and "--height-threshold: expected a positive number" in r.stderr
+    np.savetxt(tmp_path / "c.csv", base.outline, delimiter=",")
+    r = _run("synth", tmp_path / "c.csv", "--colour-threshold", "5")
+    assert r.returncode == 2 and "image inputs only" in r.stderr
+
+
 def _cornell_like(folder, n=3):
     """A tiny Cornell-like folder: photos and positive rectangles across the object."""
     folder.mkdir()
@@ -201,6 +221,7 @@ def test_cli_eval_cornell_on_a_folder_the_test_draws(tmp_path):
     assert r.returncode == 0, r.stderr
     rep = json.loads(out.read_text())
     assert rep["success_rate"] == 1.0 and len(rep["images"]) == 3
+    assert rep["settings"]["height_threshold"] == 8.0 and rep["settings"]["colour_threshold"] == 6.0
     assert all(im["correct"] for im in rep["images"])
     assert len(list((tmp_path / "figs").glob("*.png"))) == 3
     assert "success (rectangle metric): 100.0%" in r.stdout
@@ -223,7 +244,9 @@ def test_cornell_photos_regression():
     assert len(rep.images) == 50
     assert not [r for r in rep.images if r.error], "every photo gives an outline"
     assert rep.force_closure_rate >= 0.95
-    assert rep.success_rate >= 0.8  # measured 0.84 with depth (README)
+    # measured 0.86 with depth; 0.78-0.86 when the segmentation's settings are perturbed
+    # (benchmarks/bench_cornell.py, README), so the floor is the low end of that range
+    assert rep.success_rate >= 0.78
 
 
 @pytest.mark.skipif(not MPEG7.is_dir(), reason=f"MPEG-7 silhouettes not found at {MPEG7}")

@@ -14,7 +14,8 @@ import os
 import sys
 
 __all__ = ["UsageError", "EXIT_GRASP", "EXIT_NO_GRASP", "EXIT_USAGE", "fractions", "positive_int",
-           "non_negative_int", "integer_at_least", "number", "arc", "gain", "roi", "write_json", "check_output", "add_law_options"]
+           "non_negative_int", "integer_at_least", "number", "arc", "gain", "roi", "write_json", "check_output", "add_law_options",
+           "positive_number", "add_segmentation_options"]
 
 EXIT_GRASP = 0
 EXIT_NO_GRASP = 1
@@ -64,6 +65,25 @@ def number(text: str) -> float:
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
     return value
+
+
+def positive_number(text: str) -> float:
+    value = number(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def add_segmentation_options(parser) -> None:
+    """``--height-threshold`` and ``--colour-threshold`` of the photo segmentation."""
+    from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD
+
+    parser.add_argument("--height-threshold", type=positive_number, metavar="K",
+                        help="depth cue: object = more than K noise levels above the table "
+                        f"(default {HEIGHT_THRESHOLD:g})")
+    parser.add_argument("--colour-threshold", type=positive_number, metavar="K",
+                        help="colour cue: object = more than K noise levels from the paper's "
+                        f"shading (default {COLOUR_THRESHOLD:g})")
 
 
 def arc(text: str):

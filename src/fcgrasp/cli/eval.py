@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from .common import UsageError, check_output, number, write_json
+from .common import UsageError, add_segmentation_options, check_output, number, write_json
 
 __all__ = ["register", "run"]
 
@@ -24,6 +24,7 @@ def register(sub, _options=None) -> None:
     ev.add_argument("--no-depth", action="store_true",
                     help="cornell: ignore the depth images (pcdNNNNd.tiff); by default they "
                     "are used where present")
+    add_segmentation_options(ev)
     ev.add_argument("--figures", metavar="DIR", help="write an overlay per image here")
     ev.add_argument("--json", metavar="PATH", help="write the report as JSON ('-': stdout)")
     ev.set_defaults(handler=run)
@@ -42,9 +43,12 @@ def run(args) -> int:
     if args.center < 0:
         raise UsageError(f"--center: expected a number >= 0, got {args.center:g}")
     if args.dataset == "cornell":
+        thresholds = {k: v for k, v in (("height_threshold", args.height_threshold),
+                                        ("colour_threshold", args.colour_threshold))
+                      if v is not None}
         rep = evaluate_cornell(args.folder, mu=args.mu, max_opening=args.max_opening,
                                center=args.center, use_depth=not args.no_depth,
-                               figures=args.figures)
+                               figures=args.figures, **thresholds)
     else:
         rep = evaluate_silhouettes(args.folder, mu=args.mu, figures=args.figures)
     if args.json:
@@ -65,7 +69,9 @@ def run(args) -> int:
                      f"photos; force closure {rep.force_closure_rate:.1%}; time per image "
                      f"median {rep.median_ms:.1f} ms, max {rep.max_ms:.1f} ms "
                      f"(max opening {args.max_opening:g} px, centre {args.center:g} R, "
-                     f"depth {'off' if args.no_depth else 'on'})")
+                     f"depth {'off' if args.no_depth else 'on'}, thresholds: height "
+                     f"{rep.settings['height_threshold']:g}, colour "
+                     f"{rep.settings['colour_threshold']:g})")
     else:
         lines.append(f"{'image':22s} {'FC':>3s} {'m':>6s} {'H':>4s} {'ms':>7s}  status")
         for r in rep.images:

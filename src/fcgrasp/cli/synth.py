@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 import os
 
-from .common import (EXIT_GRASP, EXIT_NO_GRASP, UsageError, add_law_options, arc, check_output,
+from .common import (EXIT_GRASP, EXIT_NO_GRASP, UsageError, add_law_options,
+                     add_segmentation_options, arc, check_output,
                      fractions, gain, number, positive_int, roi, write_json)
 
 __all__ = ["register", "run_synth", "run_demo", "summary", "constraints_from_args"]
@@ -30,6 +31,7 @@ def register(sub, _options=None) -> None:
                      help="depth image of the same size: what stands above the table plane")
     img.add_argument("--scale", type=number, metavar="MM_PER_PX",
                      help="also report lengths in millimetres")
+    add_segmentation_options(img)
     add_constraint_options(synth)
     add_law_options(synth)
     synth.set_defaults(handler=run_synth)
@@ -144,7 +146,8 @@ def run_synth(args) -> int:
         raise UsageError(f"--scale: expected a positive number of mm per pixel, got {args.scale:g}")
     constraints = constraints_from_args(args)
     contour, traced = load_input(args.input, harmonics=args.harmonics, depth=args.depth,
-                                 roi=args.roi)
+                                 roi=args.roi, height_threshold=args.height_threshold,
+                                 colour_threshold=args.colour_threshold)
     grasp = synthesize(contour, mu=args.mu, start=args.start, starts=args.starts,
                        law=args.law, target_quality=args.target_quality,
                        max_iter=args.max_iter, constraints=constraints)

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from ..closure.constraints import NearCenter
+from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD
 from ..images.pipeline import contour_from_image, read_color_image
 from ..synthesis import synthesize
 from .rectangles import grasp_rectangle, read_rectangles, rectangle_match
@@ -167,7 +168,8 @@ def _check_folder(folder, pattern, what):
 
 def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 100.0,
                      center: float = 0.5, use_depth: bool = True, figures=None,
-                     progress: bool | None = None) -> CornellReport:
+                     progress: bool | None = None, height_threshold: float = HEIGHT_THRESHOLD,
+                     colour_threshold: float = COLOUR_THRESHOLD) -> CornellReport:
     """Run the pipeline on every ``pcdNNNNr.png`` of a Cornell folder and score it.
 
     Parameters
@@ -186,6 +188,8 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
         Folder for per-image overlays.
     progress : bool, optional
         Progress bar on standard error (default: when it is a terminal).
+    height_threshold, colour_threshold : float
+        The segmentation's thresholds (:func:`~fcgrasp.images.photo.segment_photo`).
 
     Returns
     -------
@@ -211,7 +215,8 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
                 raise ValueError(f"labels: no positive rectangle in {labels_path}")
             depth = path[:-5] + "d.tiff"
             depth = depth if use_depth and os.path.isfile(depth) else None
-            traced = contour_from_image(path, depth=depth)
+            traced = contour_from_image(path, depth=depth, height_threshold=height_threshold,
+                                        colour_threshold=colour_threshold)
             g = grasp_near_center(traced.contour, mu=mu, max_opening=max_opening, center=center)
             elapsed = (time.perf_counter() - t0) * 1e3
         except (ValueError, OSError) as exc:
@@ -239,7 +244,8 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
         force_closure_rate=float(np.mean([r.force_closure for r in results])),
         median_ms=float(np.median(times)), max_ms=float(np.max(times)),
         settings={"mu": mu, "max_opening": max_opening, "center": center,
-                  "use_depth": use_depth})
+                  "use_depth": use_depth, "height_threshold": height_threshold,
+                  "colour_threshold": colour_threshold})
 
 
 def evaluate_silhouettes(folder, *, mu: float = 0.364, figures=None,

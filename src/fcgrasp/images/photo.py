@@ -22,6 +22,7 @@ Binary silhouettes (two grey levels, either polarity) go straight through
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +31,15 @@ from skimage.filters import threshold_otsu
 
 from .silhouette import segment, to_gray
 
-__all__ = ["Segmentation", "segment_photo", "table_height", "read_depth", "parse_roi"]
+__all__ = ["Segmentation", "segment_photo", "table_height", "read_depth", "parse_roi",
+           "HEIGHT_THRESHOLD", "COLOUR_THRESHOLD"]
+
+#: Depth cue: what stands above the table by more than this many noise levels is object.
+HEIGHT_THRESHOLD = 8.0
+
+#: Colour cue: what differs from the paper's shading by more than this many noise
+#: levels is object.
+COLOUR_THRESHOLD = 6.0
 
 #: Depth cue: a jump of this many height thresholds between raised neighbours
 #: separates two surfaces (an object from a wall behind it); walls and slanted
@@ -291,8 +300,9 @@ def _components(mask: np.ndarray, min_size: int):
     return labels, sizes
 
 
-def segment_photo(image, *, depth=None, roi=None, height_threshold: float = 8.0,
-                  colour_threshold: float = 6.0, colour_floor: float = 0.05) -> Segmentation:
+def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIGHT_THRESHOLD,
+                  colour_threshold: float = COLOUR_THRESHOLD,
+                  colour_floor: float = 0.05) -> Segmentation:
     """Segment the largest object of a photo (plain background), optionally with depth.
 
     Parameters
@@ -320,6 +330,11 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = 8.0,
     ValueError
         If no object is found, or the whole image (region) is one object.
     """
+    for name, value in (("height_threshold", height_threshold),
+                        ("colour_threshold", colour_threshold), ("colour_floor", colour_floor)):
+        if (isinstance(value, bool) or not isinstance(value, (int, float, np.floating))
+                or not (math.isfinite(value) and value > 0)):
+            raise ValueError(f"{name}: expected a positive number, got {value!r}")
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype == np.uint8:
         # only to tell binary images: the channels' sum (exact in 16 bits)

@@ -11,7 +11,7 @@ import pyefd
 from ..geometry.contour import Contour
 from ..geometry.fourier import evaluate_u
 from ..geometry.polygon import clean_polygon
-from .photo import Segmentation, read_depth, segment_photo
+from .photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, Segmentation, read_depth, segment_photo
 from .silhouette import PIXEL_TOLERANCE, outline_from_mask
 
 __all__ = ["ImageContour", "contour_from_image", "contour_from_array", "noise_tolerance",
@@ -91,8 +91,9 @@ def noise_tolerance(points: np.ndarray, *, floor: float = PIXEL_TOLERANCE) -> fl
     return max(floor, 1.15 * rms)
 
 
-def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = None
-                       ) -> ImageContour:
+def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = None,
+                       height_threshold: float = HEIGHT_THRESHOLD,
+                       colour_threshold: float = COLOUR_THRESHOLD) -> ImageContour:
     """Segment the largest object of an image array and fit its contour.
 
     Parameters
@@ -103,12 +104,17 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
     harmonics : int, optional
         EFD harmonics; by default chosen against the outline's noise
         (:func:`noise_tolerance`).
+    height_threshold, colour_threshold : float
+        The segmentation's thresholds, in noise levels (see
+        :func:`~fcgrasp.images.photo.segment_photo`).
 
     Returns
     -------
     ImageContour
     """
-    seg: Segmentation = segment_photo(image, depth=depth, roi=roi)
+    seg: Segmentation = segment_photo(image, depth=depth, roi=roi,
+                                      height_threshold=height_threshold,
+                                      colour_threshold=colour_threshold)
     outline = outline_from_mask(seg.mask)
     tol = noise_tolerance(outline.points) if harmonics is None else PIXEL_TOLERANCE
     contour = Contour.from_points(outline.points, harmonics=harmonics, tolerance=tol)
@@ -117,10 +123,13 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
                         mask=seg.mask)
 
 
-def contour_from_image(path, *, depth=None, roi=None, harmonics: int | None = None
-                       ) -> ImageContour:
+def contour_from_image(path, *, depth=None, roi=None, harmonics: int | None = None,
+                       height_threshold: float = HEIGHT_THRESHOLD,
+                       colour_threshold: float = COLOUR_THRESHOLD) -> ImageContour:
     """:func:`contour_from_array` on an image file; ``depth`` may be a path or an array."""
     img = read_color_image(path)
     if depth is not None and not isinstance(depth, np.ndarray):
         depth = read_depth(depth, img.shape[:2])
-    return contour_from_array(img, depth=depth, roi=roi, harmonics=harmonics)
+    return contour_from_array(img, depth=depth, roi=roi, harmonics=harmonics,
+                              height_threshold=height_threshold,
+                              colour_threshold=colour_threshold)

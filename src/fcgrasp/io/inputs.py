@@ -97,7 +97,8 @@ def load_contour(path, *, harmonics: int | None = None) -> Contour:
         raise ValueError("input: " + msg[4:] if msg.startswith("xy: ") else msg) from None
 
 
-def load_input(path, *, harmonics: int | None = None, depth=None, roi=None):
+def load_input(path, *, harmonics: int | None = None, depth=None, roi=None,
+               height_threshold: float | None = None, colour_threshold: float | None = None):
     """A contour from a contour file or an image, with the image's tracing if any.
 
     Parameters
@@ -108,6 +109,8 @@ def load_input(path, *, harmonics: int | None = None, depth=None, roi=None):
         A depth image of the same size (images only).
     roi : (x0, y0, x1, y1), optional
         Region of interest in pixels (images only).
+    height_threshold, colour_threshold : float, optional
+        Segmentation thresholds (images only; default: the pipeline's).
 
     Returns
     -------
@@ -124,8 +127,13 @@ def load_input(path, *, harmonics: int | None = None, depth=None, roi=None):
             raise ValueError(f"input: no such file {path!r}")
         if depth is not None and not os.path.isfile(os.fspath(depth)):
             raise ValueError(f"depth: no such file {os.fspath(depth)!r}")
-        traced = contour_from_image(path, depth=depth, roi=roi, harmonics=harmonics)
+        thresholds = {k: v for k, v in (("height_threshold", height_threshold),
+                                        ("colour_threshold", colour_threshold)) if v is not None}
+        traced = contour_from_image(path, depth=depth, roi=roi, harmonics=harmonics,
+                                    **thresholds)
         return traced.contour, traced
     if depth is not None or roi is not None:
         raise ValueError("depth: --depth and --roi apply to image inputs only")
+    if height_threshold is not None or colour_threshold is not None:
+        raise ValueError("input: the segmentation thresholds apply to image inputs only")
     return load_contour(path, harmonics=harmonics), None
