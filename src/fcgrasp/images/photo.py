@@ -107,8 +107,8 @@ def read_depth(path, shape) -> np.ndarray:
             data = fh.read()
         depth = np.asarray(iio.imread(data, index=0, extension=os.path.splitext(path)[1] or None),
                            dtype=float)
-    except Exception as exc:
-        raise ValueError(f"depth: cannot read {path!r} ({type(exc).__name__})") from None
+    except Exception:  # any decoder failure: the file is not an image we can read
+        raise ValueError(f"depth: cannot read {path!r}: damaged, or not an image file") from None
     if depth.ndim == 3 and depth.shape[2] == 1:
         depth = depth[..., 0]
     if depth.ndim != 2:

@@ -65,8 +65,8 @@ def read_color_image(path) -> np.ndarray:
         raise ValueError(f"input: cannot read image {path!r} ({exc.strerror})") from None
     try:
         img = np.asarray(iio.imread(data, index=0, extension=os.path.splitext(path)[1] or None))
-    except Exception as exc:
-        raise ValueError(f"input: cannot read image {path!r} ({type(exc).__name__})") from None
+    except Exception:  # any decoder failure: the file is not an image we can read
+        raise ValueError(f"input: cannot read image {path!r}: damaged, or not an image file") from None
     if img.ndim not in (2, 3) or min(img.shape[:2]) < 3:
         raise ValueError(f"input: expected a 2-D image, got shape {img.shape}")
     return img

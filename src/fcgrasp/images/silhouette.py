@@ -124,7 +124,7 @@ def segment(gray: np.ndarray) -> np.ndarray:
         If the image is uniform (no object).
     """
     if float(gray.max()) <= float(gray.min()):
-        raise ValueError("path: no object found (the image is uniform)")
+        raise ValueError("image: no object found (the image is uniform)")
     values = np.unique(gray)
     thr = 0.5 * (values[0] + values[-1]) if values.size == 2 else threshold_otsu(gray)
     bright = gray > thr
@@ -155,9 +155,9 @@ def outline_from_mask(mask: np.ndarray) -> Outline:
     if mask.ndim != 2:
         raise ValueError(f"mask: wrong shape {mask.shape}, expected (rows, cols)")
     if not mask.any():
-        raise ValueError("path: no object found in the image")
+        raise ValueError("image: no object found in the image")
     if mask.all():
-        raise ValueError("path: the whole image is one object (no background)")
+        raise ValueError("image: the whole image is one object (no background)")
     labels, n = ndimage.label(mask)
     sizes = np.bincount(labels.ravel())[1:]
     largest = int(np.argmax(sizes)) + 1
@@ -169,7 +169,7 @@ def outline_from_mask(mask: np.ndarray) -> Outline:
     padded = np.pad(crop.astype(float), 1)
     contours = measure.find_contours(padded, 0.5)
     if not contours:
-        raise ValueError("path: no object outline found in the image")
+        raise ValueError("image: no object outline found")
     rc = max(contours, key=len) - 1.0 + np.array([box[0].start, box[1].start])
     if np.allclose(rc[0], rc[-1]):
         rc = rc[:-1]
