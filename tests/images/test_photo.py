@@ -183,8 +183,10 @@ def test_segmentation_thresholds_reach_the_segmentation(tmp_path):
     assert base.method == "colour"
     with pytest.raises(ValueError, match="no object"):  # nothing is that far from the paper
         contour_from_array(photo, colour_threshold=1e6)
-    for name in ("height_threshold", "colour_threshold", "colour_floor"):
-        with pytest.raises(ValueError, match=f"{name}: expected a positive number"):
+    for name, expected in (("height_threshold", "a positive number"),
+                           ("colour_threshold", "a positive number"),
+                           ("colour_floor", "a number >= 0")):
+        with pytest.raises(ValueError, match=f"{name}: expected {expected}"):
             segment_photo(photo, **{name: -1.0})
     path = tmp_path / "pale.png"
     Image.fromarray(photo).save(path)
@@ -194,7 +196,14 @@ def test_segmentation_thresholds_reach_the_segmentation(tmp_path):
     assert r.returncode == 2 and "--height-threshold: expected a positive number" in r.stderr
     np.savetxt(tmp_path / "c.csv", base.outline, delimiter=",")
     r = _run("synth", tmp_path / "c.csv", "--colour-threshold", "5")
-    assert r.returncode == 2 and "image inputs only" in r.stderr
+    assert r.returncode == 2 and "colour_threshold: applies to image inputs only" in r.stderr
+    r = _run("eval", "silhouettes", tmp_path, "--height-threshold", "5")
+    assert r.returncode == 2 and "--height-threshold: applies to eval cornell only" in r.stderr
+    from fcgrasp.evaluation import evaluate_cornell
+
+    with pytest.raises(ValueError, match="height_threshold: expected a positive number"):
+        evaluate_cornell(tmp_path, height_threshold=float("nan"))  # before any photo
+    segment_photo(photo, height_threshold=np.int64(8), colour_floor=0.0)  # numpy ints, no floor
 
 
 def _cornell_like(folder, n=3):
@@ -279,3 +288,25 @@ def test_fill_holes_matches_scipy():
     for _ in range(5):
         mask = ndimage.binary_opening(rng.random((60, 80)) < 0.55)
         assert np.array_equal(_fill_holes(mask), ndimage.binary_fill_holes(mask))
+
+
+def test_walls_keep_a_steep_face_whole_and_leave_the_object():
+    from fcgrasp.images.photo import _walls
+
+    # rows 0-5: a wall face from the border, rising 30 per row (more than the step);
+    # rows 6-12: an object standing at its foot, 100 high
+    height = np.zeros((20, 12))
+    height[:6, :] = 30.0 * (6 - np.arange(6))[:, None]
+    height[6:13, 3:9] = 100.0
+    above = height > 8
+    walls = _walls(above, height, 24.0)
+    assert walls[:6].all()  # every row of the face, though each is cut from the next
+    assert not walls[6:].any()  # the object is not a wall
+
+
+def test_table_height_of_a_noiseless_flat_table_far_from_zero():
+    # rounding, not noise: a flat table at 1e4 units must not show objects
+    yy, xx = np.mgrid[:480, :640]
+    depth = 1e4 + 0.5 * xx + 0.2 * yy + 1e-4 * xx * yy
+    height, inliers = table_height(depth)
+    assert inliers > 0.99 and np.abs(height).max() < 8

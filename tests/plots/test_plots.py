@@ -79,3 +79,8 @@ def test_overlay_draws_the_grasp_labels_and_rectangle_zoomed():
     assert x1 - x0 < image.shape[1]
     full = plot_overlay(image, g)
     assert full.get_xlim() == (0.0, image.shape[1])
+    far = rect + 150.0  # a rectangle away from the object stays in the zoomed view
+    (x0, x1), (y1, y0) = plot_overlay(image, g, rectangle=far, zoom=True).get_xlim(), \
+        plot_overlay(image, g, rectangle=far, zoom=True).get_ylim()
+    assert x0 <= far[:, 0].min() and far[:, 0].max() <= x1
+    assert y0 <= far[:, 1].min() and far[:, 1].max() <= y1

@@ -74,16 +74,19 @@ def positive_number(text: str) -> float:
     return value
 
 
-def add_segmentation_options(parser) -> None:
-    """``--height-threshold`` and ``--colour-threshold`` of the photo segmentation."""
+def add_segmentation_options(parser, *, prefix: str = "") -> None:
+    """``--height-threshold`` and ``--colour-threshold`` of the photo segmentation.
+
+    ``prefix`` starts their help (e.g. ``"cornell: "`` where they apply to one case).
+    """
     from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD
 
     parser.add_argument("--height-threshold", type=positive_number, metavar="K",
-                        help="depth cue: object = more than K noise levels above the table "
-                        f"(default {HEIGHT_THRESHOLD:g})")
+                        help=f"{prefix}depth cue: object = more than K noise levels above the "
+                        f"table (default {HEIGHT_THRESHOLD:g})")
     parser.add_argument("--colour-threshold", type=positive_number, metavar="K",
-                        help="colour cue: object = more than K noise levels from the paper's "
-                        f"shading (default {COLOUR_THRESHOLD:g})")
+                        help=f"{prefix}colour cue: object = more than K noise levels from the "
+                        f"paper's shading (default {COLOUR_THRESHOLD:g})")
 
 
 def arc(text: str):

@@ -24,7 +24,7 @@ def register(sub, _options=None) -> None:
     ev.add_argument("--no-depth", action="store_true",
                     help="cornell: ignore the depth images (pcdNNNNd.tiff); by default they "
                     "are used where present")
-    add_segmentation_options(ev)
+    add_segmentation_options(ev, prefix="cornell: ")
     ev.add_argument("--figures", metavar="DIR", help="write an overlay per image here")
     ev.add_argument("--json", metavar="PATH", help="write the report as JSON ('-': stdout)")
     ev.set_defaults(handler=run)
@@ -42,6 +42,12 @@ def run(args) -> int:
         raise UsageError(f"--max-opening: expected a positive number, got {args.max_opening:g}")
     if args.center < 0:
         raise UsageError(f"--center: expected a number >= 0, got {args.center:g}")
+    if args.dataset != "cornell":
+        for flag, value in (("--height-threshold", args.height_threshold),
+                            ("--colour-threshold", args.colour_threshold)):
+            if value is not None:
+                raise UsageError(f"{flag}: applies to eval cornell only (silhouettes are "
+                                 "binary images)")
     if args.dataset == "cornell":
         thresholds = {k: v for k, v in (("height_threshold", args.height_threshold),
                                         ("colour_threshold", args.colour_threshold))

@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from ..closure.constraints import NearCenter
-from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD
+from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, check_thresholds
 from ..images.pipeline import contour_from_image, read_color_image
 from ..synthesis import synthesize
 from .rectangles import grasp_rectangle, read_rectangles, rectangle_match
@@ -199,6 +199,7 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
         direction, width = opening, jaw size = the labels' median) is within
         30 degrees and IoU > 0.25 of a positive label.
     """
+    check_thresholds(height_threshold=height_threshold, colour_threshold=colour_threshold)
     files = _check_folder(folder, "pcd*r.png", "Cornell photos")
     if figures is not None:
         os.makedirs(figures, exist_ok=True)

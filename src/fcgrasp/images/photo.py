@@ -23,6 +23,7 @@ Binary silhouettes (two grey levels, either polarity) go straight through
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +33,7 @@ from skimage.filters import threshold_otsu
 from .silhouette import segment, to_gray
 
 __all__ = ["Segmentation", "segment_photo", "table_height", "read_depth", "parse_roi",
-           "HEIGHT_THRESHOLD", "COLOUR_THRESHOLD"]
+           "check_thresholds", "HEIGHT_THRESHOLD", "COLOUR_THRESHOLD"]
 
 #: Depth cue: what stands above the table by more than this many noise levels is object.
 HEIGHT_THRESHOLD = 8.0
@@ -160,7 +161,9 @@ def table_height(depth: np.ndarray, *, region=None, samples: int = 20000):
     xx = xx * step
     x = xx / cols - 0.5
     y = yy / rows - 0.5
-    z = depth[yy, xx]
+    z0 = float(np.median(depth[yy, xx]))
+    z = depth[yy, xx] - z0  # about the table's level: the normal equations stay well conditioned
+    floor = 1e-9 * max(abs(z0), 1e-300)  # below this, differences are rounding, not noise
 
     # the ten monomials u^i v^j, i + j <= 3, as rows
     powers = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3))
@@ -176,7 +179,7 @@ def table_height(depth: np.ndarray, *, region=None, samples: int = 20000):
         r = z - coef @ At
         rk = r[keep]
         mid = np.median(rk)  # the table's level: the fit may be pulled by objects
-        noise = 1.4826 * np.median(np.abs(rk - mid)) + 1e-12
+        noise = max(1.4826 * float(np.median(np.abs(rk - mid))), floor)
         keep = np.abs(r - mid) < 3.0 * noise
     # the cubic on the whole grid as (rows x 4) @ C @ (4 x cols): C[j, i] multiplies v^j u^i
     cmat = np.zeros((4, 4))
@@ -184,7 +187,7 @@ def table_height(depth: np.ndarray, *, region=None, samples: int = 20000):
         cmat[j, i] = c
     gu = (np.arange(cols) / cols - 0.5)[:, None] ** np.arange(4)
     gv = (np.arange(rows) / rows - 0.5)[:, None] ** np.arange(4)
-    height = (gv @ cmat @ gu.T - depth) / noise
+    height = (gv @ cmat @ gu.T - (depth - z0)) / noise
     height[~ok] = np.nan
     return height, float(keep.mean())
 
@@ -196,8 +199,8 @@ def _walls(above: np.ndarray, height: np.ndarray, step: float) -> np.ndarray:
     border (a box in front of a wall) the two touch in the image but the depth
     jumps between them. Pixels that lie ``step`` or more below a raised
     4-neighbour are cut (the far side of the jump; the object's edge is kept)
-    before the components reaching the border are found; the cut pixels next
-    to them go with them.
+    before the components reaching the border are found; the cut pixels that
+    hang together with them go with them.
     """
     h = np.where(above, height, -1e300)
     low = np.zeros_like(above)
@@ -207,7 +210,15 @@ def _walls(above: np.ndarray, height: np.ndarray, step: float) -> np.ndarray:
     low[:, :-1] |= h[:, 1:] - h[:, :-1] >= step
     low &= above
     walls = above & ~_off_border(above & ~low) & ~low
-    return walls | (low & ndimage.binary_dilation(walls))
+    # the cut pixels that hang together with a wall go with it (a face rising by more
+    # than `step` per pixel is cut all along); the object's near side was never cut
+    labels, n = ndimage.label(walls | low)
+    if n == 0:
+        return walls
+    of_wall = np.zeros(n + 1, dtype=bool)
+    of_wall[labels[walls]] = True
+    of_wall[0] = False
+    return of_wall[labels]
 
 
 def _off_border(mask: np.ndarray) -> np.ndarray:
@@ -281,14 +292,19 @@ def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
 def _otsu(values: np.ndarray, nbins: int = 256) -> float:
     """Otsu's threshold of ``values`` over ``nbins`` bins spanning their range.
 
-    :func:`skimage.filters.threshold_otsu`, given the histogram counted in one
-    pass (``np.bincount``) instead of by :func:`numpy.histogram`.
+    :func:`skimage.filters.threshold_otsu` exactly, given the histogram that
+    :func:`numpy.histogram` would count (its edges and its rule for values on
+    an edge), counted in one pass instead of blocks.
     """
-    lo, hi = float(values.min()), float(values.max())
-    idx = ((values - lo) * (nbins / (hi - lo))).astype(np.intp).ravel()
-    np.minimum(idx, nbins - 1, out=idx)
+    edges = np.histogram_bin_edges(values, bins=nbins)
+    v = values.ravel().astype(edges.dtype, copy=False)
+    first, last = v.min(), v.max()
+    idx = (((v - first) / (last - first)) * nbins).astype(np.intp)
+    idx[idx == nbins] -= 1
+    idx[v < edges[idx]] -= 1  # numpy's correction within an ulp of an edge
+    idx[(v >= edges[idx + 1]) & (idx != nbins - 1)] += 1
     counts = np.bincount(idx, minlength=nbins)
-    centers = lo + (np.arange(nbins) + 0.5) * ((hi - lo) / nbins)
+    centers = (edges[:-1] + edges[1:]) / 2.0
     return float(threshold_otsu(hist=(counts, centers)))
 
 
@@ -298,6 +314,15 @@ def _components(mask: np.ndarray, min_size: int):
         return labels, np.zeros(0, dtype=int)
     sizes = np.bincount(labels.ravel())[1:]
     return labels, sizes
+
+
+def check_thresholds(*, height_threshold=HEIGHT_THRESHOLD, colour_threshold=COLOUR_THRESHOLD):
+    """Raise ``ValueError`` naming the threshold that is not a positive finite number."""
+    for name, value in (("height_threshold", height_threshold),
+                        ("colour_threshold", colour_threshold)):
+        if (isinstance(value, bool) or not isinstance(value, numbers.Real)
+                or not (math.isfinite(value) and value > 0)):
+            raise ValueError(f"{name}: expected a positive number, got {value!r}")
 
 
 def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIGHT_THRESHOLD,
@@ -330,11 +355,10 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
     ValueError
         If no object is found, or the whole image (region) is one object.
     """
-    for name, value in (("height_threshold", height_threshold),
-                        ("colour_threshold", colour_threshold), ("colour_floor", colour_floor)):
-        if (isinstance(value, bool) or not isinstance(value, (int, float, np.floating))
-                or not (math.isfinite(value) and value > 0)):
-            raise ValueError(f"{name}: expected a positive number, got {value!r}")
+    check_thresholds(height_threshold=height_threshold, colour_threshold=colour_threshold)
+    if (isinstance(colour_floor, bool) or not isinstance(colour_floor, numbers.Real)
+            or not (math.isfinite(colour_floor) and colour_floor >= 0)):
+        raise ValueError(f"colour_floor: expected a number >= 0, got {colour_floor!r}")
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype == np.uint8:
         # only to tell binary images: the channels' sum (exact in 16 bits)

@@ -134,6 +134,8 @@ def load_input(path, *, harmonics: int | None = None, depth=None, roi=None,
         return traced.contour, traced
     if depth is not None or roi is not None:
         raise ValueError("depth: --depth and --roi apply to image inputs only")
-    if height_threshold is not None or colour_threshold is not None:
-        raise ValueError("input: the segmentation thresholds apply to image inputs only")
+    for name, value in (("height_threshold", height_threshold),
+                        ("colour_threshold", colour_threshold)):
+        if value is not None:
+            raise ValueError(f"{name}: applies to image inputs only, not to {path!r}")
     return load_contour(path, harmonics=harmonics), None

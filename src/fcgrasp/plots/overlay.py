@@ -71,8 +71,8 @@ def plot_overlay(image, grasp, *, outline=None, labels=None, rectangle=None, zoo
         ax.plot(q[:, 0], q[:, 1], "-", color="red", lw=1.2, label="grasp rectangle")
     ax.legend(loc="lower right", fontsize="small")
     if zoom:
-        seen = [pts] + ([np.asarray(labels, dtype=float).reshape(-1, 2)]
-                        if labels is not None else [])
+        seen = [pts] + [np.asarray(extra, dtype=float).reshape(-1, 2)
+                        for extra in (labels, rectangle) if extra is not None]
         lo, hi = np.vstack(seen).min(axis=0), np.vstack(seen).max(axis=0)
         half = 0.65 * float(np.max(hi - lo)) + 10.0
         mid = 0.5 * (lo + hi)
