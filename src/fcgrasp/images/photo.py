@@ -12,9 +12,10 @@ Two cues, each optional, combined:
   as a smooth surface (trimmed least squares of a cubic in the pixel
   coordinates, starting in the middle of the view; a real table through a
   real lens is not a plane to better than centimetres), and what stands above
-  it by more than a few noise levels is object. This is what separates a white box on white paper. Raised surfaces that
-  reach the border (walls) are dropped, cut off from an object standing at
-  their foot where the depth steps between them.
+  it by more than a few noise levels is object. This is what separates a
+  white box on white paper. Raised surfaces that reach the border (walls) are
+  dropped, cut off from an object standing at their foot where the depth
+  steps between them.
 
 Binary silhouettes (two grey levels, either polarity) go straight through
 :func:`fcgrasp.images.silhouette.segment`.
@@ -226,10 +227,19 @@ def _off_border(mask: np.ndarray) -> np.ndarray:
     labels, n = ndimage.label(mask)
     if n == 0:
         return mask
+    return ~_reaching_border(labels, n, background=True)[labels]
+
+
+def _reaching_border(labels: np.ndarray, n: int, *, background: bool) -> np.ndarray:
+    """ndarray of bool, shape (n + 1,): which labels reach the image border.
+
+    Entry 0 (the unlabelled pixels) is ``background``; index it with the
+    labels for a mask.
+    """
     edge = np.zeros(n + 1, dtype=bool)
     edge[labels[0]] = edge[labels[-1]] = edge[labels[:, 0]] = edge[labels[:, -1]] = True
-    edge[0] = True
-    return ~edge[labels]
+    edge[0] = background
+    return edge
 
 
 def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
@@ -254,10 +264,7 @@ def _fill_holes(mask: np.ndarray) -> np.ndarray:
     labels, n = ndimage.label(~mask)
     if n == 0:
         return mask.copy()
-    edge = np.zeros(n + 1, dtype=bool)
-    edge[labels[0]] = edge[labels[-1]] = edge[labels[:, 0]] = edge[labels[:, -1]] = True
-    edge[0] = False
-    return ~edge[labels]
+    return ~_reaching_border(labels, n, background=False)[labels]
 
 
 def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
