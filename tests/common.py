@@ -97,3 +97,27 @@ def fd_gradient(f, s, h):
         e[j] = h
         out.append((-f(s + 2 * e) + 8 * f(s + e) - 8 * f(s - e) + f(s - 2 * e)) / (12 * h))
     return np.stack(out, axis=-1)
+
+
+def run_cli(*args, cwd=None, timeout=300):
+    """``python -m fcgrasp ARGS`` in a real subprocess (text output captured).
+
+    Keep one such test per command (start-up, exit code, stdout as a user sees
+    it); usage errors and options are tested in process with :func:`call_cli`.
+    """
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, "-m", "fcgrasp", *map(str, args)],
+                          capture_output=True, text=True, cwd=cwd, env=env, timeout=timeout)
+
+
+def call_cli(capsys, *args):
+    """``fcgrasp ARGS`` in process: ``(exit code, stdout, stderr)``."""
+    from fcgrasp.cli.main import main
+
+    code = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return code, out, err
