@@ -22,14 +22,20 @@ import time
 import numpy as np
 
 import fcgrasp
-from fcgrasp.closure.laws import NO_CONSTRAINTS, _run_batch, _run_pair
+from fcgrasp._kernels.law import CONVERGED, run_batch, run_pair
 from fcgrasp.closure.constraints import MaxOpening
+from fcgrasp.closure.problem import Problem
 from fcgrasp.shapes import ellipse, pen, phone_outline
-from fcgrasp.synthesis.synthesize import _setup
 
 MU = 0.364
 PAPER_US_PER_ITER = 1e6 / 2500
 EMPTY = np.empty((0, 5))
+
+
+def problem(c, law, target_quality, constraints=()):
+    """The compiled problem of a run on contour ``c``: the one synthesis uses."""
+    return Problem.build(mu=MU, law=law, target_quality=target_quality,
+                         constraints=constraints).kernel(c)
 
 
 def contours():
@@ -40,52 +46,44 @@ def contours():
     return out
 
 
-def _call(setup, curve, a, b, target=None, max_iter=None, traj=EMPTY):
-    return _run_pair(a, b, curve, setup.code, setup.params,
-                     setup.target if target is None else target, setup.min_d, setup.stall,
-                     setup.max_iter if max_iter is None else max_iter, traj, setup.ckind,
-                     setup.cparam, setup.cgain, setup.target if target is None else target)
-
-
 def per_iteration(c, rng, n_batch):
-    curve = c.kernel_args
+    curve = c.curve
     # one pair: the paper's gradient law with a tiny step never stops, so the loop
     # runs exactly n iterations (one pair evaluation each)
-    g = _setup(c, MU, fcgrasp.GradientLaw(dt=1e-9), 0.5, None)
     n = 200_000
-    _call(g, curve, 0.3, 0.5 * c.length, target=0.0, max_iter=10)
+    g = problem(c, fcgrasp.GradientLaw(dt=1e-9), 0.5)._replace(target=0.0, good=0.0, stall=0.0,
+                                                                max_iter=n)
+    run_pair(0.3, 0.5 * c.length, curve, g._replace(max_iter=10), EMPTY)
     t = time.perf_counter()
-    a, b, st, it = _run_pair(0.3, 0.5 * c.length, curve, g.code, g.params, 0.0, g.min_d, 0.0,
-                             n, EMPTY, *NO_CONSTRAINTS, 0.0)
+    a, b, st, it = run_pair(0.3, 0.5 * c.length, curve, g, EMPTY)
     one_gradient = (time.perf_counter() - t) / it * 1e6
     # one pair, LM, one Python call per run (includes the call)
-    lm = _setup(c, MU, "lm", 0.99, None)
+    lm = problem(c, "lm", 0.99)
     starts = rng.uniform(0, c.length, (n_batch, 2))
     t = time.perf_counter()
     total = 0
     for a, b in starts:
-        total += _call(lm, curve, a, b)[3]
+        total += run_pair(a, b, curve, lm, EMPTY)[3]
     one_lm = (time.perf_counter() - t) / total * 1e6
     # batch
     t = time.perf_counter()
-    _, _, iters = _run_batch(starts, curve, lm.code, lm.params, lm.target, lm.min_d, lm.stall,
-                             lm.max_iter, *NO_CONSTRAINTS, lm.target)
+    _, _, iters = run_batch(starts, curve, lm)
     batch_lm = (time.perf_counter() - t) / iters.sum() * 1e6
     return one_gradient, one_lm, batch_lm
 
 
 def time_to_fc(c, law, rng, n, constraints=()):
     """Per random start: wall time of one in-process run to m >= 0.5."""
-    s = _setup(c, MU, law, 0.5, None, constraints)
-    curve = c.kernel_args
+    s = problem(c, law, 0.5, constraints)
+    curve = c.curve
     starts = rng.uniform(0, c.length, (n, 2))
     times, iters, ok = [], [], []
     for a, b in starts:
         t = time.perf_counter_ns()
-        r = _call(s, curve, a, b)
+        r = run_pair(a, b, curve, s, EMPTY)
         times.append((time.perf_counter_ns() - t) / 1e3)
         iters.append(r[3])
-        ok.append(r[2] == 0)
+        ok.append(r[2] == CONVERGED)
     times, iters, ok = np.array(times), np.array(iters), np.array(ok)
     return {"success": ok.mean(), "median_us": np.median(times[ok]) if ok.any() else np.nan,
             "p90_us": np.percentile(times[ok], 90) if ok.any() else np.nan,

@@ -48,7 +48,7 @@ def test_tangent_is_the_arc_length_derivative_of_the_point():
     s = np.linspace(0, c.length, 37, endpoint=False)
     h = 1e-5 * c.scale
     fd = (c.point(s + h) - c.point(s - h)) / (2 * h)
-    np.testing.assert_allclose(evaluate_s(c.kernel_args, s)[:, 2:4], fd, atol=1e-8)
+    np.testing.assert_allclose(evaluate_s(c.curve, s)[:, 2:4], fd, atol=1e-8)
     np.testing.assert_allclose(np.linalg.norm(fd, axis=1), 1.0, atol=1e-8)
 
 

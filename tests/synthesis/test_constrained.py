@@ -74,7 +74,7 @@ def test_d_max_below_the_narrowest_grasp_is_no_grasp_every_time(length):
     assert not r.force_closure.any()
     g = synthesize(c, mu=MU, max_opening=d_max)
     assert not g.force_closure
-    assert g.status == "violated:max_opening"
+    assert g.status == "violated" and g.violated == ("max_opening",)
     assert "no force-closure grasp satisfies max_opening" in g.reason
     assert g.opening < d_max  # what is returned is inside the constraint, but no grasp
 

@@ -88,15 +88,15 @@ def test_sample_counts_agree(samples):
 @pytest.mark.parametrize("harmonics", [1, 13, 64, 300])
 def test_coarse_fft_equals_the_direct_sum(harmonics):
     """The coarse pass folds the harmonics into one FFT beyond a few: same samples."""
-    from fcgrasp.tracking.carry import _coarse_direct, _coarse_fft
+    from fcgrasp._kernels.nearest import coarse_direct, coarse_fft
 
     rng = np.random.default_rng(harmonics)
     coef = rng.normal(size=(harmonics, 4)) / np.arange(1, harmonics + 1)[:, None] ** 2
     coef[0] = (3.0, 0.0, 0.0, 2.0)  # dominated by a counter-clockwise ellipse
     contour = Contour(coef, (1.0, -1.0), nodes=64)
     for n in (16, 64, 256):
-        a = _coarse_direct(contour.kernel_args, n)
-        b = _coarse_fft(contour.kernel_args, n)
+        a = coarse_direct(contour.curve, n)
+        b = coarse_fft(contour.curve, n)
         np.testing.assert_allclose(b, a, atol=1e-12, err_msg=f"n = {n}")
         exact = evaluate_u(contour.coefficients, contour.center, np.arange(n) / n)[:, :2]
         np.testing.assert_allclose(np.column_stack(a), exact, atol=1e-12)

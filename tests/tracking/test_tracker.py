@@ -235,16 +235,31 @@ def test_bad_input():
         fig7_motion()(1.5)
 
 
+def _documented_params(law, r):
+    """The laws' parameters at scale R, written from their docstrings (not from the code)."""
+    if isinstance(law, fcgrasp.LevenbergMarquardt):
+        return [law.damping / r**2, 1e-9 / r**2, 1e8 / r**2, law.max_step * r,
+                law.constraint_step * r]
+    if isinstance(law, fcgrasp.GradientLaw):
+        lam = r**2 if law.gain is None else law.gain
+        return [lam * law.dt, 0.0, 0.0, 0.0, law.constraint_step * r]
+    lam = r if law.gain is None else law.gain
+    return [lam * law.dt, r, 0.0, 0.0, lam * law.dt]
+
+
 @pytest.mark.parametrize("law", [fcgrasp.LevenbergMarquardt(), fcgrasp.GradientLaw(),
                                  fcgrasp.GradientLaw(gain=2.0), fcgrasp.TanhLaw(),
                                  fcgrasp.TanhLaw(gain=0.5)])
 def test_law_parameters_scale_as_in_synthesis(law):
-    """The compiled step rebuilds the law's parameters from R each frame (coef * R**power):
-    they must equal law.kernel_params(R) at any scale."""
+    """The compiled loop rebuilds the law's parameters from R on every contour
+    (coef * R**power): they must equal the documented formulas at any scale."""
+    from fcgrasp._kernels.law import scaled_params
+
     tracker = Tracker(ellipse(3.0, 2.0), mu=MU, law=law)
-    cfg = tracker._cfg
     for scale in (0.37, 1.0, 5.2, 480.0):
-        np.testing.assert_allclose(cfg[0:5] * scale ** cfg[5:10], law.kernel_params(scale)[1],
-                                   rtol=1e-13, err_msg=f"{law} at R = {scale}")
+        np.testing.assert_allclose(scaled_params(tracker.problem.kernel(ellipse(1.0, 1.0)),
+                                                 scale),
+                                   _documented_params(law, scale), rtol=1e-13,
+                                   err_msg=f"{law} at R = {scale}")
     frames = track([ellipse(3.0, 2.0), ellipse(3.0, 2.05, angle=0.02)], mu=MU, law=law)
     assert frames[1].status in FRAME_STATUSES

@@ -6,7 +6,7 @@ respect to ``(s1, s2)``, and an on/off value ``kappa_c`` with hysteresis: it
 switches on when the constraint is *violated* and off only when it is
 *released* (its error driven back to its goal), as eq. (12) does for the
 finger opening. The control law of eq. (19)-(21)
-(:func:`fcgrasp.closure.laws._run_pair`) sums the terms of the active
+(:func:`fcgrasp._kernels.law.run_pair`) sums the terms of the active
 constraints with gains ordered by priority (eq. (20)) and switches the
 force-closure term off while any constraint is on (eq. (21)); it never needs
 to know which constraints exist.
@@ -41,48 +41,39 @@ Built in:
     until ``<= max_curvature / 2``); without, a soft preference.
 
 Adding a constraint: a dataclass with ``kind``, ``kernel_params`` and
-``report``, and one branch in :func:`_constraint_terms`; the law is untouched.
+``report``, and one branch in :func:`fcgrasp._kernels.constraints.constraint_terms`;
+the law is untouched. Conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
-from ..geometry.fourier import _dkappa_ds, _frame_at_s, _wrap
+from .. import checks
+from .._kernels.constraints import (AVOID_ARC, LOW_CURVATURE, MAX_OPENING, MIN_OPENING,
+                                    NEAR_CENTER, NPARAM, terms_batch, violations)
 
 __all__ = ["Constraint", "MaxOpening", "MinOpening", "AvoidArc", "NearCenter", "LowCurvature",
-           "constraint_terms", "check_priorities", "FC_GAIN"]
+           "constraint_terms", "check_priorities", "build_constraints", "kernel_arrays",
+           "violated", "FC_GAIN", "GAIN_NAMES", "CONTOUR_FREE"]
 
-MAX_OPENING = 0
-MIN_OPENING = 1
-AVOID_ARC = 2
-NEAR_CENTER = 3
-LOW_CURVATURE = 4
-
+#: Kinds whose kernel parameters do not depend on the contour (the others -- avoided
+#: arcs in fractions of L, the centroid -- are rebuilt for each new contour).
+CONTOUR_FREE = (MAX_OPENING, MIN_OPENING, LOW_CURVATURE)
 #: Names of the built-in constraints.
 GAIN_NAMES = ("max_opening", "min_opening", "avoid", "center", "flat")
 #: The force-closure gain of eq. (19)-(20), the unit of the constraint gains.
 FC_GAIN = 1.0
-#: A driven error approaches its goal only asymptotically, so "until e <= 0"
-#: of eq. (12) is read as "until within 0.5 % of the goal" for the openings
-#: (and within half the margin of the arc's end for ``AvoidArc``).
-_RELEASE = 1.005
-_NPARAM = 4
-
-
-def _positive(value, name):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name}: expected a positive number, got {value!r}")
-    return float(value)
+#: A driven error approaches its goal only asymptotically, so "until e <= 0" of
+#: eq. (12) is read as "until within 0.5 % of the goal" for the openings (and
+#: within half the margin of the arc's end for ``AvoidArc``): ``RELEASE`` of
+#: :mod:`fcgrasp._kernels.constraints`, where the constraints are compiled.
 
 
 def _check_gain(gain, name):
-    g = _positive(gain, f"{name} gain")
+    g = checks.positive(gain, f"{name} gain")
     if g <= FC_GAIN:
         raise ValueError(f"{name} gain: {g:g} breaks the priority order of eq. (20); a "
                          f"constraint gain must exceed the force-closure gain {FC_GAIN:g}")
@@ -132,9 +123,9 @@ class MaxOpening(Constraint):
     kind = MAX_OPENING
 
     def __post_init__(self):
-        _positive(self.d_max, "max_opening")
+        checks.positive(self.d_max, "max_opening")
         if self.goal is not None:
-            g = _positive(self.goal, "opening goal")
+            g = checks.positive(self.goal, "opening goal")
             if g >= self.d_max:
                 raise ValueError(f"opening goal: expected a value below d_max = {self.d_max:g}, "
                                  f"got {g:g}")
@@ -172,8 +163,8 @@ class MinOpening(Constraint):
     kind = MIN_OPENING
 
     def __post_init__(self):
-        _positive(self.d_min, "min_opening")
-        if self.goal is not None and _positive(self.goal, "min opening goal") <= self.d_min:
+        checks.positive(self.d_min, "min_opening")
+        if self.goal is not None and checks.positive(self.goal, "min opening goal") <= self.d_min:
             raise ValueError(f"min opening goal: expected a value above d_min = {self.d_min:g}, "
                              f"got {self.goal:g}")
         _check_gain(self.gain, self.name)
@@ -212,10 +203,8 @@ class AvoidArc(Constraint):
     kind = AVOID_ARC
 
     def __post_init__(self):
-        for v, n in ((self.start, "avoid start"), (self.end, "avoid end")):
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
-                    or not (0.0 <= v < 1.0):
-                raise ValueError(f"{n}: expected a fraction of the perimeter in [0, 1), got {v!r}")
+        checks.fraction(self.start, "avoid start")
+        checks.fraction(self.end, "avoid end")
         if self.start == self.end:
             raise ValueError(f"avoid: the arc {self.start:g}:{self.end:g} is empty")
         if not (0.0 < self.margin < 0.25):
@@ -263,7 +252,7 @@ class NearCenter(Constraint):
 
     def __post_init__(self):
         if self.max_distance is not None:
-            _positive(self.max_distance, "center max_distance")
+            checks.positive(self.max_distance, "center max_distance")
         _check_gain(self.gain, self.name)
 
     @property
@@ -303,7 +292,7 @@ class LowCurvature(Constraint):
 
     def __post_init__(self):
         if self.max_curvature is not None:
-            _positive(self.max_curvature, "max_curvature")
+            checks.positive(self.max_curvature, "max_curvature")
         _check_gain(self.gain, self.name)
 
     @property
@@ -352,107 +341,11 @@ def kernel_arrays(constraints, contour):
     """Kind codes ``(k,)``, parameters ``(k, 4)`` and gains ``(k,)`` of the hard constraints."""
     hard = [c for c in constraints if c.hard]
     kinds = np.array([c.kind for c in hard], dtype=np.int64)
-    params = np.zeros((len(hard), _NPARAM))
+    params = np.zeros((len(hard), NPARAM))
     for i, c in enumerate(hard):
         params[i] = c.kernel_params(contour)
     gains = np.array([c.gain for c in hard], dtype=float)
     return kinds, params, gains
-
-
-@numba.njit(cache=True)
-def _constraint_terms(kind, p, s1, s2, x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2, curve):
-    """One constraint at one contact pair.
-
-    Returns ``(V, dV/ds1, dV/ds2, violated, released)``.
-    """
-    length = curve[4]
-    r = length / (2.0 * math.pi)
-    r2 = r * r
-    dx = x1 - x2
-    dy = y1 - y2
-    if kind == MAX_OPENING or kind == MIN_OPENING:
-        c2 = dx * dx + dy * dy
-        d1 = (dx * t1x + dy * t1y) / r2   # D of eq. (14), over R**2
-        d2 = -(dx * t2x + dy * t2y) / r2
-        if kind == MAX_OPENING:
-            e = 0.5 * (c2 - p[1] * p[1]) / r2  # eq. (11)
-            violated = c2 >= p[0] * p[0]       # eq. (12)
-            released = c2 <= (_RELEASE * p[1]) ** 2
-        else:
-            e = 0.5 * (p[1] * p[1] - c2) / r2
-            d1 = -d1
-            d2 = -d2
-            violated = c2 <= p[0] * p[0]
-            released = c2 >= (p[1] / _RELEASE) ** 2
-        return 0.5 * e * e, e * d1, e * d2, violated, released
-    if kind == AVOID_ARC:
-        start = p[0]
-        span = p[1]
-        margin = p[2]
-        ext = span + 2.0 * margin
-        v = 0.0
-        g1 = 0.0
-        g2 = 0.0
-        violated = False
-        released = True
-        for i in range(2):
-            s = s1 if i == 0 else s2
-            t = _wrap(s - (start - margin), length)
-            if t < ext:
-                if 0.5 * margin < t < ext - 0.5 * margin:
-                    released = False
-                if margin <= t < margin + span:
-                    violated = True
-                # depth: arc-length distance to the nearer end of the widened arc
-                if t < 0.5 * ext:
-                    e = t / r
-                    g = e / r
-                else:
-                    e = (ext - t) / r
-                    g = -e / r
-                v += 0.5 * e * e
-                if i == 0:
-                    g1 = g
-                else:
-                    g2 = g
-        return v, g1, g2, violated, released
-    if kind == NEAR_CENTER:
-        mx = 0.5 * (x1 + x2) - p[0]
-        my = 0.5 * (y1 + y2) - p[1]
-        dist2 = mx * mx + my * my
-        v = 0.5 * dist2 / r2
-        g1 = 0.5 * (mx * t1x + my * t1y) / r2
-        g2 = 0.5 * (mx * t2x + my * t2y) / r2
-        if p[2] <= 0.0:
-            return v, g1, g2, False, True
-        return v, g1, g2, dist2 >= p[2] * p[2], dist2 <= 0.25 * p[2] * p[2]
-    if kind == LOW_CURVATURE:
-        e1 = k1 * r
-        e2 = k2 * r
-        v = 0.5 * (e1 * e1 + e2 * e2)
-        g1 = e1 * r * _dkappa_ds(s1, curve)
-        g2 = e2 * r * _dkappa_ds(s2, curve)
-        kmax = max(abs(k1), abs(k2))
-        if p[0] <= 0.0:
-            return v, g1, g2, False, True
-        return v, g1, g2, kmax >= p[0], kmax <= 0.5 * p[0]
-    return 0.0, 0.0, 0.0, False, True
-
-
-@numba.njit(cache=True)
-def _terms_batch(kind, p, s, curve):
-    out = np.empty((s.shape[0], 5))
-    for i in range(s.shape[0]):
-        x1, y1, t1x, t1y, k1 = _frame_at_s(s[i, 0], curve)
-        x2, y2, t2x, t2y, k2 = _frame_at_s(s[i, 1], curve)
-        v, g1, g2, vio, rel = _constraint_terms(kind, p, s[i, 0], s[i, 1], x1, y1, t1x, t1y,
-                                                k1, x2, y2, t2x, t2y, k2, curve)
-        out[i, 0] = v
-        out[i, 1] = g1
-        out[i, 2] = g2
-        out[i, 3] = vio
-        out[i, 4] = rel
-    return out
 
 
 def constraint_terms(contour, constraint, s):
@@ -479,23 +372,29 @@ def constraint_terms(contour, constraint, s):
     if arr.ndim == 0 or arr.shape[-1] != 2:
         raise ValueError(f"s: wrong shape {arr.shape}, expected (..., 2)")
     shape = arr.shape[:-1]
-    out = _terms_batch(constraint.kind, constraint.kernel_params(contour),
-                       np.ascontiguousarray(arr.reshape(-1, 2)), contour.kernel_args)
+    out = terms_batch(constraint.kind, constraint.kernel_params(contour),
+                      np.ascontiguousarray(arr.reshape(-1, 2)), contour.curve)
     return (out[:, 0].reshape(shape), out[:, 1:3].reshape(shape + (2,)),
             out[:, 3].astype(bool).reshape(shape), out[:, 4].astype(bool).reshape(shape))
 
 
-@numba.njit(cache=True)
-def _violations(s, curve, ckind, cparam):
-    """Which hard constraints each pair violates: ``(B, k)`` bool."""
-    out = np.zeros((s.shape[0], ckind.shape[0]), dtype=np.bool_)
-    for b in range(s.shape[0]):
-        x1, y1, t1x, t1y, k1 = _frame_at_s(s[b, 0], curve)
-        x2, y2, t2x, t2y, k2 = _frame_at_s(s[b, 1], curve)
-        for i in range(ckind.shape[0]):
-            out[b, i] = _constraint_terms(ckind[i], cparam[i], s[b, 0], s[b, 1], x1, y1, t1x,
-                                          t1y, k1, x2, y2, t2x, t2y, k2, curve)[3]
-    return out
+def violated(constraints, contour, s) -> np.ndarray:
+    """Which hard constraints each pair violates.
+
+    Parameters
+    ----------
+    constraints : sequence of Constraint
+        Soft ones are ignored.
+    contour : Contour
+    s : ndarray of shape (B, 2)
+
+    Returns
+    -------
+    ndarray of bool, shape (B, k)
+        Column ``i``: the ``i``-th hard constraint.
+    """
+    kinds, params, _ = kernel_arrays(constraints, contour)
+    return violations(np.ascontiguousarray(s, dtype=float), contour.curve, kinds, params)
 
 
 def build_constraints(*, constraints=None, max_opening=None, opening_goal=None,

@@ -14,6 +14,9 @@ For contacts ``p1 = p(s1)``, ``p2 = p(s2)`` with unit inward normals ``n1, n2``:
   eq. (8) -- but stays exact at the goal, where the Appendix's
   ``k = -1/sqrt(1 - x**2)`` is singular (``0 * inf``).
 
+The compiled form is :mod:`fcgrasp._kernels.pair`; conventions:
+``docs/conventions.md``.
+
 With ``d = |p2 - p1|``, ``lp = l12`` rotated by +90 degrees and signed
 curvature ``kappa`` (``dn/ds = -kappa tau``), the Jacobian of
 ``phi = (phi1, phi2)`` with respect to ``(s1, s2)`` is::
@@ -26,12 +29,13 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
-from ..geometry.fourier import _frame_at_s
+from .. import checks
+from .._kernels.pair import pair_states
 
-__all__ = ["friction_half_angle", "contact_errors", "signed_errors", "quality",
+__all__ = ["friction_half_angle", "contact_errors", "signed_errors", "quality", "quality_of",
+           "pair_state",
            "is_force_closure", "error_jacobian", "appendix_jacobians",
            "lyapunov_gradient"]
 
@@ -44,62 +48,7 @@ def friction_half_angle(mu) -> float:
     ValueError
         If ``mu`` is not a positive finite number.
     """
-    if isinstance(mu, bool):
-        raise ValueError(f"mu: expected a positive number, got {mu!r}")
-    try:
-        m = float(mu)
-    except (TypeError, ValueError):
-        raise ValueError(f"mu: expected a positive number, got {mu!r}") from None
-    if not math.isfinite(m) or m <= 0.0:
-        raise ValueError(f"mu: expected a positive finite number, got {mu!r}")
-    return math.atan(m)
-
-
-@numba.njit(cache=True, inline="always")
-def _pair_from_frames(x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2):
-    """Signed errors, their Jacobian and the opening from the two contact frames.
-
-    Returns ``(phi1, phi2, j11, j12, j21, j22, d)``.
-    """
-    dx = x2 - x1
-    dy = y2 - y1
-    d = math.sqrt(dx * dx + dy * dy)
-    if d == 0.0:
-        return math.pi, math.pi, 0.0, 0.0, 0.0, 0.0, 0.0
-    lx = dx / d
-    ly = dy / d
-    # n = (-ty, tx); phi1 = angle from n1 to l12; phi2 = angle from n2 to -l12
-    n1x = -t1y
-    n1y = t1x
-    n2x = -t2y
-    n2y = t2x
-    phi1 = math.atan2(n1x * ly - n1y * lx, n1x * lx + n1y * ly)
-    phi2 = math.atan2(n2y * lx - n2x * ly, -(n2x * lx + n2y * ly))
-    # lp = (-ly, lx)
-    a1 = (-ly * t1x + lx * t1y) / d
-    a2 = (-ly * t2x + lx * t2y) / d
-    return phi1, phi2, -a1 - k1, a2, -a1, a2 - k2, d
-
-
-@numba.njit(cache=True, inline="always")
-def _pair_state(s1, s2, curve):
-    """Signed errors, their Jacobian and the opening at one contact pair.
-
-    Returns ``(phi1, phi2, j11, j12, j21, j22, d)``.
-    """
-    x1, y1, t1x, t1y, k1 = _frame_at_s(s1, curve)
-    x2, y2, t2x, t2y, k2 = _frame_at_s(s2, curve)
-    return _pair_from_frames(x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2)
-
-
-@numba.njit(cache=True)
-def _pair_states(s, curve):
-    out = np.empty((s.shape[0], 7))
-    for i in range(s.shape[0]):
-        r = _pair_state(s[i, 0], s[i, 1], curve)
-        for j in range(7):
-            out[i, j] = r[j]
-    return out
+    return math.atan(checks.positive(mu, "mu"))
 
 
 def _as_pairs(s) -> tuple[np.ndarray, tuple]:
@@ -111,9 +60,26 @@ def _as_pairs(s) -> tuple[np.ndarray, tuple]:
     return np.ascontiguousarray(arr.reshape(-1, 2)), arr.shape[:-1]
 
 
+def pair_state(contour, s) -> np.ndarray:
+    """Signed errors, Jacobian and opening of contact pairs, as the kernels compute them.
+
+    Parameters
+    ----------
+    contour : Contour
+    s : array_like of shape (..., 2)
+
+    Returns
+    -------
+    ndarray of shape (..., 7)
+        ``phi1, phi2, J11, J12, J21, J22, d`` (see the module docstring).
+    """
+    pairs, shape = _as_pairs(s)
+    return pair_states(pairs, contour.curve).reshape(shape + (7,))
+
+
 def _states(contour, s):
     pairs, shape = _as_pairs(s)
-    return _pair_states(pairs, contour.kernel_args), shape
+    return pair_states(pairs, contour.curve), shape
 
 
 def signed_errors(contour, s) -> np.ndarray:
@@ -164,9 +130,13 @@ def quality(theta, mu) -> np.ndarray:
     ndarray of shape (...)
         ``m <= 1``; ``m >= 0`` exactly when the pair is force closure.
     """
-    alpha = friction_half_angle(mu)
-    th = np.asarray(theta, dtype=float)
-    return (alpha - np.max(th, axis=-1)) / alpha
+    return quality_of(np.max(np.asarray(theta, dtype=float), axis=-1), friction_half_angle(mu))
+
+
+def quality_of(theta_max, alpha):
+    """``m = (alpha - theta_max) / alpha``: the one quality formula, from the largest
+    error and the cone's half-angle (both radians; arrays broadcast)."""
+    return (alpha - theta_max) / alpha
 
 
 def is_force_closure(theta, mu) -> np.ndarray:

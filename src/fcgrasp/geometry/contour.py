@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyefd
 
+from .._kernels.curve import Curve
 from .fourier import DEFAULT_NODES, arc_length_table, evaluate_s, evaluate_u
 from .polygon import clean_polygon, self_intersects
 
@@ -112,8 +113,8 @@ class Contour:
         self._fit_residual = fit_residual
         self._centroid = None
         self._n_input = n_input_points
-        self._kernel_args = (self._coef, self._center, self._tab_u, self._tab_du, self._length,
-                             self._tab_ddu)
+        self._curve = Curve(coefficients=self._coef, center=self._center, table_u=self._tab_u,
+                            table_du=self._tab_du, table_ddu=self._tab_ddu, length=self._length)
 
     # ------------------------------------------------------------------ build
     @classmethod
@@ -295,9 +296,10 @@ class Contour:
         return self._n_input
 
     @property
-    def kernel_args(self) -> tuple:
-        """tuple: the curve as passed to the compiled kernels."""
-        return self._kernel_args
+    def curve(self) -> Curve:
+        """Curve: the contour as the compiled kernels see it (a named tuple of its
+        coefficients and arc-length table; see ``docs/conventions.md``)."""
+        return self._curve
 
     # -------------------------------------------------------------- evaluate
     def wrap(self, s) -> np.ndarray:
@@ -320,7 +322,7 @@ class Contour:
             raise ValueError(f"s: wrong shape {s.shape}, expected (M,)")
         if not np.isfinite(s).all():
             raise ValueError("s: contains NaN or infinite values")
-        f = evaluate_s(self._kernel_args, s)
+        f = evaluate_s(self._curve, s)
         tangents = f[:, 2:4]
         normals = np.column_stack([-f[:, 3], f[:, 2]])
         kappa = f[:, 4]

@@ -10,226 +10,30 @@ coefficient layout)::
 with ``coefficients[n - 1] = (a_n, b_n, c_n, d_n)``. The parameter ``u`` is not
 arc length; :func:`arc_length_table` tabulates ``u(s)`` at ``K + 1`` nodes
 uniform in arc length ``s`` together with the exact derivatives
-``du/ds = 1/|p'(u)|`` and ``d2u/ds2``, and :func:`_u_of_s` interpolates it
+``du/ds = 1/|p'(u)|`` and ``d2u/ds2``, and :func:`fcgrasp._kernels.curve.u_of_s` interpolates it
 with quintic Hermite polynomials (position error 4e-11 of the perimeter at
 2048 nodes on a 10:1 ellipse, 5e-8 at 512; ``tests/geometry/test_fourier.py``). Position,
 tangent and curvature are always evaluated analytically at ``u(s)``; they are
-never interpolated (see ``docs/conventions.md`` and NUMERICS).
+never interpolated (see ``docs/conventions.md``).
 
-The functions whose names start with an underscore are numba kernels used by
-the control laws; a curve is passed to them as the tuple
-``(coefficients, center, table_u, table_du, length, table_ddu)`` built by
-:meth:`fcgrasp.Contour.kernel_args`.
+The compiled kernels behind these functions live in
+:mod:`fcgrasp._kernels.curve`, which receives a curve as the
+:class:`~fcgrasp._kernels.curve.Curve` named tuple of :attr:`fcgrasp.Contour.curve`
+(``docs/conventions.md``, "The compiled kernels").
 """
 
 from __future__ import annotations
 
-import math
-
-import numba
 import numpy as np
+
+from .._kernels.curve import curve_batch, frames_batch, slopes_batch, speed_batch
 
 __all__ = ["arc_length_table", "evaluate_u", "evaluate_s", "DEFAULT_NODES"]
 
 #: Default number of arc-length table intervals (~1e-9 relative position error).
 DEFAULT_NODES = 2048
 
-_TWO_PI = 2.0 * math.pi
 _GL_ORDER = 8
-
-
-@numba.njit(cache=True, inline="always", fastmath={"contract"})
-def _curve_at_u(u, coef, cx, cy):
-    """Point and first two derivatives with respect to ``u`` at one ``u``.
-
-    ``cos(n w)``, ``sin(n w)`` come from angle-addition recurrences in four
-    interleaved chains (harmonics ``n = 1, 2, 3, 4 (mod 4)``), which keeps the
-    floating-point pipeline busy: 1.5-1.8x faster than one chain at H >= 32.
-    """
-    w = _TWO_PI * u
-    c1 = math.cos(w)
-    s1 = math.sin(w)
-    c2 = c1 * c1 - s1 * s1; s2 = 2.0 * s1 * c1
-    c3 = c2 * c1 - s2 * s1; s3 = s2 * c1 + c2 * s1
-    c4 = c2 * c2 - s2 * s2; s4 = 2.0 * s2 * c2
-    # chains at harmonics 1..4, advanced by 4 w
-    ca = c1; sa = s1; cb = c2; sb = s2; cc = c3; sc = s3; cd = c4; sd = s4
-    x = 0.0; y = 0.0; dx = 0.0; dy = 0.0; ddx = 0.0; ddy = 0.0
-    h = coef.shape[0]
-    n = 0
-    while n + 4 <= h:
-        k1 = n + 1.0; k2 = n + 2.0; k3 = n + 3.0; k4 = n + 4.0
-        xa = coef[n, 0] * ca + coef[n, 1] * sa
-        ya = coef[n, 2] * ca + coef[n, 3] * sa
-        xb = coef[n + 1, 0] * cb + coef[n + 1, 1] * sb
-        yb = coef[n + 1, 2] * cb + coef[n + 1, 3] * sb
-        xc = coef[n + 2, 0] * cc + coef[n + 2, 1] * sc
-        yc = coef[n + 2, 2] * cc + coef[n + 2, 3] * sc
-        xd = coef[n + 3, 0] * cd + coef[n + 3, 1] * sd
-        yd = coef[n + 3, 2] * cd + coef[n + 3, 3] * sd
-        x += (xa + xb) + (xc + xd)
-        y += (ya + yb) + (yc + yd)
-        dx += (k1 * (coef[n, 1] * ca - coef[n, 0] * sa) + k2 * (coef[n + 1, 1] * cb - coef[n + 1, 0] * sb)) + \
-              (k3 * (coef[n + 2, 1] * cc - coef[n + 2, 0] * sc) + k4 * (coef[n + 3, 1] * cd - coef[n + 3, 0] * sd))
-        dy += (k1 * (coef[n, 3] * ca - coef[n, 2] * sa) + k2 * (coef[n + 1, 3] * cb - coef[n + 1, 2] * sb)) + \
-              (k3 * (coef[n + 2, 3] * cc - coef[n + 2, 2] * sc) + k4 * (coef[n + 3, 3] * cd - coef[n + 3, 2] * sd))
-        ddx += (k1 * k1 * xa + k2 * k2 * xb) + (k3 * k3 * xc + k4 * k4 * xd)
-        ddy += (k1 * k1 * ya + k2 * k2 * yb) + (k3 * k3 * yc + k4 * k4 * yd)
-        ca, sa = ca * c4 - sa * s4, sa * c4 + ca * s4
-        cb, sb = cb * c4 - sb * s4, sb * c4 + cb * s4
-        cc, sc = cc * c4 - sc * s4, sc * c4 + cc * s4
-        cd, sd = cd * c4 - sd * s4, sd * c4 + cd * s4
-        n += 4
-    while n < h:
-        k1 = n + 1.0
-        xa = coef[n, 0] * ca + coef[n, 1] * sa
-        ya = coef[n, 2] * ca + coef[n, 3] * sa
-        x += xa; y += ya
-        dx += k1 * (coef[n, 1] * ca - coef[n, 0] * sa)
-        dy += k1 * (coef[n, 3] * ca - coef[n, 2] * sa)
-        ddx += k1 * k1 * xa; ddy += k1 * k1 * ya
-        ca, sa = ca * c1 - sa * s1, sa * c1 + ca * s1
-        n += 1
-    return cx + x, cy + y, _TWO_PI * dx, _TWO_PI * dy, -_TWO_PI * _TWO_PI * ddx, -_TWO_PI * _TWO_PI * ddy
-
-
-@numba.njit(cache=True)
-def _speed_batch(u, coef, cx, cy):
-    out = np.empty(u.shape[0])
-    for i in range(u.shape[0]):
-        _, _, dx, dy, _, _ = _curve_at_u(u[i], coef, cx, cy)
-        out[i] = math.sqrt(dx * dx + dy * dy)
-    return out
-
-
-@numba.njit(cache=True)
-def _slopes_batch(u, coef, cx, cy):
-    """``du/ds = 1/|p'|`` and ``d2u/ds2 = -(p'.p'')/|p'|**4`` at each ``u``."""
-    du = np.empty(u.shape[0])
-    ddu = np.empty(u.shape[0])
-    for i in range(u.shape[0]):
-        _, _, dx, dy, ddx, ddy = _curve_at_u(u[i], coef, cx, cy)
-        sp2 = dx * dx + dy * dy
-        du[i] = 1.0 / math.sqrt(sp2)
-        ddu[i] = -(dx * ddx + dy * ddy) / (sp2 * sp2)
-    return du, ddu
-
-
-@numba.njit(cache=True, inline="always")
-def _wrap(s, length):
-    """``s`` modulo ``length`` in ``[0, length)``; cheap when already inside."""
-    if 0.0 <= s < length:
-        return s
-    s = s % length
-    return s if s < length else 0.0
-
-
-@numba.njit(cache=True, inline="always")
-def _u_of_s(s, tab_u, tab_du, tab_ddu, length):
-    """Quintic Hermite interpolation of the table ``u(s)``; ``s`` is wrapped."""
-    k_int = tab_u.shape[0] - 1
-    h = length / k_int
-    s = _wrap(s, length)
-    x = s / h
-    k = int(x)
-    if k >= k_int:
-        k = k_int - 1
-    f = x - k
-    f2 = f * f
-    f3 = f2 * f
-    f4 = f3 * f
-    f5 = f4 * f
-    h0 = 1.0 - 10.0 * f3 + 15.0 * f4 - 6.0 * f5
-    h1 = f - 6.0 * f3 + 8.0 * f4 - 3.0 * f5
-    h2 = 0.5 * (f2 - 3.0 * f3 + 3.0 * f4 - f5)
-    h3 = 10.0 * f3 - 15.0 * f4 + 6.0 * f5
-    h4 = -4.0 * f3 + 7.0 * f4 - 3.0 * f5
-    h5 = 0.5 * (f3 - 2.0 * f4 + f5)
-    hh = h * h
-    return (h0 * tab_u[k] + h1 * h * tab_du[k] + h2 * hh * tab_ddu[k]
-            + h3 * tab_u[k + 1] + h4 * h * tab_du[k + 1] + h5 * hh * tab_ddu[k + 1])
-
-
-@numba.njit(cache=True, inline="always")
-def _frame_at_s(s, curve):
-    """Point, unit tangent and signed curvature at arc length ``s``.
-
-    Returns ``(x, y, tx, ty, kappa)``; the inward normal is ``(-ty, tx)``
-    (eq. (3)) and ``dn/ds = -kappa * tau``.
-    """
-    coef, center, tab_u, tab_du, length, tab_ddu = curve
-    u = _u_of_s(s, tab_u, tab_du, tab_ddu, length)
-    x, y, dx, dy, ddx, ddy = _curve_at_u(u, coef, center[0], center[1])
-    sp2 = dx * dx + dy * dy
-    sp = math.sqrt(sp2)
-    kappa = (dx * ddy - dy * ddx) / (sp2 * sp)
-    return x, y, dx / sp, dy / sp, kappa
-
-
-@numba.njit(cache=True)
-def _third_at_u(u, coef):
-    """First, second and third ``u``-derivatives ``(x1, y1, x2, y2, x3, y3)`` at one ``u``."""
-    c1 = math.cos(_TWO_PI * u)
-    s1 = math.sin(_TWO_PI * u)
-    cn = c1
-    sn = s1
-    dx = 0.0
-    dy = 0.0
-    ddx = 0.0
-    ddy = 0.0
-    d3x = 0.0
-    d3y = 0.0
-    for n in range(coef.shape[0]):
-        k = _TWO_PI * (n + 1)
-        xc = coef[n, 0] * cn + coef[n, 1] * sn
-        yc = coef[n, 2] * cn + coef[n, 3] * sn
-        xs = coef[n, 1] * cn - coef[n, 0] * sn
-        ys = coef[n, 3] * cn - coef[n, 2] * sn
-        dx += k * xs
-        dy += k * ys
-        ddx -= k * k * xc
-        ddy -= k * k * yc
-        d3x -= k * k * k * xs
-        d3y -= k * k * k * ys
-        cn, sn = cn * c1 - sn * s1, sn * c1 + cn * s1
-    return dx, dy, ddx, ddy, d3x, d3y
-
-
-@numba.njit(cache=True)
-def _dkappa_ds(s, curve):
-    """Arc-length derivative of the signed curvature at ``s``."""
-    coef, center, tab_u, tab_du, length, tab_ddu = curve
-    u = _u_of_s(s, tab_u, tab_du, tab_ddu, length)
-    dx, dy, ddx, ddy, d3x, d3y = _third_at_u(u, coef)
-    sp2 = dx * dx + dy * dy
-    sp = math.sqrt(sp2)
-    num = dx * ddy - dy * ddx
-    dnum = dx * d3y - dy * d3x
-    dk_du = dnum / (sp2 * sp) - 3.0 * num * (dx * ddx + dy * ddy) / (sp2 * sp2 * sp)
-    return dk_du / sp
-
-
-@numba.njit(cache=True)
-def _frames_batch(s, curve):
-    out = np.empty((s.shape[0], 5))
-    for i in range(s.shape[0]):
-        x, y, tx, ty, k = _frame_at_s(s[i], curve)
-        out[i, 0] = x
-        out[i, 1] = y
-        out[i, 2] = tx
-        out[i, 3] = ty
-        out[i, 4] = k
-    return out
-
-
-@numba.njit(cache=True)
-def _curve_batch(u, coef, cx, cy):
-    out = np.empty((u.shape[0], 6))
-    for i in range(u.shape[0]):
-        r = _curve_at_u(u[i], coef, cx, cy)
-        for j in range(6):
-            out[i, j] = r[j]
-    return out
 
 
 def _gl_integral_basis(order: int):
@@ -265,7 +69,7 @@ def evaluate_u(coefficients: np.ndarray, center: np.ndarray, u: np.ndarray) -> n
         Columns ``x, y, x', y', x'', y''`` (derivatives with respect to ``u``).
     """
     u = np.ascontiguousarray(u, dtype=float).ravel()
-    return _curve_batch(u, np.ascontiguousarray(coefficients, dtype=float),
+    return curve_batch(u, np.ascontiguousarray(coefficients, dtype=float),
                         float(center[0]), float(center[1]))
 
 
@@ -306,7 +110,7 @@ def arc_length_table(coefficients: np.ndarray, center: np.ndarray, *,
     hu = 1.0 / n_seg
     u_seg = np.arange(n_seg) * hu
     u_gl = (u_seg[:, None] + (_GL_X[None, :] + 1.0) * (0.5 * hu)).ravel()
-    speed = _speed_batch(u_gl, coef, cx, cy).reshape(n_seg, _GL_ORDER)
+    speed = speed_batch(u_gl, coef, cx, cy).reshape(n_seg, _GL_ORDER)
     if not np.all(np.isfinite(speed)) or speed.min() <= 0.0:
         raise ValueError("coefficients: the curve is not regular (zero speed)")
     seg_len = 0.5 * hu * speed @ _GL_W
@@ -329,7 +133,7 @@ def arc_length_table(coefficients: np.ndarray, center: np.ndarray, *,
     table_u = u_seg[seg] + (x + 1.0) * (0.5 * hu)
     table_u[0] = 0.0
     table_u[-1] = 1.0
-    table_du, table_ddu = _slopes_batch(table_u, coef, cx, cy)
+    table_du, table_ddu = slopes_batch(table_u, coef, cx, cy)
     return table_u, table_du, table_ddu, length
 
 
@@ -345,8 +149,8 @@ def evaluate_s(curve, s: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    curve : tuple
-        Kernel arguments of a contour (:meth:`fcgrasp.Contour.kernel_args`).
+    curve : Curve
+        A contour as the kernels see it (:attr:`fcgrasp.Contour.curve`).
     s : ndarray of shape (M,)
 
     Returns
@@ -355,4 +159,4 @@ def evaluate_s(curve, s: np.ndarray) -> np.ndarray:
         Columns ``x, y, tau_x, tau_y, kappa``.
     """
     s = np.ascontiguousarray(s, dtype=float).ravel()
-    return _frames_batch(s, curve)
+    return frames_batch(s, curve)

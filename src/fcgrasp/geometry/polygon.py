@@ -7,8 +7,9 @@ elliptic Fourier fit expects, or say why it cannot be one.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from .._kernels import polygon as kern
 
 __all__ = ["as_points", "clean_polygon", "signed_area", "self_intersects",
            "MIN_POINTS"]
@@ -59,67 +60,6 @@ def signed_area(xy: np.ndarray) -> float:
     return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
-@numba.njit(cache=True)
-def _orient(ax, ay, bx, by, cx, cy):
-    v = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    if v > 0.0:
-        return 1
-    if v < 0.0:
-        return -1
-    return 0
-
-
-@numba.njit(cache=True)
-def _on_segment(ax, ay, bx, by, cx, cy):
-    return (min(ax, bx) <= cx <= max(ax, bx)) and (min(ay, by) <= cy <= max(ay, by))
-
-
-@numba.njit(cache=True)
-def _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
-    o1 = _orient(ax, ay, bx, by, cx, cy)
-    o2 = _orient(ax, ay, bx, by, dx, dy)
-    o3 = _orient(cx, cy, dx, dy, ax, ay)
-    o4 = _orient(cx, cy, dx, dy, bx, by)
-    if o1 != o2 and o3 != o4:
-        return True
-    if o1 == 0 and _on_segment(ax, ay, bx, by, cx, cy):
-        return True
-    if o2 == 0 and _on_segment(ax, ay, bx, by, dx, dy):
-        return True
-    if o3 == 0 and _on_segment(cx, cy, dx, dy, ax, ay):
-        return True
-    if o4 == 0 and _on_segment(cx, cy, dx, dy, bx, by):
-        return True
-    return False
-
-
-@numba.njit(cache=True)
-def _self_intersects(xy):
-    n = xy.shape[0]
-    lo_x = np.empty(n)
-    hi_x = np.empty(n)
-    lo_y = np.empty(n)
-    hi_y = np.empty(n)
-    for i in range(n):
-        j = (i + 1) % n
-        lo_x[i] = min(xy[i, 0], xy[j, 0])
-        hi_x[i] = max(xy[i, 0], xy[j, 0])
-        lo_y[i] = min(xy[i, 1], xy[j, 1])
-        hi_y[i] = max(xy[i, 1], xy[j, 1])
-    for i in range(n):
-        i1 = (i + 1) % n
-        for j in range(i + 2, n):
-            if i == 0 and j == n - 1:
-                continue  # adjacent through the closing edge
-            if hi_x[j] < lo_x[i] or lo_x[j] > hi_x[i] or hi_y[j] < lo_y[i] or lo_y[j] > hi_y[i]:
-                continue
-            j1 = (j + 1) % n
-            if _segments_meet(xy[i, 0], xy[i, 1], xy[i1, 0], xy[i1, 1],
-                              xy[j, 0], xy[j, 1], xy[j1, 0], xy[j1, 1]):
-                return True
-    return False
-
-
 def self_intersects(xy: np.ndarray) -> bool:
     """Whether a closed polygon crosses or touches itself.
 
@@ -129,7 +69,7 @@ def self_intersects(xy: np.ndarray) -> bool:
         Vertices without a repeated closing point and without consecutive
         duplicates.
     """
-    return bool(_self_intersects(np.ascontiguousarray(xy, dtype=float)))
+    return bool(kern.self_intersects(np.ascontiguousarray(xy, dtype=float)))
 
 
 def clean_polygon(xy, name: str = "xy") -> np.ndarray:

@@ -10,47 +10,17 @@ from __future__ import annotations
 import math
 import time
 
-import numba
 import numpy as np
 
-from ..closure.errors import friction_half_angle
-from ..geometry.fourier import _frames_batch
+from .. import checks
+from .._kernels.brute import best_pair
+from .._kernels.curve import frames_batch
+from .._kernels.grasp import assess
+from ..closure.problem import Problem
+from ..geometry.contour import Contour
 from .result import Grasp
 
 __all__ = ["brute_force"]
-
-
-@numba.njit(cache=True)
-def _best_pair(frames, min_d, max_d):
-    n = frames.shape[0]
-    best = -np.inf  # the largest min(cos theta1, cos theta2) = the smallest max theta
-    best_d = np.inf
-    bi = 0
-    bj = 1
-    for i in range(n):
-        x1 = frames[i, 0]
-        y1 = frames[i, 1]
-        n1x = -frames[i, 3]
-        n1y = frames[i, 2]
-        for j in range(i + 1, n):
-            dx = frames[j, 0] - x1
-            dy = frames[j, 1] - y1
-            d = math.sqrt(dx * dx + dy * dy)
-            if d < min_d or d >= max_d:
-                continue
-            lx = dx / d
-            ly = dy / d
-            n2x = -frames[j, 3]
-            n2y = frames[j, 2]
-            c1 = n1x * lx + n1y * ly
-            c2 = -(n2x * lx + n2y * ly)
-            c = min(c1, c2)
-            if c > best or (c == best and d < best_d):
-                best = c
-                best_d = d
-                bi = i
-                bj = j
-    return bi, bj, best
 
 
 def brute_force(contour, *, mu: float, samples: int = 256, max_opening: float | None = None,
@@ -76,36 +46,34 @@ def brute_force(contour, *, mu: float, samples: int = 256, max_opening: float | 
         ``"no_force_closure"`` otherwise.
     """
     t0 = time.perf_counter()
-    alpha = friction_half_angle(mu)
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 3:
-        raise ValueError(f"samples: expected an integer >= 3, got {samples!r}")
+    checks.instance(contour, "contour", Contour)
+    samples = checks.integer(samples, "samples", low=3)
+    problem = Problem.from_options(mu=mu, max_opening=max_opening, min_opening=min_opening)
     s_all = np.arange(samples) * (contour.length / samples)
-    frames = _frames_batch(s_all, contour.kernel_args)
-    lo = 1e-3 * contour.scale
+    frames = frames_batch(s_all, contour.curve)
+    lo = problem.min_distance(contour)
     hi = np.inf
     if max_opening is not None:
-        if not (isinstance(max_opening, (int, float)) and max_opening > 0):
-            raise ValueError(f"max_opening: expected a positive number, got {max_opening!r}")
         hi = float(max_opening)
     if min_opening is not None:
-        if not (isinstance(min_opening, (int, float)) and min_opening > 0):
-            raise ValueError(f"min_opening: expected a positive number, got {min_opening!r}")
         lo = max(lo, float(min_opening) * (1 + 1e-12))
-    i, j, best = _best_pair(frames, lo, hi)
+    i, j, best = best_pair(frames, lo, hi)
     if not np.isfinite(best):
         raise ValueError("max_opening: no sampled pair has an opening in the allowed range")
     s = s_all[[i, j]]
     f = contour.evaluate(s)
-    d = f.points[1] - f.points[0]
-    ell = d / np.linalg.norm(d)
-    theta = np.arccos(np.clip([f.normals[0] @ ell, -(f.normals[1] @ ell)], -1.0, 1.0))
-    q = (alpha - float(np.max(theta))) / alpha
-    fc = bool(np.max(theta) <= alpha)
+    state = assess(s[None, :], contour.curve, problem.kernel(contour))[0]
+    theta = state[:2]
+    theta_max = float(theta.max())
+    fc = bool(state[4] == 1.0)
     return Grasp(
-        contour=contour, mu=float(mu), s=s, points=f.points, normals=f.normals, theta=theta,
-        quality=q, force_closure=fc, status="converged" if fc else "no_force_closure",
+        contour=contour, mu=problem.mu, s=s, points=f.points, normals=f.normals, theta=theta,
+        quality=float(problem.quality(theta_max)), force_closure=fc,
+        status="converged" if fc else "no_force_closure",
         reason=(f"best of {samples * (samples - 1) // 2} sampled pairs: "
-                f"max theta {math.degrees(float(np.max(theta))):.2f} deg"),
+                f"max theta {math.degrees(theta_max):.2f} deg"),
         iterations=0, law="brute_force", start=s, trajectory=s[None, :],
         trajectory_theta=theta[None, :], target_quality=0.0, n_starts=1,
-        total_iterations=0, elapsed_s=time.perf_counter() - t0)
+        total_iterations=0, elapsed_s=time.perf_counter() - t0,
+        constraints=tuple(c.report(contour, s) for c in problem.constraints),
+        hard_constraints=problem.hard_names)

@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..closure.contacts import Contacts
+
 __all__ = ["Grasp"]
 
 
@@ -39,9 +41,10 @@ class Grasp:
     status : str
         ``"converged"`` (target quality reached), ``"stalled"`` (a local
         minimum or no more progress), ``"max_iter"``, ``"collapsed"`` (the
-        contacts ran together) or, for a multi-start search that found no
-        grasp, ``"no_force_closure"`` or ``"violated:NAME"`` (no force-closure
-        grasp satisfies the hard constraint ``NAME``).
+        contacts ran together), ``"violated"`` (a hard constraint, named in
+        ``violated``, is not satisfied; for a multi-start search: no
+        force-closure grasp satisfies it) or, for a multi-start search that
+        found no grasp, ``"no_force_closure"``.
     reason : str
         One sentence on why the run stopped.
     iterations : int
@@ -61,6 +64,9 @@ class Grasp:
         Iterations over all starts.
     elapsed_s : float
         Wall time of the synthesis, seconds.
+    violated : tuple of str
+        Hard constraints the reported pair violates (with ``status ==
+        "violated"``: the one that blocks every force-closure grasp).
     trajectory_active : ndarray of bool, shape (T, k)
         Which hard constraint was on (``kappa = 1``) at every iteration.
     constraints : tuple of dict
@@ -92,6 +98,7 @@ class Grasp:
     trajectory_active: np.ndarray = field(default=None, repr=False)
     constraints: tuple = ()
     hard_constraints: tuple = ()
+    violated: tuple = ()
 
     def __post_init__(self):
         for name in ("s", "points", "normals", "theta", "start", "trajectory",
@@ -112,6 +119,12 @@ class Grasp:
         return math.atan(self.mu)
 
     @property
+    def contacts(self) -> Contacts:
+        """Contacts: the two contacts as one value (its ``to_json`` is the JSON form)."""
+        return Contacts(s=self.s, points=self.points, normals=self.normals, theta=self.theta,
+                        length=self.contour.length)
+
+    @property
     def opening(self) -> float:
         """float: the finger opening ``|p1 - p2|``."""
         return float(np.linalg.norm(self.points[0] - self.points[1]))
@@ -129,17 +142,9 @@ class Grasp:
 
     def to_dict(self) -> dict:
         """A JSON-ready summary (degrees for angles), as written by ``fcgrasp synth --json``."""
-        contacts = []
-        for i in range(2):
-            contacts.append({
-                "s": float(self.s[i]),
-                "fraction": float(self.fractions[i]),
-                "point": [float(v) for v in self.points[i]],
-                "normal": [float(v) for v in self.normals[i]],
-                "theta_deg": math.degrees(float(self.theta[i])),
-            })
         return {
             "status": self.status,
+            "violated": list(self.violated),
             "reason": self.reason,
             "force_closure": bool(self.force_closure),
             "quality": float(self.quality),
@@ -154,6 +159,6 @@ class Grasp:
             "opening": self.opening,
             "contour": {"length": float(self.contour.length),
                         "harmonics": int(self.contour.harmonics)},
-            "contacts": contacts,
+            "contacts": self.contacts.to_json(),
             "constraints": [dict(c) for c in self.constraints],
         }

@@ -1,28 +1,32 @@
-"""Grasp synthesis by control: one start, or the best of a batch of starts."""
+"""Grasp synthesis by control: one start, or the best of a batch of starts.
+
+The runs themselves are compiled (:func:`fcgrasp._kernels.law.run_batch`), on
+the problem of :class:`fcgrasp.closure.problem.Problem`; this module chooses
+the starts, picks the best grasp and explains a failure. Conventions:
+``docs/conventions.md``.
+"""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..closure.constraints import _violations, build_constraints, constraint_terms, kernel_arrays
-from ..closure.errors import _pair_states, friction_half_angle
-from ..closure.laws import COLLAPSED, CONVERGED, STATUS_NAMES, _run_batch, _run_pair, get_law
+from .. import checks
+from .._kernels.grasp import assess
+from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS, run_batch, run_pair
+from ..closure.constraints import build_constraints, constraint_terms
+from ..closure.problem import DEFAULT_TARGET_QUALITY, MIN_OPENING, STALL_STEP, Problem
+from ..geometry.contour import Contour
 from .result import Grasp
 
-__all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "DEFAULT_STARTS",
-           "DEFAULT_TARGET_QUALITY"]
+__all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "check_start_fractions",
+           "DEFAULT_STARTS", "DEFAULT_TARGET_QUALITY", "MIN_OPENING", "STALL_STEP"]
 
 #: Number of spread starts when neither ``start`` nor ``starts`` is given.
 DEFAULT_STARTS = 32
-#: Stop a run once its quality ``m`` reaches this value.
-DEFAULT_TARGET_QUALITY = 0.99
-#: Contacts closer than this (times ``R``) have collapsed together.
-MIN_OPENING = 1e-3
 #: With ``refine``, runs go on past the target quality until
 #: ``max theta <= REFINE_THETA * alpha``, or until a step fails to halve V
 #: (linear convergence: degenerate grasps, fixed-step laws).
@@ -34,8 +38,6 @@ PREFERENCE_TOLERANCE = 0.05
 #: Soft costs (dimensionless V of the preferences) within this of the best tie:
 #: 0.005 is a midpoint 0.1 R farther from the centroid, or |kappa| R 0.1 larger.
 SOFT_TOLERANCE = 0.005
-#: Steps shorter than this (times ``R``) mean no more progress.
-STALL_STEP = {"lm": 1e-12, "gradient": 1e-9, "tanh": 1e-9}
 
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -57,13 +59,15 @@ def spread_starts(n: int) -> np.ndarray:
     ndarray of shape (n, 2)
         Fractions of the perimeter in ``[0, 1)``.
     """
-    i = np.arange(n)
+    i = np.arange(checks.integer(n, "starts"))
     f1 = (i + 0.5) / n
     f2 = f1 + 0.25 + 0.5 * np.mod(i * _GOLDEN + 0.5 / n, 1.0)
     return np.mod(np.column_stack([f1, f2]), 1.0)
 
 
-def _check_fractions(value, name) -> np.ndarray:
+def check_start_fractions(value, name: str) -> np.ndarray:
+    """Start pairs as fractions of the perimeter: ``(2,)`` or ``(B, 2)`` in ``[0, 1)``,
+    the two contacts of each pair apart. Returns ``(B, 2)``."""
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -80,25 +84,22 @@ def _check_fractions(value, name) -> np.ndarray:
     return arr
 
 
-def _check_int(value, name, low=1):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise ValueError(f"{name}: expected an integer >= {low}, got {value!r}")
-    return int(value)
-
-
-def _describe(status: str, theta_max: float, alpha: float, quality: float, iters: int) -> str:
-    deg = math.degrees
+def _describe(problem: Problem, status: str, theta_max: float, quality: float,
+              iters: int) -> str:
     if status == "converged":
         return f"reached quality {quality:.3f} in {iters} iterations"
     if status == "collapsed":
         return "the two contacts ran together on a concave arc"
-    fc = theta_max <= alpha
-    where = (f"max theta {deg(theta_max):.2f} deg "
-             f"{'<=' if fc else '>'} alpha {deg(alpha):.2f} deg")
+    where = problem.describe_theta(theta_max)
     if status == "stalled":
-        return (f"stopped in a local minimum ({where})" if not fc
+        return (f"stopped in a local minimum ({where})" if theta_max > problem.alpha
                 else f"no further progress ({where})")
     return f"iteration cap of {iters} reached ({where})"
+
+
+def _mask_bits(mask: np.ndarray, k: int) -> np.ndarray:
+    m = np.asarray(mask).astype(np.int64)
+    return (m[..., None] >> np.arange(k)) & 1 == 1
 
 
 @dataclass(frozen=True)
@@ -149,64 +150,16 @@ class StartsResult:
         return ~self.violations.any(axis=1)
 
 
-@dataclass(frozen=True)
-class _Setup:
-    alpha: float
-    law: object
-    code: int
-    params: np.ndarray
-    target: float
-    good: float
-    min_d: float
-    stall: float
-    max_iter: int
-    target_quality: float
-    constraints: tuple
-    hard: tuple
-    soft: tuple
-    ckind: np.ndarray
-    cparam: np.ndarray
-    cgain: np.ndarray
-
-
-def _setup(contour, mu, law, target_quality, max_iter, constraints=()) -> _Setup:
-    alpha = friction_half_angle(mu)
-    law = get_law(law)
-    if isinstance(target_quality, bool) or not isinstance(target_quality, (int, float)) \
-            or not (0.0 <= target_quality < 1.0):
-        raise ValueError(f"target_quality: expected a number in [0, 1), got {target_quality!r}")
-    max_iter = law.default_max_iter if max_iter is None else _check_int(max_iter, "max_iter")
-    scale = contour.scale
-    code, params = law.kernel_params(scale)
-    constraints = tuple(constraints)
-    ckind, cparam, cgain = kernel_arrays(constraints, contour)
-    return _Setup(alpha=alpha, law=law, code=code, params=params,
-                  target=alpha * (1.0 - float(target_quality)),
-                  good=alpha * (1.0 - float(target_quality)), min_d=MIN_OPENING * scale,
-                  stall=STALL_STEP[law.name] * scale, max_iter=max_iter,
-                  target_quality=float(target_quality), constraints=constraints,
-                  hard=tuple(c for c in constraints if c.hard),
-                  soft=tuple(c for c in constraints if not c.hard),
-                  ckind=ckind, cparam=cparam, cgain=cgain)
-
-
-def _batch(contour, setup: _Setup, s0: np.ndarray) -> StartsResult:
-    curve = contour.kernel_args
-    final, status, iters = _run_batch(np.ascontiguousarray(s0, dtype=float), curve, setup.code,
-                                      setup.params, setup.target, setup.min_d, setup.stall,
-                                      setup.max_iter, setup.ckind, setup.cparam, setup.cgain,
-                                      setup.good)
-    state = _pair_states(final, curve)
-    theta = np.abs(state[:, :2])
-    theta_max = theta.max(axis=1)
-    violations = _violations(final, curve, setup.ckind, setup.cparam)
-    return StartsResult(start=s0, s=final, theta=theta, opening=state[:, 6],
-                        quality=(setup.alpha - theta_max) / setup.alpha,
-                        force_closure=((theta_max <= setup.alpha) & (status != COLLAPSED)
-                                       & ~violations.any(axis=1)),
-                        violations=violations,
-                        constraint_names=tuple(c.name for c in setup.hard),
-                        status=status, iterations=iters)
+def _batch(contour, problem: Problem, s0: np.ndarray) -> StartsResult:
+    curve = contour.curve
+    kp = problem.kernel(contour)
+    final, status, iters = run_batch(np.ascontiguousarray(s0, dtype=float), curve, kp)
+    state = assess(final, curve, kp)
+    return StartsResult(start=s0, s=final, theta=state[:, :2], opening=state[:, 2],
+                        quality=problem.quality(state[:, :2].max(axis=1)),
+                        force_closure=state[:, 4] == 1.0,
+                        violations=_mask_bits(state[:, 3], len(problem.hard)),
+                        constraint_names=problem.hard_names, status=status, iterations=iters)
 
 
 def run_starts(contour, *, mu: float, starts, law=None,
@@ -230,79 +183,75 @@ def run_starts(contour, *, mu: float, starts, law=None,
     -------
     StartsResult
     """
-    setup = _setup(contour, mu, law, target_quality, max_iter,
-                   build_constraints(**constraint_options))
-    return _batch(contour, setup, _start_fractions(None, starts) * contour.length)
+    checks.instance(contour, "contour", Contour)
+    problem = Problem.from_options(mu=mu, law=law, target_quality=target_quality,
+                                   max_iter=max_iter, **constraint_options)
+    return _batch(contour, problem, _start_fractions(None, starts) * contour.length)
 
 
 def _start_fractions(start, starts) -> np.ndarray:
     if start is not None and starts is not None:
         raise ValueError("start: give either start or starts, not both")
     if start is not None:
-        fractions = _check_fractions(start, "start")
+        fractions = check_start_fractions(start, "start")
         if fractions.shape[0] != 1:
             raise ValueError(f"start: wrong shape {np.shape(start)}, expected (2,)")
         return fractions
     if starts is None or isinstance(starts, (int, np.integer)) and not isinstance(starts, bool):
-        return spread_starts(DEFAULT_STARTS if starts is None else _check_int(starts, "starts"))
-    return _check_fractions(starts, "starts")
+        return spread_starts(DEFAULT_STARTS if starts is None else checks.integer(starts, "starts"))
+    return check_start_fractions(starts, "starts")
 
 
-def _soft_cost(contour, setup, s) -> np.ndarray:
+def _soft_cost(contour, problem, s) -> np.ndarray:
     """Sum of the soft preferences' Lyapunov functions at final states ``(B, 2)``."""
     cost = np.zeros(s.shape[0])
-    for c in setup.soft:
+    for c in problem.soft:
         cost += constraint_terms(contour, c, s)[0]
     return cost
 
 
-def _pick(contour, setup, batch, tolerance) -> int:
+def _pick(contour, problem, batch, tolerance) -> int:
     """The best grasp of a batch: quality (to ``tolerance``), then preferences, then opening."""
-    ok = batch.force_closure
-    score = np.where(ok, batch.quality, -np.inf)
+    score = np.where(batch.force_closure, batch.quality, -np.inf)
     tied = np.nonzero(score >= score.max() - tolerance)[0]
-    if setup.soft:
-        cost = _soft_cost(contour, setup, batch.s[tied])
-        near = cost <= cost.min() + SOFT_TOLERANCE
-        tied = tied[near]
+    if problem.soft:
+        cost = _soft_cost(contour, problem, batch.s[tied])
+        tied = tied[cost <= cost.min() + SOFT_TOLERANCE]
     return int(tied[np.argmin(batch.opening[tied])])
 
 
-def _pick_failure(batch) -> int:
+def _pick_failure(contour, problem, batch) -> int:
     """The run closest to a grasp: feasible first, then quality."""
-    usable = batch.status != COLLAPSED
+    usable = batch.opening >= problem.min_distance(contour)
     feasible = batch.feasible & usable
     pool = feasible if feasible.any() else usable
     if not pool.any():
         return 0
-    score = np.where(pool, batch.quality, -np.inf)
-    return int(np.argmax(score))
+    return int(np.argmax(np.where(pool, batch.quality, -np.inf)))
 
 
-def _blocking(contour, setup, fractions, batch) -> tuple[str, str]:
-    """Status and reason when no start gave a grasp under hard constraints."""
+def _blocking(contour, problem, fractions, batch) -> tuple[str, tuple, str]:
+    """Status, violated names and reason when no start gave a grasp under hard constraints."""
     n = fractions.shape[0]
     names = batch.constraint_names
-    free = _setup(contour, math.tan(setup.alpha), setup.law,
-                  setup.target_quality, setup.max_iter)
-    unconstrained = _batch(contour, free, fractions * contour.length)
+    unconstrained = _batch(contour, problem.unconstrained(), fractions * contour.length)
     if not unconstrained.force_closure.any():
-        fc = (batch.quality >= 0) & (batch.status != COLLAPSED)
+        fc = (batch.quality >= 0) & (batch.opening >= problem.min_distance(contour))
         if fc.any():  # force closure reached only outside the constraints
             name = names[int(np.argmax(batch.violations[fc].sum(axis=0)))]
-            return (f"violated:{name}", f"every force-closure state of the {n} starts "
+            return ("violated", (name,), f"every force-closure state of the {n} starts "
                     f"violates {name}")
-        return "no_force_closure", ""
-    viol = _violations(unconstrained.s[unconstrained.force_closure], contour.kernel_args,
-                       setup.ckind, setup.cparam)
-    counts = viol.sum(axis=0)
+        return "no_force_closure", (), ""
+    kp = problem.kernel(contour)
+    good = unconstrained.s[unconstrained.force_closure]
+    counts = _mask_bits(assess(good, contour.curve, kp)[:, 3], len(names)).sum(axis=0)
     name = names[int(np.argmax(counts))]
     detail = ""
     if name in ("max_opening", "min_opening"):
         op = unconstrained.opening[unconstrained.force_closure]
         detail = (f" (the force-closure grasps found have openings "
                   f"{op.min():.4g} to {op.max():.4g})")
-    return (f"violated:{name}", f"no force-closure grasp satisfies {name}{detail}; "
+    return ("violated", (name,), f"no force-closure grasp satisfies {name}{detail}; "
             f"{int(counts.max())} of {int(unconstrained.force_closure.sum())} unconstrained "
             f"grasps violate it")
 
@@ -310,7 +259,8 @@ def _blocking(contour, setup, fractions, batch) -> tuple[str, str]:
 def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
                target_quality: float = DEFAULT_TARGET_QUALITY,
                max_iter: int | None = None, refine: bool | None = None,
-               quality_tolerance: float | None = None, max_opening: float | None = None, opening_goal: float | None = None,
+               quality_tolerance: float | None = None, max_opening: float | None = None,
+               opening_goal: float | None = None,
                min_opening: float | None = None, prefer_center: bool = False,
                prefer_flat: bool = False, avoid=None, constraints=None) -> Grasp:
     """Find two force-closure grasping points by control (Sections IV-V).
@@ -371,8 +321,9 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         then the soft preferences, then the smaller opening). Runs whose contacts
         collapsed are never reported as grasps. If no run gives a grasp, the
         run closest to one is returned with ``force_closure=False`` and the
-        reason in ``status`` (``"no_force_closure"``, or ``"violated:NAME"``
-        naming the hard constraint that no force-closure grasp satisfies).
+        reason in ``status``: ``"no_force_closure"``, or ``"violated"`` with
+        ``violated`` naming the hard constraint that no force-closure grasp
+        satisfies.
 
     Examples
     --------
@@ -382,74 +333,66 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     >>> bool(g.force_closure), g.status
     (True, 'converged')
     >>> g = fcgrasp.synthesize(ellipse(3.0, 2.0), mu=0.364, max_opening=3.0)
-    >>> bool(g.force_closure), g.status
-    (False, 'violated:max_opening')
+    >>> bool(g.force_closure), g.status, g.violated
+    (False, 'violated', ('max_opening',))
     """
     t0 = time.perf_counter()
+    checks.instance(contour, "contour", Contour)
     cons = build_constraints(constraints=constraints, max_opening=max_opening,
                              opening_goal=opening_goal, min_opening=min_opening,
                              prefer_center=prefer_center, prefer_flat=prefer_flat, avoid=avoid)
-    setup = _setup(contour, mu, law, target_quality, max_iter, cons)
+    problem = Problem.build(mu=mu, law=law, target_quality=target_quality, max_iter=max_iter,
+                            constraints=cons)
     fractions = _start_fractions(start, starts)
-    if refine is None:
-        refine = fractions.shape[0] > 1
+    refine = fractions.shape[0] > 1 if refine is None else checks.boolean(refine, "refine")
     if quality_tolerance is None:
-        quality_tolerance = PREFERENCE_TOLERANCE if setup.soft else QUALITY_TOLERANCE
-    elif isinstance(quality_tolerance, bool) or not isinstance(quality_tolerance, (int, float)) \
-            or not (0.0 <= quality_tolerance <= 1.0):
-        raise ValueError(f"quality_tolerance: expected a number in [0, 1], got "
-                         f"{quality_tolerance!r}")
-    run = setup
-    if refine:
-        run = dataclasses.replace(setup, target=REFINE_THETA * setup.alpha)
+        quality_tolerance = PREFERENCE_TOLERANCE if problem.soft else QUALITY_TOLERANCE
+    else:
+        quality_tolerance = checks.in_range(quality_tolerance, "quality_tolerance", 0.0, 1.0,
+                                            closed="both")
+    run = problem.refined(REFINE_THETA * problem.alpha) if refine else problem
     batch = _batch(contour, run, fractions * contour.length)
     success = bool(batch.force_closure.any())
-    pick = _pick(contour, setup, batch, quality_tolerance) if success else _pick_failure(batch)
+    pick = (_pick(contour, problem, batch, quality_tolerance) if success
+            else _pick_failure(contour, problem, batch))
 
     # re-run the chosen start, recording its trajectory (deterministic)
-    curve = contour.kernel_args
-    traj = np.empty((setup.max_iter + 1, 5))
-    a, b, st, it = _run_pair(batch.start[pick, 0], batch.start[pick, 1], curve, run.code,
-                             run.params, run.target, run.min_d, run.stall, run.max_iter,
-                             traj, run.ckind, run.cparam, run.cgain, run.good)
+    curve = contour.curve
+    kp = run.kernel(contour)
+    traj = np.empty((problem.max_iter + 1, TRAJECTORY_COLUMNS))
+    a, b, st, it = run_pair(batch.start[pick, 0], batch.start[pick, 1], curve, kp, traj)
     s = np.array([a, b])
-    frame = contour.evaluate(s)
-    theta = np.abs(_pair_states(s[None, :], curve)[0, :2])
-    alpha = setup.alpha
-    theta_max = float(max(theta[0], theta[1]))
-    q = (alpha - theta_max) / alpha
-    violated = _violations(s[None, :], curve, setup.ckind, setup.cparam)[0]
-    fc = bool(theta_max <= alpha and st != COLLAPSED and not violated.any())
-    if refine and st != CONVERGED and theta_max <= setup.target and fc:
+    state = assess(s[None, :], curve, kp)[0]
+    theta = state[:2]
+    theta_max = float(theta.max())
+    q = float(problem.quality(theta_max))
+    violated = tuple(n for n, v in zip(problem.hard_names,
+                                       _mask_bits(state[3], len(problem.hard))) if v)
+    fc = bool(state[4] == 1.0)
+    if refine and st != CONVERGED and theta_max <= problem.target and fc:
         st = CONVERGED  # refined as far as it went, past the target
     status_name = STATUS_NAMES[st]
-    reason = _describe(status_name, theta_max, alpha, q, it)
-    if violated.any():
-        names = [c.name for c, v in zip(setup.hard, violated) if v]
-        reason = f"{reason}; violates {', '.join(names)}"
+    reason = _describe(problem, status_name, theta_max, q, it)
+    if violated:
+        reason = f"{reason}; violates {', '.join(violated)}"
+        if not fc:
+            status_name = "violated"
     if not fc and fractions.shape[0] > 1:
         counts = {name: int(np.sum(batch.status == k)) for k, name in enumerate(STATUS_NAMES)}
         parts = ", ".join(f"{v} {k}" for k, v in counts.items() if v)
-        status_name = "no_force_closure"
-        why = ""
-        if setup.hard:
-            status_name, why = _blocking(contour, setup, fractions, batch)
+        status_name, why = "no_force_closure", ""
+        if problem.hard:
+            status_name, violated, why = _blocking(contour, problem, fractions, batch)
         reason = (f"no force-closure grasp from {fractions.shape[0]} starts ({parts})"
                   + (f": {why}" if why else "") + f"; closest: {reason}")
-    elif not fc and violated.any():
-        status_name = f"violated:{names[0]}"
-    reports = tuple(c.report(contour, s) for c in setup.constraints)
+    frame = contour.evaluate(s)
     return Grasp(
-        contour=contour, mu=float(mu), s=s, points=frame.points, normals=frame.normals,
+        contour=contour, mu=problem.mu, s=s, points=frame.points, normals=frame.normals,
         theta=theta, quality=q, force_closure=fc, status=status_name, reason=reason,
-        iterations=int(it), law=setup.law.name, start=batch.start[pick],
+        violated=violated, iterations=int(it), law=problem.law.name, start=batch.start[pick],
         trajectory=traj[:it + 1, :2], trajectory_theta=traj[:it + 1, 2:4],
-        trajectory_active=_mask_bits(traj[:it + 1, 4], len(setup.hard)),
-        target_quality=setup.target_quality, n_starts=int(fractions.shape[0]),
+        trajectory_active=_mask_bits(traj[:it + 1, 4], len(problem.hard)),
+        target_quality=problem.target_quality, n_starts=int(fractions.shape[0]),
         total_iterations=int(batch.iterations.sum()), elapsed_s=time.perf_counter() - t0,
-        constraints=reports, hard_constraints=tuple(c.name for c in setup.hard))
-
-
-def _mask_bits(mask: np.ndarray, k: int) -> np.ndarray:
-    m = mask.astype(np.int64)
-    return (m[:, None] >> np.arange(k)[None, :]) & 1 == 1
+        constraints=tuple(c.report(contour, s) for c in problem.constraints),
+        hard_constraints=problem.hard_names)

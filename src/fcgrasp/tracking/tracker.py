@@ -15,8 +15,9 @@ deforms. Per frame the :class:`Tracker`
    several starts (the tracked pair among them) so that the next frames are
    tracked from a grasp again.
 
-Steps 1-2 are one compiled call (:func:`_track_step`): a few microseconds a
-frame (``benchmarks/bench_tracking.py``). Conventions: ``docs/conventions.md``.
+Steps 1-2 are one compiled call (:func:`fcgrasp._kernels.track.track_step`): a
+few microseconds a frame (``benchmarks/bench_tracking.py``). Conventions:
+``docs/conventions.md``.
 """
 
 from __future__ import annotations
@@ -25,18 +26,19 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 
-from ..closure.constraints import (LOW_CURVATURE, MAX_OPENING, MIN_OPENING, _constraint_terms,
-                                   build_constraints, kernel_arrays)
-from ..closure.errors import _pair_from_frames, friction_half_angle
-from ..closure.laws import COLLAPSED, STATUS_NAMES, _run_pair, get_law
+from .. import checks
+from .._kernels.law import STATUS_NAMES
+from .._kernels.track import track_step
+from ..closure.constraints import CONTOUR_FREE, build_constraints, kernel_arrays
+from ..closure.contacts import Contacts
+from ..closure.problem import MIN_OPENING, Problem
 from ..geometry.contour import Contour
 from ..synthesis.result import Grasp
-from ..synthesis.synthesize import (DEFAULT_STARTS, DEFAULT_TARGET_QUALITY, MIN_OPENING as
-                                    _MIN_OPENING, STALL_STEP, spread_starts, synthesize)
-from .carry import DEFAULT_CARRY_SAMPLES, _frame, _nearest_pair, check_samples
+from ..synthesis.synthesize import (DEFAULT_STARTS, DEFAULT_TARGET_QUALITY, check_start_fractions,
+                                    spread_starts, synthesize)
+from .carry import DEFAULT_CARRY_SAMPLES, check_samples
 
 __all__ = ["Tracker", "TrackFrame", "track", "check_tracker_options", "FRAME_STATUSES"]
 
@@ -49,103 +51,6 @@ FRAME_STATUSES = {
                      "re-synthesised (recovered=True)",
     "lost": "no grasp at the end of the frame (recover=False, or re-synthesis found none)",
 }
-
-#: Hard constraints whose kernel parameters do not depend on the contour
-#: (the others -- avoided arcs in fractions of L, the centroid -- are rebuilt each frame).
-_CONTOUR_FREE = (MAX_OPENING, MIN_OPENING, LOW_CURVATURE)
-
-
-@numba.njit(cache=True, inline="always")
-def _violation_mask(ckind, cparam, s1, s2, x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2, curve):
-    mask = 0
-    for i in range(ckind.shape[0]):
-        if _constraint_terms(ckind[i], cparam[i], s1, s2, x1, y1, t1x, t1y, k1, x2, y2, t2x,
-                             t2y, k2, curve)[3]:
-            mask |= 1 << i
-    return mask
-
-
-_CFG = 18  # length of the kernel's configuration array
-
-
-@numba.njit(cache=True)
-def _track_step(q, curve, cfg, ckind, cparam, cgain, out):
-    """Carry the contacts at world points ``q`` (2, 2) to ``curve`` and run the law.
-
-    ``cfg`` (18,): the law's parameters as ``coef * R**power`` [0:5], [5:10],
-    then target, good (radians), minimal opening and stall step (times ``R``),
-    coarse samples, law code, iteration budget and ``alpha``. Fills ``out``
-    (11, 2): rows ``s``, ``p1``, ``p2``, ``n1``, ``n2``, ``theta``, then (law
-    status, iterations), (grasp at the end, grasp on arrival), (violated
-    masks at the end and on arrival), (max theta on arrival, max theta at the
-    end), (opening at the end, whether the carried contacts had run together).
-    ``q`` is overwritten with the final points.
-    """
-    scale = curve[4] / (2.0 * np.pi)
-    params = np.empty(5)
-    for i in range(5):
-        params[i] = cfg[i] * scale ** cfg[5 + i]
-    min_d = cfg[12] * scale
-    alpha = cfg[17]
-    s1, s2 = _nearest_pair(q[0, 0], q[0, 1], q[1, 0], q[1, 1], curve, int(cfg[14]))
-    # the law records its start -- the carried pair -- in row 0 of traj: theta and the
-    # violated constraints on arrival without evaluating the pair again
-    traj = np.empty((1, 5))
-    a, b, status, it = _run_pair(s1, s2, curve, int(cfg[15]), params, cfg[10], min_d,
-                                 cfg[13] * scale, int(cfg[16]), traj, ckind, cparam, cgain,
-                                 cfg[11])
-    arrival = max(traj[0, 2], traj[0, 3])
-    amask = traj[0, 4]
-    collapsed = status == COLLAPSED and it == 0  # the law refuses a pair closer than min_d
-    arrived = arrival <= alpha and not collapsed and amask == 0.0
-    x1, y1, t1x, t1y, k1 = _frame(a, curve)
-    x2, y2, t2x, t2y, k2 = _frame(b, curve)
-    phi1, phi2, _, _, _, _, d = _pair_from_frames(x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2)
-    mask = _violation_mask(ckind, cparam, a, b, x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2,
-                           curve)
-    theta = max(abs(phi1), abs(phi2))
-    out[0, 0] = a
-    out[0, 1] = b
-    out[1, 0] = x1
-    out[1, 1] = y1
-    out[2, 0] = x2
-    out[2, 1] = y2
-    out[3, 0] = -t1y  # inward normal n = (-tau_y, tau_x), eq. (3)
-    out[3, 1] = t1x
-    out[4, 0] = -t2y
-    out[4, 1] = t2x
-    out[5, 0] = abs(phi1)
-    out[5, 1] = abs(phi2)
-    out[6, 0] = status
-    out[6, 1] = it
-    # a grasp by geometry: the law's "collapsed" can also mean that its last trial
-    # step was refused for running the contacts together, from a pair still apart
-    out[7, 0] = theta <= alpha and d >= min_d and mask == 0
-    out[7, 1] = arrived
-    out[8, 0] = mask
-    out[8, 1] = amask
-    out[9, 0] = arrival
-    out[9, 1] = theta
-    out[10, 0] = d
-    out[10, 1] = collapsed
-    q[0, 0] = x1
-    q[0, 1] = y1
-    q[1, 0] = x2
-    q[1, 1] = y2
-
-
-def _law_config(law):
-    """``coef, power`` with ``law.kernel_params(R) == coef * R**power``, or None."""
-    _, p1 = law.kernel_params(1.0)
-    _, p2 = law.kernel_params(2.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        power = np.where(p1 != 0.0, np.round(np.log2(np.abs(p2 / p1))), 0.0)
-    power = np.nan_to_num(power)
-    _, p3 = law.kernel_params(3.0)
-    if not np.allclose(p1 * 3.0 ** power, p3, rtol=1e-12, atol=0.0):
-        return None
-    return p1, power
-
 
 def _finite_or_none(value):
     return None if value is None or not math.isfinite(value) else float(value)
@@ -231,11 +136,8 @@ class TrackFrame:
     def contacts(self) -> list[dict]:
         """The two contacts as in ``fcgrasp synth``'s JSON (``s``, ``fraction``, ``point``,
         ``normal``, ``theta_deg``)."""
-        length = self.contour.length
-        return [{"s": float(self.s[i]), "fraction": float(self.s[i] / length),
-                 "point": [float(v) for v in self.points[i]],
-                 "normal": [float(v) for v in self.normals[i]],
-                 "theta_deg": math.degrees(float(self.theta[i]))} for i in range(2)]
+        return Contacts(s=self.s, points=self.points, normals=self.normals, theta=self.theta,
+                        length=self.contour.length).to_json()
 
     def to_dict(self) -> dict:
         """A JSON-ready summary (degrees for angles; NaN as ``None``)."""
@@ -249,30 +151,6 @@ class TrackFrame:
                 "contour": {"length": float(self.contour.length),
                             "harmonics": int(self.contour.harmonics)},
                 "contacts": self.contacts(), "violated": list(self.violated)}
-
-
-def _check_contour(contour, name="contour"):
-    if not isinstance(contour, Contour):
-        raise ValueError(f"{name}: expected a Contour, got {type(contour).__name__}")
-    return contour
-
-
-def _check_int(value, name, low):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise ValueError(f"{name}: expected an integer >= {low}, got {value!r}")
-    return int(value)
-
-
-_NEW = object.__new__
-_SET = object.__setattr__
-
-
-def _new_frame(fields: dict) -> TrackFrame:
-    """A TrackFrame from a dict of all its fields, without the dataclass ``__init__``
-    (its 17 frozen ``setattr`` calls cost about as much as the control update)."""
-    frame = _NEW(TrackFrame)
-    _SET(frame, "__dict__", fields)
-    return frame
 
 
 class Tracker:
@@ -338,40 +216,23 @@ class Tracker:
                  prefer_flat: bool = False, avoid=None, constraints=None, recover: bool = True,
                  starts: int = DEFAULT_STARTS, carry_samples: int = DEFAULT_CARRY_SAMPLES,
                  history: int | None = None):
-        _check_contour(contour)
-        self._alpha = friction_half_angle(mu)
-        self._mu = float(mu)
-        self._law = get_law(law)
-        if isinstance(target_quality, bool) or not isinstance(target_quality, (int, float)) \
-                or not (0.0 <= target_quality < 1.0):
-            raise ValueError(f"target_quality: expected a number in [0, 1), got {target_quality!r}")
-        self._target_quality = float(target_quality)
-        self._target = self._alpha * (1.0 - self._target_quality)
-        self._ipf = _check_int(iterations_per_frame, "iterations_per_frame", 0)
-        self._constraints = tuple(build_constraints(
-            constraints=constraints, max_opening=max_opening, opening_goal=opening_goal,
-            min_opening=min_opening, prefer_center=prefer_center, prefer_flat=prefer_flat,
-            avoid=avoid))
-        self._hard = tuple(c for c in self._constraints if c.hard)
-        self._per_frame_constraints = any(c.kind not in _CONTOUR_FREE for c in self._hard)
-        self._carray = kernel_arrays(self._hard, contour)
-        if not isinstance(recover, bool):
-            raise ValueError(f"recover: expected True or False, got {recover!r}")
-        self._recover = recover
-        self._starts = _check_int(starts, "starts", 1)
-        self._samples = check_samples(carry_samples)
-        if history is not None:
-            history = _check_int(history, "history", 1)
-        self._history = history
-        # the kernel's configuration (see _track_step)
-        self._cfg = np.zeros(_CFG)
-        config = _law_config(self._law)
-        self._law_pow = None if config is None else config[1]
-        if config is not None:
-            self._cfg[0:5], self._cfg[5:10] = config
-        self._cfg[10:18] = (self._target, self._target, _MIN_OPENING,
-                            STALL_STEP[self._law.name], self._samples,
-                            self._law.kernel_params(1.0)[0], self._ipf, self._alpha)
+        checks.instance(contour, "contour", Contour)
+        o = _options(mu=mu, start=start, iterations_per_frame=iterations_per_frame, law=law,
+                     target_quality=target_quality, max_opening=max_opening,
+                     opening_goal=opening_goal, min_opening=min_opening,
+                     prefer_center=prefer_center, prefer_flat=prefer_flat, avoid=avoid,
+                     constraints=constraints, recover=recover, starts=starts,
+                     carry_samples=carry_samples, history=history)
+        self._problem = o["problem"]
+        self._ipf = o["iterations_per_frame"]
+        self._recover = o["recover"]
+        self._starts = o["starts"]
+        self._samples = o["carry_samples"]
+        self._history = o["history"]
+        self._hard = self._problem.hard
+        self._per_frame_constraints = any(c.kind not in CONTOUR_FREE for c in self._hard)
+        # the compiled problem of a frame: the frame's budget as its iteration cap
+        self._kernel = self._problem.kernel(contour, max_iter=self._ipf)
         self._q = np.zeros((2, 2))
         self._frames: list[TrackFrame] = []
         self._count = 0
@@ -391,12 +252,17 @@ class Tracker:
     @property
     def mu(self) -> float:
         """float: the friction coefficient."""
-        return self._mu
+        return self._problem.mu
 
     @property
     def alpha(self) -> float:
         """float: half-angle of the friction cone, radians."""
-        return self._alpha
+        return self._problem.alpha
+
+    @property
+    def problem(self) -> Problem:
+        """Problem: the control problem of every frame (and of a re-synthesis)."""
+        return self._problem
 
     @property
     def iterations_per_frame(self) -> int:
@@ -406,12 +272,12 @@ class Tracker:
     @property
     def law(self):
         """The control law instance."""
-        return self._law
+        return self._problem.law
 
     @property
     def constraints(self) -> tuple:
         """tuple of Constraint: hard and soft, as in synthesis."""
-        return self._constraints
+        return self._problem.constraints
 
     # ------------------------------------------------------------- tracking
     def update(self, contour) -> TrackFrame:
@@ -428,63 +294,59 @@ class Tracker:
             Also appended to :attr:`frames`.
         """
         t0 = time.perf_counter()
-        _check_contour(contour)
+        checks.instance(contour, "contour", Contour)
         return self._append(self._step(contour, t0))
 
     def _step(self, contour, t0) -> TrackFrame:
-        if self._law_pow is None:  # a law whose parameters are not powers of R
-            self._cfg[0:5] = self._law.kernel_params(contour.scale)[1]
+        kp = self._kernel
         if self._per_frame_constraints:
-            self._carray = kernel_arrays(self._hard, contour)
-        out = np.empty((11, 2))
-        _track_step(self._q, contour.kernel_args, self._cfg, *self._carray, out)
-        out.setflags(write=False)
-        law_status, iterations, fc, arrived, mask, _, arrival, theta_max, opening, _ = \
-            out[6:].ravel().tolist()
-        alpha = self._alpha
-        iterations = int(iterations)
-        arrival_quality = (alpha - arrival) / alpha
+            kp = self._kernel = kp._replace(cparam=kernel_arrays(self._hard, contour)[1])
+        q = self._q
+        r = track_step(q[0, 0], q[0, 1], q[1, 0], q[1, 1], contour.curve, kp, self._samples)
+        rows = r.rows
+        rows.setflags(write=False)
+        self._q = rows[1:3]
+        problem = self._problem
+        arrival_quality = problem.quality(r.arrival_theta)
         status = "tracking"
         reason = "force closure kept"
-        if not fc:
-            why = self._why_not(mask, theta_max, opening / contour.scale)
+        if not r.grasp:
+            why = self._why_not(r.mask, r.theta_max, r.opening / contour.scale)
             if self._recover:
-                grasp = self._resynthesize(contour, out[0])
+                grasp = self._resynthesize(contour, (r.s1, r.s2))
                 if grasp.force_closure:
                     return self._from_grasp(
-                        grasp, "resynthesized", True, t0, iterations=iterations,
+                        grasp, "resynthesized", True, t0, iterations=r.iterations,
                         arrival_quality=arrival_quality,
-                        reason=f"force closure lost ({why}) after {iterations} iterations; "
+                        reason=f"force closure lost ({why}) after {r.iterations} iterations; "
                         f"re-synthesised from {grasp.n_starts} starts: m = {grasp.quality:.3f}")
                 why += (f"; re-synthesis from {grasp.n_starts} starts found no grasp "
                         f"({grasp.status})")
             status = "lost"
-            reason = f"no grasp after {iterations} iterations: {why}"
-        elif not arrived:
+            reason = f"no grasp after {r.iterations} iterations: {why}"
+        elif not r.arrived:
             status = "regained"
             reason = (f"force closure lost on arrival (m = {arrival_quality:.3f}), regained in "
-                      f"{iterations} iterations")
-        return _new_frame({
-            "index": self._count, "s": out[0], "points": out[1:3], "normals": out[3:5],
-            "theta": out[5], "quality": (alpha - theta_max) / alpha, "force_closure": fc == 1.0,
-            "status": status, "recovered": False, "elapsed_s": time.perf_counter() - t0,
-            "contour": contour, "mu": self._mu, "iterations": iterations,
-            "arrival_quality": arrival_quality, "control_status": STATUS_NAMES[int(law_status)],
-            "reason": reason, "violated": self._names(mask) if mask else ()})
+                      f"{r.iterations} iterations")
+        return TrackFrame(
+            index=self._count, s=rows[0], points=rows[1:3], normals=rows[3:5], theta=rows[5],
+            quality=problem.quality(r.theta_max),
+            force_closure=bool(r.grasp), status=status, recovered=False,
+            elapsed_s=time.perf_counter() - t0, contour=contour, mu=problem.mu,
+            iterations=int(r.iterations), arrival_quality=arrival_quality,
+            control_status=STATUS_NAMES[r.law_status], reason=reason,
+            violated=self._names(r.mask) if r.mask else ())
 
     def _names(self, mask) -> tuple:
-        if mask == 0.0:
-            return ()
         m = int(mask)
         return tuple(c.name for i, c in enumerate(self._hard) if m >> i & 1)
 
     def _why_not(self, mask, theta_max, opening) -> str:
-        if opening < _MIN_OPENING:
+        if opening < MIN_OPENING:
             return "the contacts ran together"
-        if mask != 0.0:
+        if mask != 0:
             return "violates " + ", ".join(self._names(mask))
-        return (f"max theta {math.degrees(theta_max):.2f} deg > alpha "
-                f"{math.degrees(self._alpha):.2f} deg")
+        return self._problem.describe_theta(theta_max)
 
     def _append(self, frame: TrackFrame) -> TrackFrame:
         self._frames.append(frame)
@@ -495,9 +357,9 @@ class Tracker:
 
     # ------------------------------------------------------------ synthesis
     def _synthesize(self, contour, **start):
-        return synthesize(contour, mu=self._mu, law=self._law,
-                          target_quality=self._target_quality, constraints=list(self._constraints),
-                          **start)
+        p = self._problem
+        return synthesize(contour, mu=p.mu, law=p.law, target_quality=p.target_quality,
+                          constraints=list(p.constraints), **start)
 
     def _resynthesize(self, contour, s) -> Grasp:
         fractions = spread_starts(self._starts)
@@ -509,28 +371,20 @@ class Tracker:
 
     def _from_grasp(self, grasp: Grasp, status, recovered, t0, *, iterations=None,
                     arrival_quality=math.nan, reason=None) -> TrackFrame:
-        out = np.empty((6, 2))
-        out[0] = grasp.s
-        out[1:3] = grasp.points
-        out[3:5] = grasp.normals
-        out[5] = grasp.theta
-        out.setflags(write=False)
-        self._q[:] = grasp.points
-        violated = tuple(c["name"] for c in grasp.constraints
-                         if not c["holds"] and c["name"] in grasp.hard_constraints)
-        return TrackFrame(index=self._count, s=out[0], points=out[1:3], normals=out[3:5],
-                          theta=out[5], quality=float(grasp.quality),
+        self._q = grasp.points
+        return TrackFrame(index=self._count, s=grasp.s, points=grasp.points,
+                          normals=grasp.normals, theta=grasp.theta, quality=float(grasp.quality),
                           force_closure=bool(grasp.force_closure), status=status,
                           recovered=recovered, elapsed_s=time.perf_counter() - t0,
-                          contour=grasp.contour, mu=self._mu,
+                          contour=grasp.contour, mu=self._problem.mu,
                           iterations=grasp.iterations if iterations is None else iterations,
                           arrival_quality=arrival_quality, control_status="synthesis",
-                          reason=reason or grasp.reason, violated=violated)
+                          reason=reason or grasp.reason, violated=tuple(grasp.violated))
 
     def _first(self, contour, start) -> None:
         t0 = time.perf_counter()
         if isinstance(start, Grasp):
-            self._q[:] = start.points
+            self._q = start.points
             self._append(self._step(contour, t0))
             return
         if start is None:
@@ -560,27 +414,36 @@ class Tracker:
         return plot_track(self._frames, **kwargs)
 
     def __repr__(self) -> str:
-        return (f"Tracker(mu={self._mu:g}, law={self._law.name!r}, "
+        return (f"Tracker(mu={self.mu:g}, law={self.law.name!r}, "
                 f"iterations_per_frame={self._ipf}, frames={self._count})")
 
 
-def check_tracker_options(*, mu: float, **options) -> None:
-    """Raise the ``ValueError`` that :class:`Tracker` would raise for these options.
-
-    Builds a tracker on a small circle (one start, no recovery), so that a
-    stream can be refused before any of its frames is read.
-    """
-    from ..geometry.shapes import ellipse
-    from ..synthesis.synthesize import _check_fractions
-
-    probe = dict(options)
-    start = probe.pop("start", None)
+def _options(*, mu, start, iterations_per_frame, law, target_quality, recover, starts,
+             carry_samples, history, **constraint_options) -> dict:
+    """Validate the options of :class:`Tracker` (no contour needed) and build its problem."""
     if start is not None and not isinstance(start, Grasp):
-        _check_fractions(start, "start")
-    if not isinstance(probe.get("recover", True), bool):
-        raise ValueError(f"recover: expected True or False, got {probe['recover']!r}")
-    probe["recover"] = False
-    Tracker(ellipse(1.0, 1.0, nodes=64), mu=mu, start=(0.0, 0.5), **probe)
+        check_start_fractions(start, "start")
+    ipf = checks.integer(iterations_per_frame, "iterations_per_frame", low=0)
+    problem = Problem.build(mu=mu, law=law, target_quality=target_quality,
+                            max_iter=max(ipf, 1),
+                            constraints=build_constraints(**constraint_options))
+    return {"problem": problem, "iterations_per_frame": ipf,
+            "recover": checks.boolean(recover, "recover"),
+            "starts": checks.integer(starts, "starts"),
+            "carry_samples": check_samples(carry_samples),
+            "history": None if history is None else checks.integer(history, "history")}
+
+
+def check_tracker_options(*, mu: float, start=None, iterations_per_frame: int = 1, law=None,
+                          target_quality: float = DEFAULT_TARGET_QUALITY, recover: bool = True,
+                          starts: int = DEFAULT_STARTS,
+                          carry_samples: int = DEFAULT_CARRY_SAMPLES, history=None,
+                          **constraint_options) -> None:
+    """Raise the ``ValueError`` that :class:`Tracker` would raise for these options,
+    without a contour, so that a stream can be refused before any of its frames is read."""
+    _options(mu=mu, start=start, iterations_per_frame=iterations_per_frame, law=law,
+             target_quality=target_quality, recover=recover, starts=starts,
+             carry_samples=carry_samples, history=history, **constraint_options)
 
 
 def track(contours, *, mu: float, times=None, **options) -> list:

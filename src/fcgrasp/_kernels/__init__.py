@@ -1,0 +1,25 @@
+"""The compiled core: numba kernels on plain arrays and named tuples.
+
+This is the one layer of compiled code. The Python layer above it
+(:mod:`fcgrasp.geometry`, :mod:`fcgrasp.closure`, :mod:`fcgrasp.synthesis`,
+:mod:`fcgrasp.tracking`) validates arguments, builds the named tuples and
+turns results into frozen values; nothing here validates or allocates more
+than its outputs. Its names are public inside the package and private to
+users (the package name starts with an underscore), as shapely's ``lib`` and
+spatialmath's ``base`` sit under their classes.
+
+Modules, from the bottom up:
+
+``curve``        a contour in arc length (:data:`curve.Curve`): point, tangent, curvature
+``polygon``      orientation, segment intersection, simple polygons
+``pair``         a contact pair: signed errors, Jacobian, opening; the grasp test
+``constraints``  the unilateral constraints of Section V and their hysteresis
+``law``          the control loop: :data:`law.Problem`, fixed and LM steps, batches
+``grasp``        the grasp test on a batch of pairs
+``nearest``      the nearest point of a contour to a world point
+``track``        one tracking frame: carry, then control
+``brute``        the all-pairs baseline
+
+Conventions (shapes, orientation, units, the named tuples): ``docs/conventions.md``,
+section "The compiled kernels".
+"""

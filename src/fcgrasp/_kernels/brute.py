@@ -1,0 +1,50 @@
+"""The brute-force baseline, compiled: every pair of ``N`` contour samples.
+
+Conventions: ``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+__all__ = ["best_pair"]
+
+
+@numba.njit(cache=True)
+def best_pair(frames, min_d, max_d):
+    """The pair of rows of ``frames`` (N, 5: x, y, tau_x, tau_y, kappa) with the smallest
+    ``max(theta1, theta2)`` among openings in ``[min_d, max_d)``; ties go to the smaller
+    opening. Returns ``(i, j, min(cos theta1, cos theta2))``, ``-inf`` if no pair qualifies.
+    """
+    n = frames.shape[0]
+    best = -np.inf  # the largest min(cos theta1, cos theta2) = the smallest max theta
+    best_d = np.inf
+    bi = 0
+    bj = 1
+    for i in range(n):
+        x1 = frames[i, 0]
+        y1 = frames[i, 1]
+        n1x = -frames[i, 3]
+        n1y = frames[i, 2]
+        for j in range(i + 1, n):
+            dx = frames[j, 0] - x1
+            dy = frames[j, 1] - y1
+            d = math.sqrt(dx * dx + dy * dy)
+            if d < min_d or d >= max_d:
+                continue
+            lx = dx / d
+            ly = dy / d
+            n2x = -frames[j, 3]
+            n2y = frames[j, 2]
+            c1 = n1x * lx + n1y * ly
+            c2 = -(n2x * lx + n2y * ly)
+            c = min(c1, c2)
+            if c > best or (c == best and d < best_d):
+                best = c
+                best_d = d
+                bi = i
+                bj = j
+    return bi, bj, best

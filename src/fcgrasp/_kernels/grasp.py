@@ -1,0 +1,51 @@
+"""Whether contact pairs are grasps, compiled: the one test used everywhere.
+
+A pair is a grasp when it is force closure (``max theta <= alpha``), satisfies
+every hard constraint and has not collapsed (``|p1 - p2| >= min_opening R``):
+:func:`fcgrasp._kernels.pair.is_grasp`. :func:`assess` applies it to a batch
+of pairs with the problem of :mod:`fcgrasp._kernels.law`. Conventions:
+``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .constraints import violation_mask
+from .curve import TWO_PI, frame_at_s
+from .pair import is_grasp, pair_from_frames
+
+__all__ = ["assess", "ASSESS_COLUMNS"]
+
+#: Columns of :func:`assess`.
+ASSESS_COLUMNS = ("theta1", "theta2", "opening", "violated_mask", "grasp")
+
+
+@numba.njit(cache=True)
+def assess(s, curve, problem):
+    """Errors, opening, violated hard constraints and the grasp test of pairs ``s`` (B, 2).
+
+    Returns
+    -------
+    ndarray of shape (B, 5)
+        :data:`ASSESS_COLUMNS`; the mask has bit ``i`` set where hard
+        constraint ``i`` is violated, ``grasp`` is 1.0 or 0.0.
+    """
+    min_d = problem.min_opening * curve.length / TWO_PI
+    out = np.empty((s.shape[0], 5))
+    for b in range(s.shape[0]):
+        s1 = s[b, 0]
+        s2 = s[b, 1]
+        x1, y1, t1x, t1y, k1 = frame_at_s(s1, curve)
+        x2, y2, t2x, t2y, k2 = frame_at_s(s2, curve)
+        phi1, phi2, _, _, _, _, d = pair_from_frames(x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2)
+        mask = violation_mask(problem.ckind, problem.cparam, s1, s2, x1, y1, t1x, t1y, k1,
+                              x2, y2, t2x, t2y, k2, curve)
+        out[b, 0] = abs(phi1)
+        out[b, 1] = abs(phi2)
+        out[b, 2] = d
+        out[b, 3] = mask
+        out[b, 4] = 1.0 if is_grasp(max(abs(phi1), abs(phi2)), d, mask, problem.alpha,
+                                    min_d) else 0.0
+    return out

@@ -1,0 +1,75 @@
+"""One frame of grasp tracking, compiled (Section VI): carry the contacts, run the law.
+
+:func:`track_step` carries both contacts to the new contour by their place in
+the world (the nearest point, :mod:`fcgrasp._kernels.nearest`), runs the
+problem's control law from there for at most its ``max_iter`` iterations (the
+frame's budget) and tests the result with the one grasp test
+(:func:`fcgrasp._kernels.pair.is_grasp`), on arrival and at the end.
+Conventions: ``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numba
+import numpy as np
+
+from .constraints import violation_mask
+from .curve import TWO_PI, frame
+from .law import COLLAPSED, TRAJECTORY_COLUMNS, run_pair
+from .nearest import nearest_pair
+from .pair import is_grasp, pair_from_frames
+
+__all__ = ["TrackStep", "track_step"]
+
+#: The outcome of a frame: ``rows`` (6, 2) holds the final arc lengths, the two
+#: points, the two inward normals and the errors ``theta1, theta2`` (a row each,
+#: in that order), then ``s1, s2``; how the law stopped and after how many iterations;
+#: whether the pair is a grasp at the end and was one on arrival; the violated
+#: hard constraints (bit masks) and the largest error at the end and on
+#: arrival; the final opening; whether the carried contacts had run together.
+TrackStep = namedtuple("TrackStep", [
+    "rows", "s1", "s2", "law_status", "iterations", "grasp", "arrived", "mask", "arrival_mask", "theta_max",
+    "arrival_theta", "opening", "carried_collapsed"])
+
+
+@numba.njit(cache=True)
+def track_step(q1x, q1y, q2x, q2y, curve, problem, samples):
+    """Carry world points ``q1``, ``q2`` to ``curve`` and run the law; a :data:`TrackStep`.
+
+    ``samples`` is the coarse pass of the nearest-point search.
+    """
+    min_d = problem.min_opening * curve.length / TWO_PI
+    s1, s2 = nearest_pair(q1x, q1y, q2x, q2y, curve, samples)
+    # the law records its start -- the carried pair -- in row 0: theta and the
+    # violated constraints on arrival without evaluating the pair again
+    traj = np.empty((1, TRAJECTORY_COLUMNS))
+    a, b, status, it = run_pair(s1, s2, curve, problem, traj)
+    arrival = max(traj[0, 2], traj[0, 3])
+    amask = np.int64(traj[0, 4])
+    carried_collapsed = status == COLLAPSED and it == 0  # refused at the start
+    x1, y1, t1x, t1y, k1 = frame(a, curve)
+    x2, y2, t2x, t2y, k2 = frame(b, curve)
+    phi1, phi2, _, _, _, _, d = pair_from_frames(x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2)
+    mask = violation_mask(problem.ckind, problem.cparam, a, b, x1, y1, t1x, t1y, k1, x2, y2,
+                          t2x, t2y, k2, curve)
+    theta = max(abs(phi1), abs(phi2))
+    # on arrival, the carried pair's opening is only known to be below min_d when the
+    # law refused it; at the end, the one grasp test on the final pair
+    arrived = arrival <= problem.alpha and not carried_collapsed and amask == 0
+    rows = np.empty((6, 2))
+    rows[0, 0] = a
+    rows[0, 1] = b
+    rows[1, 0] = x1
+    rows[1, 1] = y1
+    rows[2, 0] = x2
+    rows[2, 1] = y2
+    rows[3, 0] = -t1y  # inward normal n = (-tau_y, tau_x), eq. (3)
+    rows[3, 1] = t1x
+    rows[4, 0] = -t2y
+    rows[4, 1] = t2x
+    rows[5, 0] = abs(phi1)
+    rows[5, 1] = abs(phi2)
+    return TrackStep(rows, a, b, status, it, is_grasp(theta, d, mask, problem.alpha, min_d), arrived, mask, amask,
+                     theta, arrival, d, carried_collapsed)

@@ -1,0 +1,159 @@
+"""What a control run solves: one description for synthesis, batches, tracking and brute force.
+
+A :class:`Problem` holds the friction cone, the law, when to stop (target
+quality, iteration cap, stall step), the minimal opening below which the
+fingers have collapsed, and the constraints (hard and soft). It is built once
+from the user's options, validated there, and turned into the compiled
+kernels' :class:`fcgrasp._kernels.law.Problem` for a contour by
+:meth:`Problem.kernel`. Lengths are multiples of the contour's scale
+``R = L / 2 pi``, so one problem serves any contour, at any scale.
+Conventions: ``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .. import checks
+from .._kernels.law import Problem as KernelProblem
+from .constraints import build_constraints, kernel_arrays
+from .errors import friction_half_angle, quality_of
+from .laws import get_law
+
+__all__ = ["Problem", "MIN_OPENING", "STALL_STEP", "DEFAULT_TARGET_QUALITY"]
+
+#: Stop a run once its quality ``m`` reaches this value.
+DEFAULT_TARGET_QUALITY = 0.99
+#: Contacts closer than this (times ``R``) have collapsed together.
+MIN_OPENING = 1e-3
+#: Steps shorter than this (times ``R``) mean no more progress.
+STALL_STEP = {"lm": 1e-12, "gradient": 1e-9, "tanh": 1e-9}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A control problem: cone, law, stopping rule and constraints.
+
+    Attributes
+    ----------
+    mu : float
+        Coulomb friction coefficient.
+    alpha : float
+        ``atan(mu)``, radians.
+    law : law instance
+        :mod:`fcgrasp.closure.laws`.
+    target_quality : float
+        A run stops at ``m >= target_quality``.
+    max_iter : int
+        Iteration cap of a run.
+    constraints : tuple of Constraint
+        Hard and soft, in the order given.
+    target : float
+        ``alpha (1 - target_quality)``: the largest error at which a run stops.
+    good : float
+        Once the error is below this, a step that fails to halve ``V`` also
+        stops a run (see :func:`fcgrasp._kernels.law.run_pair`); ``target``
+        unless refined.
+    """
+
+    mu: float
+    alpha: float
+    law: object
+    target_quality: float
+    max_iter: int
+    constraints: tuple
+    target: float
+    good: float
+
+    @classmethod
+    def build(cls, *, mu, law=None, target_quality=DEFAULT_TARGET_QUALITY, max_iter=None,
+              constraints=()) -> "Problem":
+        """Validate the options and build the problem.
+
+        Parameters
+        ----------
+        mu : float
+        law : str or law instance, optional
+        target_quality : float
+            In ``[0, 1)``.
+        max_iter : int, optional
+            Default: the law's.
+        constraints : sequence of Constraint
+            Already validated (:func:`fcgrasp.closure.constraints.build_constraints`).
+        """
+        alpha = friction_half_angle(mu)
+        law = get_law(law)
+        tq = checks.in_range(target_quality, "target_quality", 0.0, 1.0)
+        max_iter = law.default_max_iter if max_iter is None else checks.integer(
+            max_iter, "max_iter", low=1)
+        target = alpha * (1.0 - tq)
+        return cls(mu=float(mu), alpha=alpha, law=law, target_quality=tq, max_iter=max_iter,
+                   constraints=tuple(constraints), target=target, good=target)
+
+    @classmethod
+    def from_options(cls, *, mu, law=None, target_quality=DEFAULT_TARGET_QUALITY,
+                     max_iter=None, **constraint_options) -> "Problem":
+        """:meth:`build` with the constraint keywords of :func:`fcgrasp.synthesize`."""
+        return cls.build(mu=mu, law=law, target_quality=target_quality, max_iter=max_iter,
+                         constraints=build_constraints(**constraint_options))
+
+    @property
+    def hard(self) -> tuple:
+        """tuple of Constraint: the constraints the grasp must satisfy."""
+        return tuple(c for c in self.constraints if c.hard)
+
+    @property
+    def soft(self) -> tuple:
+        """tuple of Constraint: the preferences that only rank grasps."""
+        return tuple(c for c in self.constraints if not c.hard)
+
+    @property
+    def hard_names(self) -> tuple:
+        """tuple of str: names of the hard constraints (the bits of a violation mask)."""
+        return tuple(c.name for c in self.hard)
+
+    def unconstrained(self) -> "Problem":
+        """The same problem without constraints."""
+        return replace(self, constraints=())
+
+    def refined(self, theta: float) -> "Problem":
+        """The same problem run on to ``max theta <= theta`` (radians), with ``good``
+        kept at the target: a run past the target stops once it only creeps."""
+        return replace(self, target=float(theta))
+
+    def min_distance(self, contour) -> float:
+        """float: the opening below which contacts on ``contour`` have collapsed."""
+        return MIN_OPENING * contour.scale
+
+    def quality(self, theta_max):
+        """``m = (alpha - theta_max) / alpha`` (arrays broadcast)."""
+        return quality_of(theta_max, self.alpha)
+
+    def kernel(self, contour, *, max_iter: int | None = None) -> KernelProblem:
+        """The compiled kernels' problem on ``contour``.
+
+        Parameters
+        ----------
+        contour : Contour
+            For the constraints' parameters that depend on it (avoided arcs,
+            the centroid); the law's parameters are scaled inside the kernel.
+        max_iter : int, optional
+            Override the iteration cap (the tracker's budget per frame).
+        """
+        code, coef, power = self.law.kernel_terms()
+        ckind, cparam, cgain = kernel_arrays(self.constraints, contour)
+        return KernelProblem(int(code), np.ascontiguousarray(coef, dtype=float),
+                             np.ascontiguousarray(power, dtype=float), float(self.target),
+                             float(self.good), float(self.alpha), float(MIN_OPENING),
+                             float(STALL_STEP[self.law.name]),
+                             int(self.max_iter if max_iter is None else max_iter),
+                             ckind, cparam, cgain)
+
+    def describe_theta(self, theta_max: float) -> str:
+        """``max theta X deg <= alpha Y deg`` (or ``>``), for reasons."""
+        fc = theta_max <= self.alpha
+        return (f"max theta {math.degrees(theta_max):.2f} deg {'<=' if fc else '>'} alpha "
+                f"{math.degrees(self.alpha):.2f} deg")
