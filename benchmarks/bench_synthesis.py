@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 import fcgrasp
-from fcgrasp._kernels.law import CONVERGED, run_batch, run_pair
+from fcgrasp._kernels.law import CONVERGED, run_batch, run_pair, with_fields
 from fcgrasp.closure.constraints import MaxOpening
 from fcgrasp.closure.problem import Problem
 from fcgrasp.shapes import ellipse, pen, phone_outline
@@ -51,9 +51,9 @@ def per_iteration(c, rng, n_batch):
     # one pair: the paper's gradient law with a tiny step never stops, so the loop
     # runs exactly n iterations (one pair evaluation each)
     n = 200_000
-    g = problem(c, fcgrasp.GradientLaw(dt=1e-9), 0.5)._replace(target=0.0, good=0.0, stall=0.0,
-                                                                max_iter=n)
-    run_pair(0.3, 0.5 * c.length, curve, g._replace(max_iter=10), EMPTY)
+    g = with_fields(problem(c, fcgrasp.GradientLaw(dt=1e-9), 0.5), target=0.0, good=0.0,
+                    stall=0.0, max_iter=n)
+    run_pair(0.3, 0.5 * c.length, curve, with_fields(g, max_iter=10), EMPTY)
     t = time.perf_counter()
     a, b, st, it = run_pair(0.3, 0.5 * c.length, curve, g, EMPTY)
     one_gradient = (time.perf_counter() - t) / it * 1e6

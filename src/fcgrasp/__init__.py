@@ -12,7 +12,7 @@ from .geometry import Contour
 from .synthesis import Grasp, brute_force, synthesize
 from .tracking import TrackFrame, Tracker, track
 
-__version__ = "0.1.0"
+from .version import __version__
 
 __all__ = ["Contour", "Grasp", "synthesize", "brute_force", "shapes", "contact_errors",
            "quality", "GradientLaw", "LevenbergMarquardt", "TanhLaw", "Tracker", "TrackFrame",

@@ -10,8 +10,8 @@ from fcgrasp.geometry.contour import HARMONICS_LADDER
 from fcgrasp.shapes import ellipse, phone_outline, star
 from common import blob_points, ellipse_frame, ellipse_points
 
-NORMAL_TOL_DEG = 0.01  # NUMERICS: 0.003 deg at H = 16 from 256 points
-CURVATURE_RTOL = 2e-3  # NUMERICS: 0.06 %
+NORMAL_TOL_DEG = 0.01  # an independent implementation: 0.003 deg at H = 16 from 256 points
+CURVATURE_RTOL = 2e-3  # ... and 0.06 %
 
 
 def _exact_at(points, a, b):

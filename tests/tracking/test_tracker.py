@@ -18,7 +18,7 @@ FRAMES = 200
 #: Every contact must lie on the exact ellipse of its frame: the arc-length
 #: table (2048 nodes) places points to ~1e-10 of the perimeter.
 ON_CURVE = 1e-8
-#: NUMERICS: min m 0.84 over 36 start grasps (Gauss-Newton, 200 frames, 1 iteration).
+#: An independent implementation measured min m 0.84 over 36 start grasps (Gauss-Newton, 200 frames, 1 iteration).
 MIN_QUALITY = 0.8
 
 

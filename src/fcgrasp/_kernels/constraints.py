@@ -17,7 +17,7 @@ import math
 import numba
 import numpy as np
 
-from .curve import dkappa_ds, frame_at_s, wrap
+from .curve import Curve, dkappa_ds, frame_at_s, wrap
 
 __all__ = ["MAX_OPENING", "MIN_OPENING", "AVOID_ARC", "NEAR_CENTER", "LOW_CURVATURE",
            "RELEASE", "NPARAM", "LM", "constraint_terms", "terms_batch", "violations",
@@ -122,6 +122,7 @@ def constraint_terms(kind, p, s1, s2, x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2
 @numba.njit(cache=True)
 def terms_batch(kind, p, s, curve):
     """One constraint at pairs ``s`` (B, 2): columns ``V, dV/ds1, dV/ds2, violated, released``."""
+    curve = Curve(*curve)
     out = np.empty((s.shape[0], 5))
     for i in range(s.shape[0]):
         x1, y1, t1x, t1y, k1 = frame_at_s(s[i, 0], curve)
@@ -139,6 +140,7 @@ def terms_batch(kind, p, s, curve):
 @numba.njit(cache=True)
 def violations(s, curve, ckind, cparam):
     """Which hard constraints each pair of ``s`` (B, 2) violates: ``(B, k)`` bool."""
+    curve = Curve(*curve)
     out = np.zeros((s.shape[0], ckind.shape[0]), dtype=np.bool_)
     for b in range(s.shape[0]):
         x1, y1, t1x, t1y, k1 = frame_at_s(s[b, 0], curve)

@@ -201,6 +201,7 @@ def dkappa_ds(s, curve):
 
 @numba.njit(cache=True)
 def frames_batch(s, curve):
+    curve = Curve(*curve)
     out = np.empty((s.shape[0], 5))
     for i in range(s.shape[0]):
         x, y, tx, ty, k = frame_at_s(s[i], curve)

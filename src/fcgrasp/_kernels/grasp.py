@@ -13,7 +13,8 @@ import numba
 import numpy as np
 
 from .constraints import violation_mask
-from .curve import TWO_PI, frame_at_s
+from .curve import TWO_PI, Curve, frame_at_s
+from .law import Problem
 from .pair import is_grasp, pair_from_frames
 
 __all__ = ["assess", "ASSESS_COLUMNS"]
@@ -32,6 +33,8 @@ def assess(s, curve, problem):
         :data:`ASSESS_COLUMNS`; the mask has bit ``i`` set where hard
         constraint ``i`` is violated, ``grasp`` is 1.0 or 0.0.
     """
+    curve = Curve(*curve)
+    problem = Problem(*problem)
     min_d = problem.min_opening * curve.length / TWO_PI
     out = np.empty((s.shape[0], 5))
     for b in range(s.shape[0]):

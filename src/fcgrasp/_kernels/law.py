@@ -23,12 +23,12 @@ import numba
 import numpy as np
 
 from .constraints import update
-from .curve import TWO_PI, frame_at_s, wrap
+from .curve import TWO_PI, Curve, frame_at_s, wrap
 from .pair import collapsed, pair_from_frames
 
 __all__ = ["Problem", "State", "GRADIENT", "TANH", "LM", "CONVERGED", "STALLED", "MAX_ITER",
            "COLLAPSED", "STATUS_NAMES", "SLOW", "scaled_params", "evaluate", "fixed_step",
-           "lm_step", "run_pair", "run_batch", "TRAJECTORY_COLUMNS"]
+           "lm_step", "run_pair", "run_batch", "TRAJECTORY_COLUMNS", "with_fields"]
 
 GRADIENT = 0
 TANH = 1
@@ -61,6 +61,13 @@ Problem = namedtuple("Problem", ["law", "coef", "power", "target", "good", "alph
                                  "min_opening", "stall", "max_iter", "ckind", "cparam",
                                  "cgain"])
 
+
+
+def with_fields(problem: tuple, **fields) -> tuple:
+    """A problem (a plain tuple, as the kernels take it) with some fields replaced."""
+    return tuple(Problem(*problem)._replace(**fields))
+
+
 #: A contact pair with everything the loop needs: the two frames (point, unit
 #: tangent, curvature), the signed errors and their Jacobian, the opening ``d``,
 #: the constraints' on/off bits ``mask``, whether any hard constraint is violated,
@@ -88,23 +95,24 @@ def _term(c, p, scale):
 @numba.njit(cache=True)
 def scaled_params(problem, scale):
     """The law's five parameters at scale ``R``: ``coef * R**power``."""
+    problem = Problem(*problem)
     c = problem.coef
     p = problem.power
     return (_term(c[0], p[0], scale), _term(c[1], p[1], scale), _term(c[2], p[2], scale),
             _term(c[3], p[3], scale), _term(c[4], p[4], scale))
 
 
-@numba.njit(cache=True)
-def evaluate(s1, s2, mask, curve, problem, cstep):
+@numba.njit(cache=True, inline="always")
+def evaluate(s1, s2, mask, curve, law, ckind, cparam, cgain, cstep):
     """The :class:`State` at arc lengths ``(s1, s2)`` (already wrapped), updating the
-    constraints' bits ``mask`` by their hysteresis (eq. (12))."""
+    constraints' bits ``mask`` by their hysteresis (eq. (12)) for the law ``law`` and the
+    hard constraints ``ckind, cparam, cgain``."""
     x1, y1, t1x, t1y, k1 = frame_at_s(s1, curve)
     x2, y2, t2x, t2y, k2 = frame_at_s(s2, curve)
     phi1, phi2, j11, j12, j21, j22, d = pair_from_frames(x1, y1, t1x, t1y, k1,
                                                          x2, y2, t2x, t2y, k2)
-    mask, violated, cu1, cu2 = update(mask, problem.ckind, problem.cparam, problem.cgain, s1, s2,
-                                      x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2, curve,
-                                      problem.law, cstep)
+    mask, violated, cu1, cu2 = update(mask, ckind, cparam, cgain, s1, s2, x1, y1, t1x, t1y, k1,
+                                      x2, y2, t2x, t2y, k2, curve, law, cstep)
     return State(s1, s2, x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2, phi1, phi2, j11, j12, j21,
                  j22, d, mask, violated, cu1, cu2)
 
@@ -129,8 +137,8 @@ def _record(traj, row, st):
         traj[row, 4] = st.mask
 
 
-@numba.njit(cache=True)
-def fixed_step(st, v, curve, problem, params, min_d, stall_tol):
+@numba.njit(cache=True, inline="always")
+def fixed_step(st, v, curve, law, target, good, ckind, cparam, cgain, params, min_d, stall_tol):
     """One step of a fixed-step law, or of any law's constraint phase.
 
     While a constraint is on, the step is the constraint part of eq. (19)
@@ -142,7 +150,6 @@ def fixed_step(st, v, curve, problem, params, min_d, stall_tol):
 
     Returns ``(state, V, status)``; status ``-1`` to go on.
     """
-    law = problem.law
     if st.mask != 0:
         d1 = st.cu1
         d2 = st.cu2
@@ -161,21 +168,21 @@ def fixed_step(st, v, curve, problem, params, min_d, stall_tol):
             d1 = -params[0] * math.tanh(params[1] * g1)
             d2 = -params[0] * math.tanh(params[1] * g2)
     length = curve.length
-    st = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve, problem,
-                  params[4])
+    st = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve, law, ckind,
+                  cparam, cgain, params[4])
     if collapsed(st.d, min_d):
         return st, v, COLLAPSED
     vn = _lyapunov(st)
     theta = _theta(st)
-    if st.mask == 0 and not st.violated and theta <= problem.good and vn > 0.5 * v:
+    if st.mask == 0 and not st.violated and theta <= good and vn > 0.5 * v:
         return st, vn, CONVERGED  # good enough, and only creeping on
-    if max(abs(d1), abs(d2)) < stall_tol and (theta > problem.target or st.violated):
+    if max(abs(d1), abs(d2)) < stall_tol and (theta > target or st.violated):
         return st, vn, STALLED
     return st, vn, _GO_ON
 
 
-@numba.njit(cache=True)
-def lm_step(st, v, nu, curve, problem, params, min_d, stall_tol):
+@numba.njit(cache=True, inline="always")
+def lm_step(st, v, nu, curve, target, good, ckind, cparam, cgain, params, min_d, stall_tol):
     """One damped Gauss-Newton step on ``e = (phi1, phi2)`` with backtracking.
 
     ``ds = -(J^T J + nu I)^-1 J^T e``, clipped to ``params[3]``; the trial is
@@ -202,17 +209,17 @@ def lm_step(st, v, nu, curve, problem, params, min_d, stall_tol):
         d1 *= params[3] / norm
         d2 *= params[3] / norm
     length = curve.length
-    trial = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve,
-                     problem, params[4])
+    trial = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve, LM,
+                     ckind, cparam, cgain, params[4])
     vn = _lyapunov(trial)
     if not collapsed(trial.d, min_d) and vn < v and not trial.violated:
         slow = v - vn < SLOW * v
         creep = vn > 0.5 * v
         nu = max(nu / 3.0, params[1])
         theta = _theta(trial)
-        if creep and theta <= problem.good:
+        if creep and theta <= good:
             return trial, vn, nu, CONVERGED  # good enough, and only creeping on
-        if slow and theta > problem.target:
+        if slow and theta > target:
             return trial, vn, nu, STALLED  # creeping into a local minimum
         return trial, vn, nu, _GO_ON
     nu *= 4.0
@@ -252,12 +259,22 @@ def run_pair(s1, s2, curve, problem, traj):
     violates a hard constraint, so that once inside the constraints a run
     stays there.
     """
+    curve = Curve(*curve)
+    problem = Problem(*problem)
     length = curve.length
     scale = length / TWO_PI
     params = scaled_params(problem, scale)
     min_d = problem.min_opening * scale
     stall_tol = problem.stall * scale
-    st = evaluate(wrap(s1, length), wrap(s2, length), np.int64(0), curve, problem, params[4])
+    law = problem.law
+    target = problem.target
+    good = problem.good
+    max_iter = problem.max_iter
+    ckind = problem.ckind
+    cparam = problem.cparam
+    cgain = problem.cgain
+    st = evaluate(wrap(s1, length), wrap(s2, length), np.int64(0), curve, law, ckind, cparam,
+                  cgain, params[4])
     _record(traj, 0, st)
     if collapsed(st.d, min_d):
         return st.s1, st.s2, COLLAPSED, 0
@@ -265,17 +282,19 @@ def run_pair(s1, s2, curve, problem, traj):
     nu = params[0]
     it = 0
     while True:
-        if _theta(st) <= problem.target and not st.violated:
+        if _theta(st) <= target and not st.violated:
             status = CONVERGED
             break
-        if it >= problem.max_iter:
+        if it >= max_iter:
             status = MAX_ITER
             break
         it += 1
-        if st.mask != 0 or problem.law != LM:
-            st, v, status = fixed_step(st, v, curve, problem, params, min_d, stall_tol)
+        if st.mask != 0 or law != LM:
+            st, v, status = fixed_step(st, v, curve, law, target, good, ckind, cparam, cgain,
+                                       params, min_d, stall_tol)
         else:
-            st, v, nu, status = lm_step(st, v, nu, curve, problem, params, min_d, stall_tol)
+            st, v, nu, status = lm_step(st, v, nu, curve, target, good, ckind, cparam, cgain,
+                                        params, min_d, stall_tol)
             if status == _CRITICAL:
                 it -= 1
                 status = STALLED
@@ -290,6 +309,8 @@ def run_pair(s1, s2, curve, problem, traj):
 def run_batch(starts, curve, problem):
     """Run a batch of starts ``(B, 2)`` on all cores; returns final ``s (B, 2)``,
     status ``(B,)`` and iterations ``(B,)``."""
+    curve = Curve(*curve)
+    problem = Problem(*problem)
     n = starts.shape[0]
     final = np.empty((n, 2))
     status = np.empty(n, dtype=np.int64)

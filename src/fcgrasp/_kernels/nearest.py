@@ -39,7 +39,7 @@ import math
 import numba
 import numpy as np
 
-from .curve import frame, wrap
+from .curve import Curve, frame, wrap
 
 __all__ = ["TABLE", "nearest_one", "nearest_pair", "nearest_batch", "coarse", "coarse_direct",
            "coarse_fft", "polish", "SAMPLES"]
@@ -184,6 +184,7 @@ def nearest_one(qx, qy, xs, ys, curve):
 @numba.njit(cache=True)
 def coarse_direct(curve, n):
     """Points of ``curve`` at ``u_k = k / n``, summing the harmonics: O(n H)."""
+    curve = Curve(*curve)
     coef = curve.coefficients
     center = curve.center
     stride = TABLE // n
@@ -215,6 +216,7 @@ def coarse_fft(curve, n):
     ``B_j``. The Hermitian part ``(B_j + conj(B_-j)) / 2`` transforms to the real part
     alone, so ``x`` (real) and ``y`` (imaginary) come out of one transform.
     """
+    curve = Curve(*curve)
     coef = curve.coefficients
     center = curve.center
     bx = np.zeros(n, dtype=np.complex128)
@@ -271,12 +273,14 @@ def coarse(curve, n):
 @numba.njit(cache=True)
 def nearest_pair(q1x, q1y, q2x, q2y, curve, n):
     """Arc lengths of the points of ``curve`` nearest to ``q1`` and ``q2``."""
+    curve = Curve(*curve)
     xs, ys = coarse(curve, n)
     return nearest_one(q1x, q1y, xs, ys, curve), nearest_one(q2x, q2y, xs, ys, curve)
 
 
 @numba.njit(cache=True)
 def nearest_batch(q, curve, n):
+    curve = Curve(*curve)
     xs, ys = coarse(curve, n)
     out = np.empty(q.shape[0])
     for i in range(q.shape[0]):

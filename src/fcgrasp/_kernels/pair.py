@@ -20,7 +20,7 @@ import math
 import numba
 import numpy as np
 
-from .curve import frame_at_s
+from .curve import Curve, frame_at_s
 
 __all__ = ["pair_from_frames", "pair_state", "pair_states", "is_grasp", "collapsed"]
 
@@ -61,6 +61,7 @@ def pair_state(s1, s2, curve):
 @numba.njit(cache=True)
 def pair_states(s, curve):
     """:func:`pair_state` of each row of ``s`` (B, 2): ``(B, 7)``."""
+    curve = Curve(*curve)
     out = np.empty((s.shape[0], 7))
     for i in range(s.shape[0]):
         r = pair_state(s[i, 0], s[i, 1], curve)

@@ -16,8 +16,8 @@ import numba
 import numpy as np
 
 from .constraints import violation_mask
-from .curve import TWO_PI, frame
-from .law import COLLAPSED, TRAJECTORY_COLUMNS, run_pair
+from .curve import TWO_PI, Curve, frame
+from .law import COLLAPSED, TRAJECTORY_COLUMNS, Problem, run_pair
 from .nearest import nearest_pair
 from .pair import is_grasp, pair_from_frames
 
@@ -40,6 +40,8 @@ def track_step(q1x, q1y, q2x, q2y, curve, problem, samples):
 
     ``samples`` is the coarse pass of the nearest-point search.
     """
+    curve = Curve(*curve)
+    problem = Problem(*problem)
     min_d = problem.min_opening * curve.length / TWO_PI
     s1, s2 = nearest_pair(q1x, q1y, q2x, q2y, curve, samples)
     # the law records its start -- the carried pair -- in row 0: theta and the

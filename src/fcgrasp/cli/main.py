@@ -60,7 +60,7 @@ def cli_message(message: str, parser: argparse.ArgumentParser | None) -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``fcgrasp``."""
-    from .. import __version__
+    from ..version import __version__
 
     parser = _Parser(prog="fcgrasp", description="Two-finger force-closure grasps on "
                      "planar objects, found and tracked by control.")

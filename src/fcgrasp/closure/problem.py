@@ -132,8 +132,9 @@ class Problem:
         """``m = (alpha - theta_max) / alpha`` (arrays broadcast)."""
         return quality_of(theta_max, self.alpha)
 
-    def kernel(self, contour, *, max_iter: int | None = None) -> KernelProblem:
-        """The compiled kernels' problem on ``contour``.
+    def kernel(self, contour, *, max_iter: int | None = None) -> tuple:
+        """The compiled kernels' problem on ``contour``: the fields of
+        :data:`fcgrasp._kernels.law.Problem` as a plain tuple.
 
         Parameters
         ----------
@@ -145,12 +146,12 @@ class Problem:
         """
         code, coef, power = self.law.kernel_terms()
         ckind, cparam, cgain = kernel_arrays(self.constraints, contour)
-        return KernelProblem(int(code), np.ascontiguousarray(coef, dtype=float),
+        return tuple(KernelProblem(int(code), np.ascontiguousarray(coef, dtype=float),
                              np.ascontiguousarray(power, dtype=float), float(self.target),
                              float(self.good), float(self.alpha), float(MIN_OPENING),
                              float(STALL_STEP[self.law.name]),
                              int(self.max_iter if max_iter is None else max_iter),
-                             ckind, cparam, cgain)
+                             ckind, cparam, cgain))
 
     def describe_theta(self, theta_max: float) -> str:
         """``max theta X deg <= alpha Y deg`` (or ``>``), for reasons."""

@@ -113,8 +113,9 @@ class Contour:
         self._fit_residual = fit_residual
         self._centroid = None
         self._n_input = n_input_points
-        self._curve = Curve(coefficients=self._coef, center=self._center, table_u=self._tab_u,
-                            table_du=self._tab_du, table_ddu=self._tab_ddu, length=self._length)
+        self._curve = tuple(Curve(coefficients=self._coef, center=self._center,
+                                  table_u=self._tab_u, table_du=self._tab_du,
+                                  table_ddu=self._tab_ddu, length=self._length))
 
     # ------------------------------------------------------------------ build
     @classmethod
@@ -296,9 +297,10 @@ class Contour:
         return self._n_input
 
     @property
-    def curve(self) -> Curve:
-        """Curve: the contour as the compiled kernels see it (a named tuple of its
-        coefficients and arc-length table; see ``docs/conventions.md``)."""
+    def curve(self) -> tuple:
+        """tuple: the contour as the compiled kernels take it: the fields of
+        :data:`fcgrasp._kernels.curve.Curve` (coefficients, arc-length table, length) as a
+        plain tuple, which the kernels name inside (``docs/conventions.md``)."""
         return self._curve
 
     # -------------------------------------------------------------- evaluate

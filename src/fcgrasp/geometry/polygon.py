@@ -2,7 +2,8 @@
 
 The outline a user gives (a contour file, a traced image) is a polygon; these
 functions turn it into the clean, counter-clockwise, simple polygon that the
-elliptic Fourier fit expects, or say why it cannot be one.
+elliptic Fourier fit expects, or say why it cannot be one. The compiled
+predicates are :mod:`fcgrasp._kernels.polygon`; conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations

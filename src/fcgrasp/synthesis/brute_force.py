@@ -2,7 +2,9 @@
 
 This is how antipodal grasp samplers search; it is the reference the control
 laws are benchmarked against (``benchmarks/bench_synthesis.py``) and an
-independent check in the tests.
+independent check in the tests. The pairs are scanned by
+:func:`fcgrasp._kernels.brute.best_pair` and the best one judged by the same
+grasp test as synthesis; conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import checks
-from .._kernels.law import STATUS_NAMES
+from .._kernels.law import STATUS_NAMES, with_fields
 from .._kernels.track import track_step
 from ..closure.constraints import CONTOUR_FREE, build_constraints, kernel_arrays
 from ..closure.contacts import Contacts
@@ -300,7 +300,7 @@ class Tracker:
     def _step(self, contour, t0) -> TrackFrame:
         kp = self._kernel
         if self._per_frame_constraints:
-            kp = self._kernel = kp._replace(cparam=kernel_arrays(self._hard, contour)[1])
+            kp = self._kernel = with_fields(kp, cparam=kernel_arrays(self._hard, contour)[1])
         q = self._q
         r = track_step(q[0, 0], q[0, 1], q[1, 0], q[1, 1], contour.curve, kp, self._samples)
         rows = r.rows
