@@ -75,10 +75,11 @@ arm would chatter about it. With fixed references this makes the sampled
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from .. import checks
 
 __all__ = ["ReachingLaw", "reaching_velocity", "lyapunov", "METRICS", "MAX_HALVINGS"]
 
@@ -88,11 +89,12 @@ METRICS = ("damped", "identity")
 MAX_HALVINGS = 8
 
 
-def _positive(value, name):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name}: expected a positive number, got {value!r}")
-    return float(value)
+def _check_metric(metric) -> str:
+    # not checks.one_of: the message says "unknown metric" (tests/manipulator/test_reaching.py)
+    if metric not in METRICS:
+        raise ValueError(f"metric: unknown metric {metric!r}, expected one of "
+                         f"{', '.join(METRICS)}")
+    return metric
 
 
 def lyapunov(errors) -> np.ndarray:
@@ -148,9 +150,7 @@ def reaching_velocity(errors, jacobians, reference_velocity, *, gain: float,
     ``q_dot = -lambda W A^T + W A^T B / (A W A^T + (rho |e|)**2)``, the second
     term 0 where ``e = 0``; see the module docstring.
     """
-    if metric not in METRICS:
-        raise ValueError(f"metric: unknown metric {metric!r}, expected one of "
-                         f"{', '.join(METRICS)}")
+    _check_metric(metric)
     e = np.asarray(errors, dtype=float)
     jac = np.asarray(jacobians, dtype=float)
     nq = jac.shape[-1]
@@ -203,12 +203,10 @@ class ReachingLaw:
     damping: float = 0.01
 
     def __post_init__(self):
-        if self.metric not in METRICS:
-            raise ValueError(f"metric: unknown metric {self.metric!r}, expected one of "
-                             f"{', '.join(METRICS)}")
+        _check_metric(self.metric)
         if self.gain is not None:
-            _positive(self.gain, "gain")
-        _positive(self.damping, "damping")
+            checks.positive(self.gain, "gain")
+        checks.positive(self.damping, "damping")
 
     @property
     def rate(self) -> float:

@@ -19,6 +19,7 @@ from dataclasses import KW_ONLY, InitVar, dataclass, field
 
 import numpy as np
 
+from .. import checks
 from . import kinematics as kin
 
 __all__ = ["ArmHand", "default_robot", "SINGULAR_RTOL", "DEFAULT_MAX_JOINT_SPEED"]
@@ -56,18 +57,6 @@ def _lengths(value, name) -> np.ndarray:
         k = int(np.argmax(bad))
         raise ValueError(f"{name}: link {k + 1} has length {float(arr[k])!r}; every length "
                          "must be a positive finite number")
-    return arr
-
-
-def _vector(value, shape, name) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected numbers of shape {shape}, got {value!r}") from None
-    if arr.shape != shape:
-        raise ValueError(f"{name}: wrong shape {arr.shape}, expected {shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{name}: contains NaN or infinite values")
     return arr
 
 
@@ -110,16 +99,14 @@ def validate(arm_lengths, finger_lengths, *, palm_offsets=None, palm_width=None,
     if palm_offsets is None:
         if palm_width is None:
             palm_width = 0.5 * float(min(fingers[0][0], fingers[1][0]))
-        w = _vector(palm_width, (), nm["palm_width"])
-        if w <= 0:
-            raise ValueError(f"{nm['palm_width']}: expected a positive number, got {palm_width!r}")
+        w = checks.positive(palm_width, nm["palm_width"])
         offsets = np.array([[0.0, 0.5 * w], [0.0, -0.5 * w]])
     else:
-        offsets = _vector(palm_offsets, (2, 2), nm["palm_offsets"])
-    base = np.asarray(base, dtype=float) if base is not None else np.zeros(3)
-    if base.shape == (2,):
-        base = np.append(base, 0.0)
-    base = _vector(base, (3,), nm["base"])
+        offsets = checks.points(palm_offsets, nm["palm_offsets"], shape=(2, 2))
+    base = (0.0, 0.0, 0.0) if base is None else base
+    if np.shape(base) == (2,):
+        base = (*base, 0.0)
+    base = checks.points(base, nm["base"], shape=(3,))
     if joint_limits is None:
         limits = np.tile([-np.inf, np.inf], (nq, 1))
     else:
@@ -139,10 +126,7 @@ def validate(arm_lengths, finger_lengths, *, palm_offsets=None, palm_width=None,
             k = int(np.argmax(bad))
             raise ValueError(f"{nm['joint_limits']}: joint {k + 1} has low >= high "
                              f"({joint_limits[k][0]!r}, {joint_limits[k][1]!r})")
-    speed = _vector(max_joint_speed, (), nm["max_joint_speed"]) * scale
-    if speed <= 0:
-        raise ValueError(f"{nm['max_joint_speed']}: expected a positive number, got "
-                         f"{max_joint_speed!r}")
+    speed = checks.positive(max_joint_speed, nm["max_joint_speed"]) * scale
     if initial_posture is None:
         q0 = _default_posture(n, m1, m2)
     else:
@@ -446,11 +430,9 @@ def default_robot(contour=None, *, size: float | None = None, center=None) -> Ar
     else:
         d, c = 4.0, np.zeros(2)
     if size is not None:
-        d = float(size)
-        if not (math.isfinite(d) and d > 0):
-            raise ValueError(f"size: expected a positive number, got {size!r}")
+        d = checks.positive(size, "size")
     if center is not None:
-        c = _vector(center, (2,), "center")
+        c = checks.points(center, "center", shape=(2,))
     deg = math.radians
     arm = np.array([0.9, 0.75, 0.4]) * d
     finger = np.array([0.25, 0.2]) * d
