@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import fcgrasp
+from fcgrasp.geometry.motion import rigid_motion
 from fcgrasp.manipulator import (REACH_STATUSES, ReachingLaw, default_robot, reach,
-                                 reach_moving, reach_targets, rigid_motion)
+                                 reach_moving, reach_targets)
 from fcgrasp.shapes import ellipse, pen, phone_outline, star, superellipse
 
 MU = 0.364
@@ -243,18 +244,6 @@ def test_moving_object():
     assert sync.outlines.shape == (sync.t.shape[0], 200, 2)
     doc = json.loads(json.dumps(r.to_dict()))
     assert doc["grasp"]["force_closure"] is True and doc["status"] == "reached"
-
-
-def test_rigid_motion_moves_the_contour():
-    c = ellipse(3.0, 2.0, center=(1.0, 1.0))
-    move = rigid_motion(c, velocity=(1.0, -2.0), angular_velocity=math.pi / 2)
-    at1 = move(1.0)
-    np.testing.assert_allclose(at1.centroid, c.centroid + [1.0, -2.0], atol=1e-9)
-    p = c.point([0.0])[0] - c.centroid
-    np.testing.assert_allclose(at1.point([0.0])[0], c.centroid + [-p[1], p[0]] + [1.0, -2.0],
-                               atol=1e-9)
-    with pytest.raises(ValueError, match="velocity"):
-        rigid_motion(c, velocity=(1.0,))
 
 
 def test_deforming_object_fig7():

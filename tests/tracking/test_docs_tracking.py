@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["fcgrasp.tracking.tracker", "fcgrasp.tracking.carry", "fcgrasp.tracking.motion"]
+MODULES = ["fcgrasp.tracking.tracker", "fcgrasp.tracking.carry", "fcgrasp.geometry.motion"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -175,7 +175,8 @@ def run(args) -> int:
 
 
 def _run_moving(args, contour, robot, controller, constraints):
-    from ..manipulator import reach_moving, rigid_motion
+    from ..geometry.motion import rigid_motion
+    from ..manipulator import reach_moving
     from ..manipulator.simulation import DEFAULT_MAX_TIME
 
     others = [c for c in constraints if c.name != "max_opening"]

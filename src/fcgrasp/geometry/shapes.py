@@ -14,32 +14,43 @@ import math
 
 import numpy as np
 
+from .. import checks
 from .contour import Contour
 from .fourier import DEFAULT_NODES
 
 __all__ = ["ellipse", "star", "superellipse", "pen", "rounded_rectangle_outline",
-           "phone_outline"]
+           "phone_outline", "rotate_coefficients"]
 
 
-def _positive(value, name):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
-            or not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name}: expected a positive number, got {value!r}")
-    return float(value)
+def rotate_coefficients(coefficients: np.ndarray, angle: float) -> np.ndarray:
+    """The Fourier coefficients of a curve rotated by ``angle`` about its centre.
+
+    Parameters
+    ----------
+    coefficients : ndarray of shape (H, 4)
+        Rows ``[a_k, b_k, c_k, d_k]``: ``x = sum a_k cos + b_k sin``,
+        ``y = sum c_k cos + d_k sin`` (:class:`~fcgrasp.Contour`).
+    angle : float
+        Radians, counter-clockwise.
+
+    Returns
+    -------
+    ndarray of shape (H, 4)
+        ``R(angle)`` applied to the ``x`` and ``y`` series; the arc-length
+        parametrisation (and so ``s = 0``) turns with the curve.
+    """
+    c, s = math.cos(angle), math.sin(angle)
+    out = np.empty_like(coefficients)
+    out[:, 0] = c * coefficients[:, 0] - s * coefficients[:, 2]
+    out[:, 1] = c * coefficients[:, 1] - s * coefficients[:, 3]
+    out[:, 2] = s * coefficients[:, 0] + c * coefficients[:, 2]
+    out[:, 3] = s * coefficients[:, 1] + c * coefficients[:, 3]
+    return out
 
 
 def _place(coef: np.ndarray, center, angle: float) -> tuple[np.ndarray, np.ndarray]:
     """Rotate Fourier coefficients by ``angle`` and return them with the center."""
-    c, s = math.cos(angle), math.sin(angle)
-    out = np.empty_like(coef)
-    out[:, 0] = c * coef[:, 0] - s * coef[:, 2]
-    out[:, 1] = c * coef[:, 1] - s * coef[:, 3]
-    out[:, 2] = s * coef[:, 0] + c * coef[:, 2]
-    out[:, 3] = s * coef[:, 1] + c * coef[:, 3]
-    ctr = np.asarray(center, dtype=float)
-    if ctr.shape != (2,) or not np.all(np.isfinite(ctr)):
-        raise ValueError(f"center: expected two finite numbers, got {center!r}")
-    return out, ctr
+    return rotate_coefficients(coef, angle), checks.points(center, "center", shape=(2,))
 
 
 def ellipse(a: float, b: float, *, center=(0.0, 0.0), angle: float = 0.0,
@@ -55,8 +66,8 @@ def ellipse(a: float, b: float, *, center=(0.0, 0.0), angle: float = 0.0,
     >>> round(e.area, 10) == round(3.14159265358979 * 6, 10)
     True
     """
-    a = _positive(a, "a")
-    b = _positive(b, "b")
+    a = checks.positive(a, "a")
+    b = checks.positive(b, "b")
     coef, ctr = _place(np.array([[a, 0.0, 0.0, b]]), center, angle)
     return Contour(coef, ctr, nodes=nodes)
 
@@ -68,13 +79,11 @@ def star(*, amplitude: float = 0.2, lobes: int = 5, radius: float = 1.0,
     It is concave for ``amplitude > 1 / (1 + lobes**2)``; it stays a simple
     regular curve for ``amplitude < 1``.
     """
-    e = _positive(amplitude, "amplitude")
+    e = checks.positive(amplitude, "amplitude")
     if e >= 1.0:
         raise ValueError(f"amplitude: expected a number in (0, 1), got {amplitude!r}")
-    if isinstance(lobes, bool) or not isinstance(lobes, (int, np.integer)) or lobes < 2:
-        raise ValueError(f"lobes: expected an integer >= 2, got {lobes!r}")
-    r = _positive(radius, "radius")
-    k = int(lobes)
+    k = checks.integer(lobes, "lobes", low=2)
+    r = checks.positive(radius, "radius")
     coef = np.zeros((k + 1, 4))
     coef[0, 0] += r
     coef[0, 3] += r
@@ -97,9 +106,9 @@ def superellipse(a: float, b: float, *, exponent: float = 4.0, center=(0.0, 0.0)
     integer ``exponent``; truncated at the first harmonic after which every
     coefficient is below ``1e-14 max(a, b)`` (at most ``max_harmonics``).
     """
-    a = _positive(a, "a")
-    b = _positive(b, "b")
-    n = _positive(exponent, "exponent")
+    a = checks.positive(a, "a")
+    b = checks.positive(b, "b")
+    n = checks.positive(exponent, "exponent")
     if n < 2.0:
         raise ValueError(f"exponent: expected a number >= 2 (a convex smooth curve), got {exponent!r}")
     m = 8192
@@ -125,8 +134,8 @@ def pen(length: float = 10.0, width: float = 1.0, *, exponent: float = 4.0,
     rounded, so force-closure grasps across the taper near a tip can be
     narrower than ``width`` (0.63 for the default 10 x 1 at ``mu = 0.364``).
     """
-    length = _positive(length, "length")
-    width = _positive(width, "width")
+    length = checks.positive(length, "length")
+    width = checks.positive(width, "width")
     if width >= length:
         raise ValueError(f"width: expected less than the length {length:g}, got {width:g}")
     return superellipse(0.5 * length, 0.5 * width, exponent=exponent, center=center,
@@ -151,9 +160,9 @@ def rounded_rectangle_outline(width: float, height: float, radius: float, *,
     ndarray of shape (n, 2)
         Counter-clockwise, starting at the middle of the right side.
     """
-    w = _positive(width, "width")
-    h = _positive(height, "height")
-    r = _positive(radius, "radius")
+    w = checks.positive(width, "width")
+    h = checks.positive(height, "height")
+    r = checks.positive(radius, "radius")
     if r > 0.5 * min(w, h):
         raise ValueError(f"radius: expected at most {0.5 * min(w, h)}, got {radius!r}")
     hx, hy = 0.5 * w - r, 0.5 * h - r

@@ -36,21 +36,26 @@ one contact throughout: the pairing (finger to contact) with the smaller sum of
 squared distances from the initial fingertips, to the final grasp (static
 objects, by default) or to the contacts known when the arm starts (a moving
 object; ``pairing="start"``).
+
+The results (:class:`~fcgrasp.manipulator.ReachResult`, one
+:class:`~fcgrasp.manipulator.ReachRun` per scheme) are in
+:mod:`fcgrasp.manipulator.results`; moving objects (:func:`~fcgrasp.geometry.motion.rigid_motion`,
+:class:`~fcgrasp.geometry.motion.DeformingEllipse`) in :mod:`fcgrasp.geometry.motion`.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import checks
 from .reaching import ReachingLaw, lyapunov
+from .results import ReachResult, ReachRun
 from .robot import ArmHand, default_robot
 
-__all__ = ["ReachRun", "ReachResult", "reach", "reach_moving", "reach_targets", "rigid_motion",
-           "REACH_STATUSES", "DEFAULT_DT", "DEFAULT_TOLERANCE", "DEFAULT_MAX_TIME",
-           "DEFAULT_LAW"]
+__all__ = ["reach", "reach_moving", "reach_targets", "DEFAULT_DT", "DEFAULT_TOLERANCE",
+           "DEFAULT_MAX_TIME", "DEFAULT_LAW"]
 
 #: Sampling time of the loop, seconds.
 DEFAULT_DT = 0.01
@@ -72,246 +77,6 @@ SINGULAR_STALL = 1e-2
 DEFAULT_READY_QUALITY = 0.5
 #: How the fingers are paired with the contacts (see :func:`reach`).
 PAIRINGS = ("final", "start")
-#: Status values of a reach.
-REACH_STATUSES = ("reached", "unreachable", "joint_limits", "singular", "stalled", "timeout",
-                  "no_grasp")
-
-
-@dataclass(frozen=True)
-class ReachRun:
-    """One simulated reach: the arm's motion, sampled at every tick.
-
-    Attributes
-    ----------
-    scheme : str
-        ``"synchronised"`` or ``"sequential"``.
-    status : str
-        One of :data:`REACH_STATUSES` (``"no_grasp"`` is set on the result, not here).
-    reason : str
-        One sentence on how the run ended.
-    time_to_grasp_s : float or None
-        When both fingertips were first within the tolerance of the final
-        grasp, the grasp being final; ``None`` if never.
-    synthesis_time_s : float
-        When the grasp became final (synthesis iterations times ``dt``, or
-        the first tick the tracked grasp was ready).
-    start_time_s : float
-        When the arm started moving (0, or the synthesis time for the sequential scheme).
-    t : ndarray of shape (T,)
-        Tick times, seconds.
-    q : ndarray of shape (T, nq)
-        Joint angles, radians.
-    fingertips : ndarray of shape (T, 2, 2)
-        The fingertips in *contact* order: row ``i`` is the finger pursuing contact ``i + 1``.
-    references : ndarray of shape (T, 2, 2)
-        ``p1*, p2*`` at every tick (the sequential scheme: the final grasp).
-    goals : ndarray of shape (T, 2, 2)
-        The grasp the fingertips are measured against (the final grasp; for a
-        moving object the tracked contacts).
-    V : ndarray of shape (T,)
-        ``V_s`` of eq. (24) against the references.
-    tracking_error : ndarray of shape (T, 2)
-        ``|f_i - p_i*|``.
-    grasp_error : ndarray of shape (T, 2)
-        ``|f_i - goal_i|``.
-    saturated : ndarray of bool, shape (T,)
-        The joint-speed bound scaled ``q_dot`` down at that tick.
-    frozen : ndarray of bool, shape (T, nq)
-        Joints held at a limit at that tick.
-    fingers : tuple of int
-        The finger (0 or 1) pursuing contact 1 and contact 2.
-    max_tracking_error : float or None
-        Largest ``max_i |f_i - p_i*|`` after the fingertips first caught up
-        with their references (both within the tolerance) -- the approach from
-        the initial posture is not a tracking error; ``None`` if they never
-        caught up.
-    outlines : ndarray of shape (T, N, 2) or None
-        The object's outline at every tick, for a moving object.
-    """
-
-    scheme: str
-    status: str
-    reason: str
-    time_to_grasp_s: float | None
-    synthesis_time_s: float
-    start_time_s: float
-    t: np.ndarray = field(repr=False)
-    q: np.ndarray = field(repr=False)
-    fingertips: np.ndarray = field(repr=False)
-    references: np.ndarray = field(repr=False)
-    goals: np.ndarray = field(repr=False)
-    V: np.ndarray = field(repr=False)
-    tracking_error: np.ndarray = field(repr=False)
-    grasp_error: np.ndarray = field(repr=False)
-    saturated: np.ndarray = field(repr=False)
-    frozen: np.ndarray = field(repr=False)
-    fingers: tuple = (0, 1)
-    max_tracking_error: float | None = None
-    outlines: np.ndarray | None = field(default=None, repr=False)
-
-    def __post_init__(self):
-        for name in ("t", "q", "fingertips", "references", "goals", "V", "tracking_error",
-                     "grasp_error", "saturated", "frozen", "outlines"):
-            value = getattr(self, name)
-            if value is None:
-                continue
-            arr = np.array(value)
-            arr.setflags(write=False)
-            object.__setattr__(self, name, arr)
-
-    @property
-    def reached(self) -> bool:
-        """bool: both fingertips arrived at the final grasp."""
-        return self.status == "reached"
-
-    @property
-    def fingertips_final(self) -> np.ndarray:
-        """ndarray of shape (2, 2): the fingertips at the end, in contact order."""
-        return self.fingertips[-1]
-
-
-@dataclass(frozen=True)
-class ReachResult:
-    """A synchronised reach of a synthesised grasp, with its sequential baseline.
-
-    Attributes
-    ----------
-    status : str
-        ``"reached"``, ``"unreachable"``, ``"joint_limits"``, ``"singular"``,
-        ``"stalled"``, ``"timeout"`` (of the synchronised run) or
-        ``"no_grasp"`` (the synthesis found no force-closure grasp; the arm
-        went for the closest pair).
-    reason : str
-    grasp : Grasp or None
-        The synthesised grasp (``None`` for a moving object; see ``final_frame``).
-    robot : ArmHand
-    contour : Contour
-        The object (for a moving object: at ``t = 0``).
-    synchronised : ReachRun
-    sequential : ReachRun or None
-    dt : float
-        Sampling time, seconds.
-    tolerance : float
-        Reach tolerance (object units).
-    law : ReachingLaw
-    final_frame : object or None
-        The tracker's last frame, for a moving object.
-    """
-
-    status: str
-    reason: str
-    grasp: object = field(repr=False)
-    robot: ArmHand = field(repr=False)
-    contour: object = field(repr=False)
-    synchronised: ReachRun = field(repr=False)
-    sequential: ReachRun | None = field(repr=False)
-    dt: float
-    tolerance: float
-    law: ReachingLaw = field(repr=False)
-    final_frame: object = field(default=None, repr=False)
-
-    @property
-    def reached(self) -> bool:
-        """bool: the synchronised run reached a force-closure grasp."""
-        return self.status == "reached"
-
-    @property
-    def time_to_grasp_s(self) -> float | None:
-        """float or None: time to grasp of the synchronised scheme, synthesis included."""
-        return self.synchronised.time_to_grasp_s
-
-    @property
-    def sequential_time_to_grasp_s(self) -> float | None:
-        """float or None: time to grasp of the sequential baseline, synthesis included."""
-        return None if self.sequential is None else self.sequential.time_to_grasp_s
-
-    @property
-    def max_tracking_error(self) -> float | None:
-        """float or None: see :attr:`ReachRun.max_tracking_error` (synchronised run)."""
-        return self.synchronised.max_tracking_error
-
-    @property
-    def fingertips_final(self) -> np.ndarray:
-        """ndarray of shape (2, 2): fingertips at the end, in contact order."""
-        return self.synchronised.fingertips_final
-
-    def to_dict(self) -> dict:
-        """JSON-ready summary, as written by ``fcgrasp reach --json``.
-
-        Keys: ``status``, ``reason``, ``grasp`` (as ``fcgrasp synth --json``; for a
-        moving object the tracker's last frame),
-        ``fingertips_final`` ``[[x, y], [x, y]]`` (the fingertips on contact 1 and
-        contact 2), ``time_to_grasp_s``, ``sequential_time_to_grasp_s``,
-        ``max_tracking_error`` (``null`` when not reached / never caught up),
-        ``synthesis_time_s``, ``time_saved_s``, ``tracking_error_at_synthesis_end``,
-        ``sequential_status``, ``fingers`` (finger 1 or 2 on contact 1 and 2),
-        ``dt_s``, ``tolerance``, ``reaching_law`` and ``robot`` (as a robot file).
-        """
-        sync, seq = self.synchronised, self.sequential
-
-        def num(x):  # times are multiples of dt: drop the float noise of k * dt
-            return None if x is None or not math.isfinite(x) else round(float(x), 9)
-
-        saved = None
-        if self.time_to_grasp_s is not None and self.sequential_time_to_grasp_s is not None:
-            saved = self.sequential_time_to_grasp_s - self.time_to_grasp_s
-        k = int(np.searchsorted(sync.t, sync.synthesis_time_s - 1e-9 * self.dt))
-        lag = None
-        if k < sync.t.shape[0]:
-            lag = float(sync.tracking_error[k].max())
-        if self.grasp is not None:
-            grasp = self.grasp.to_dict()
-        else:
-            grasp = _frame_dict(self.final_frame)
-        return {
-            "status": self.status,
-            "reason": self.reason,
-            "grasp": grasp,
-            "fingertips_final": [[float(v) for v in p] for p in self.fingertips_final],
-            "time_to_grasp_s": num(self.time_to_grasp_s),
-            "sequential_time_to_grasp_s": num(self.sequential_time_to_grasp_s),
-            "max_tracking_error": num(self.max_tracking_error),
-            "synthesis_time_s": num(sync.synthesis_time_s),
-            "time_saved_s": num(saved),
-            "tracking_error_at_synthesis_end": lag,
-            "sequential_status": None if seq is None else seq.status,
-            "fingers": [int(f) + 1 for f in sync.fingers],
-            "dt_s": float(self.dt),
-            "tolerance": float(self.tolerance),
-            "reaching_law": {"metric": self.law.metric, "gain": self.law.rate,
-                             "damping": float(self.law.damping)},
-            "robot": self.robot.to_dict(),
-        }
-
-    def plot(self, **kwargs):
-        """Scene, tracking errors, ``V_s``: :func:`fcgrasp.plots.manipulator.plot_reach`."""
-        from ..plots.manipulator import plot_reach
-
-        return plot_reach(self, **kwargs)
-
-
-def _frame_dict(frame) -> dict:
-    """A tracked frame as JSON: its own ``to_dict`` (as ``fcgrasp track``), else the essentials."""
-    if frame is None:
-        return {}
-    if hasattr(frame, "to_dict"):
-        return frame.to_dict()
-    out = {"status": str(getattr(frame, "status", "")),
-           "force_closure": bool(frame.force_closure), "quality": float(frame.quality),
-           "contacts": []}
-    for i in range(2):
-        out["contacts"].append({"s": float(frame.s[i]),
-                                "point": [float(v) for v in frame.points[i]],
-                                "normal": [float(v) for v in frame.normals[i]],
-                                "theta_deg": math.degrees(float(frame.theta[i]))})
-    return out
-
-
-def _check_positive(value, name):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name}: expected a positive number, got {value!r}")
-    return float(value)
 
 
 def _pairing(tips, contacts) -> tuple:
@@ -466,8 +231,19 @@ def _diagnose(robot, law, q, goal, order, stop, tolerance, error, t_end, ready):
     return "timeout", f"not reached by t = {t_end:.3f} s; {miss}"
 
 
+def _arm(contour, robot, controller, tolerance):
+    """The robot (default: placed for ``contour``), the reaching law and the tolerance, checked."""
+    controller = ReachingLaw() if controller is None else \
+        checks.instance(controller, "controller", ReachingLaw, "a ReachingLaw")
+    robot = default_robot(contour) if robot is None else \
+        checks.instance(robot, "robot", ArmHand, "an ArmHand")
+    tol = DEFAULT_TOLERANCE * contour.scale if tolerance is None \
+        else checks.positive(tolerance, "tolerance")
+    return robot, controller, tol
+
+
 def _max_steps(dt, max_time, extra_steps):
-    max_time = DEFAULT_MAX_TIME if max_time is None else _check_positive(max_time, "max_time")
+    max_time = DEFAULT_MAX_TIME if max_time is None else checks.positive(max_time, "max_time")
     return int(extra_steps + math.ceil(max_time / dt))
 
 
@@ -538,7 +314,7 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
     -------
     ReachResult
         Failures are values: ``status`` says what stopped the arm (see
-        :class:`ReachResult`); never an exception for a grasp out of reach.
+        :class:`~fcgrasp.manipulator.ReachResult`); never an exception for a grasp out of reach.
 
     Examples
     --------
@@ -548,18 +324,11 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
     >>> r.status, r.time_to_grasp_s < r.sequential_time_to_grasp_s
     ('reached', True)
     """
-    dt = _check_positive(dt, "dt")
+    dt = checks.positive(dt, "dt")
     if pairing not in PAIRINGS:
         raise ValueError(f"pairing: unknown pairing {pairing!r}, expected one of "
                          f"{', '.join(PAIRINGS)}")
-    controller = ReachingLaw() if controller is None else controller
-    if not isinstance(controller, ReachingLaw):
-        raise ValueError(f"controller: expected a ReachingLaw, got {type(controller).__name__}")
-    robot = default_robot(contour) if robot is None else robot
-    if not isinstance(robot, ArmHand):
-        raise ValueError(f"robot: expected an ArmHand, got {type(robot).__name__}")
-    tol = DEFAULT_TOLERANCE * contour.scale if tolerance is None \
-        else _check_positive(tolerance, "tolerance")
+    robot, controller, tol = _arm(contour, robot, controller, tolerance)
     if grasp is None:
         grasp = _synthesis(contour, mu, DEFAULT_LAW if law is None else law, synthesis_options)
     elif synthesis_options or law is not None:
@@ -618,12 +387,10 @@ def reach_targets(robot: ArmHand, targets, *, controller: ReachingLaw | None = N
         ``status`` ``"reached"``, ``"unreachable"``, ``"joint_limits"``,
         ``"singular"``, ``"stalled"`` or ``"timeout"``.
     """
-    dt = _check_positive(dt, "dt")
+    dt = checks.positive(dt, "dt")
     controller = ReachingLaw() if controller is None else controller
-    goal = np.asarray(targets, dtype=float)
-    if goal.shape != (2, 2) or not np.isfinite(goal).all():
-        raise ValueError(f"targets: wrong shape {goal.shape} or non-finite, expected (2, 2)")
-    tol = 1e-3 * robot.scale if tolerance is None else _check_positive(tolerance, "tolerance")
+    goal = checks.points(targets, "targets", shape=(2, 2))
+    tol = 1e-3 * robot.scale if tolerance is None else checks.positive(tolerance, "tolerance")
 
     def fixed(k):
         return goal
@@ -631,52 +398,6 @@ def reach_targets(robot: ArmHand, targets, *, controller: ReachingLaw | None = N
     return _pursue(robot, controller, _Source(fixed, fixed, lambda k: True), dt=dt,
                    tolerance=tol, hold=False, max_steps=_max_steps(dt, max_time, 0),
                    scheme="sequential", pair_with=goal)
-
-
-def rigid_motion(contour, *, velocity=(0.0, 0.0), angular_velocity: float = 0.0,
-                 center=None):
-    """A contour moving rigidly: ``t -> Contour`` rotated by ``omega t`` and translated by ``v t``.
-
-    Parameters
-    ----------
-    contour : Contour
-    velocity : array_like of shape (2,)
-        Translation velocity, object units per second.
-    angular_velocity : float
-        Rad/s, counter-clockwise, about ``center``.
-    center : array_like of shape (2,), optional
-        Default the contour's area centroid.
-
-    Returns
-    -------
-    callable
-        ``object_at(t) -> Contour``.
-    """
-    from ..geometry.contour import Contour
-
-    v = np.asarray(velocity, dtype=float)
-    if v.shape != (2,) or not np.isfinite(v).all():
-        raise ValueError(f"velocity: expected two finite numbers, got {velocity!r}")
-    if isinstance(angular_velocity, bool) or not math.isfinite(float(angular_velocity)):
-        raise ValueError(f"angular_velocity: expected a finite number, got {angular_velocity!r}")
-    omega = float(angular_velocity)
-    pivot = contour.centroid if center is None else np.asarray(center, dtype=float)
-    coef0 = np.asarray(contour.coefficients, dtype=float)
-    ctr0 = np.asarray(contour.center, dtype=float)
-
-    def object_at(t: float):
-        a = omega * float(t)
-        c, s = math.cos(a), math.sin(a)
-        rot = np.array([[c, -s], [s, c]])
-        coef = np.empty_like(coef0)
-        coef[:, 0] = c * coef0[:, 0] - s * coef0[:, 2]
-        coef[:, 1] = c * coef0[:, 1] - s * coef0[:, 3]
-        coef[:, 2] = s * coef0[:, 0] + c * coef0[:, 2]
-        coef[:, 3] = s * coef0[:, 1] + c * coef0[:, 3]
-        ctr = pivot + rot @ (ctr0 - pivot) + v * float(t)
-        return Contour(coef, ctr)
-
-    return object_at
 
 
 def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None = None,
@@ -704,8 +425,8 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
     Parameters
     ----------
     object_at : callable or sequence of Contour
-        ``object_at(t) -> Contour`` (e.g. :func:`rigid_motion`,
-        :class:`fcgrasp.tracking.DeformingEllipse` scaled to seconds), or one
+        ``object_at(t) -> Contour`` (e.g. :func:`~fcgrasp.geometry.motion.rigid_motion`,
+        :class:`~fcgrasp.geometry.motion.DeformingEllipse` scaled to seconds), or one
         contour per tick (the last one is held after the end).
     mu : float
     duration : float
@@ -746,8 +467,8 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
     from ..synthesis.synthesize import DEFAULT_TARGET_QUALITY
     from ..tracking import Tracker
 
-    dt = _check_positive(dt, "dt")
-    duration = _check_positive(duration, "duration")
+    dt = checks.positive(dt, "dt")
+    duration = checks.positive(duration, "duration")
     if callable(object_at):
         def contour_at(k):
             return object_at(k * dt)
@@ -759,18 +480,9 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
         def contour_at(k):
             return contours[min(k, len(contours) - 1)]
     first = contour_at(0)
-    controller = ReachingLaw() if controller is None else controller
-    if not isinstance(controller, ReachingLaw):
-        raise ValueError(f"controller: expected a ReachingLaw, got {type(controller).__name__}")
-    robot = default_robot(first) if robot is None else robot
-    if not isinstance(robot, ArmHand):
-        raise ValueError(f"robot: expected an ArmHand, got {type(robot).__name__}")
-    tol = DEFAULT_TOLERANCE * first.scale if tolerance is None \
-        else _check_positive(tolerance, "tolerance")
+    robot, controller, tol = _arm(first, robot, controller, tolerance)
     target_quality = DEFAULT_TARGET_QUALITY if target_quality is None else target_quality
-    if isinstance(ready_quality, bool) or not isinstance(ready_quality, (int, float)) \
-            or not (0.0 <= ready_quality < 1.0):
-        raise ValueError(f"ready_quality: expected a number in [0, 1), got {ready_quality!r}")
+    ready_quality = checks.in_range(ready_quality, "ready_quality", 0.0, 1.0)
     law = DEFAULT_LAW if law is None else law
     if start is None:
         best = synthesize(first, mu=mu, law=law, target_quality=target_quality,

@@ -7,8 +7,8 @@ a time-varying curve such as :class:`DeformingEllipse` (the paper's Fig. 7,
 :func:`fig7_motion`). Video and folders of frames: :mod:`fcgrasp.tracking.video`.
 """
 
+from ..geometry.motion import DeformingEllipse, fig7_motion
 from .carry import nearest_arc_length
-from .motion import DeformingEllipse, fig7_motion
 from .tracker import FRAME_STATUSES, TrackFrame, Tracker, track
 
 __all__ = ["Tracker", "TrackFrame", "track", "FRAME_STATUSES", "DeformingEllipse",

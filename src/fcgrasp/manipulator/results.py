@@ -1,0 +1,237 @@
+"""Results of a reach: one :class:`ReachRun` per scheme, gathered in a :class:`ReachResult`.
+
+:func:`fcgrasp.manipulator.reach` and :func:`~fcgrasp.manipulator.reach_moving`
+return a :class:`ReachResult`: the synchronised run, its sequential baseline,
+and the grasp they went for. Failures are values: ``status`` is one of
+:data:`REACH_STATUSES`, ``reason`` one sentence on how the run ended. Arrays
+follow ``docs/conventions.md`` (trajectories ``(T, ...)``, points ``(x, y)``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .reaching import ReachingLaw
+from .robot import ArmHand
+
+__all__ = ["ReachRun", "ReachResult", "REACH_STATUSES"]
+
+#: Status values of a reach.
+REACH_STATUSES = ("reached", "unreachable", "joint_limits", "singular", "stalled", "timeout",
+                  "no_grasp")
+
+
+@dataclass(frozen=True)
+class ReachRun:
+    """One simulated reach: the arm's motion, sampled at every tick.
+
+    Attributes
+    ----------
+    scheme : str
+        ``"synchronised"`` or ``"sequential"``.
+    status : str
+        One of :data:`REACH_STATUSES` (``"no_grasp"`` is set on the result, not here).
+    reason : str
+        One sentence on how the run ended.
+    time_to_grasp_s : float or None
+        When both fingertips were first within the tolerance of the final
+        grasp, the grasp being final; ``None`` if never.
+    synthesis_time_s : float
+        When the grasp became final (synthesis iterations times ``dt``, or
+        the first tick the tracked grasp was ready).
+    start_time_s : float
+        When the arm started moving (0, or the synthesis time for the sequential scheme).
+    t : ndarray of shape (T,)
+        Tick times, seconds.
+    q : ndarray of shape (T, nq)
+        Joint angles, radians.
+    fingertips : ndarray of shape (T, 2, 2)
+        The fingertips in *contact* order: row ``i`` is the finger pursuing contact ``i + 1``.
+    references : ndarray of shape (T, 2, 2)
+        ``p1*, p2*`` at every tick (the sequential scheme: the final grasp).
+    goals : ndarray of shape (T, 2, 2)
+        The grasp the fingertips are measured against (the final grasp; for a
+        moving object the tracked contacts).
+    V : ndarray of shape (T,)
+        ``V_s`` of eq. (24) against the references.
+    tracking_error : ndarray of shape (T, 2)
+        ``|f_i - p_i*|``.
+    grasp_error : ndarray of shape (T, 2)
+        ``|f_i - goal_i|``.
+    saturated : ndarray of bool, shape (T,)
+        The joint-speed bound scaled ``q_dot`` down at that tick.
+    frozen : ndarray of bool, shape (T, nq)
+        Joints held at a limit at that tick.
+    fingers : tuple of int
+        The finger (0 or 1) pursuing contact 1 and contact 2.
+    max_tracking_error : float or None
+        Largest ``max_i |f_i - p_i*|`` after the fingertips first caught up
+        with their references (both within the tolerance) -- the approach from
+        the initial posture is not a tracking error; ``None`` if they never
+        caught up.
+    outlines : ndarray of shape (T, N, 2) or None
+        The object's outline at every tick, for a moving object.
+    """
+
+    scheme: str
+    status: str
+    reason: str
+    time_to_grasp_s: float | None
+    synthesis_time_s: float
+    start_time_s: float
+    t: np.ndarray = field(repr=False)
+    q: np.ndarray = field(repr=False)
+    fingertips: np.ndarray = field(repr=False)
+    references: np.ndarray = field(repr=False)
+    goals: np.ndarray = field(repr=False)
+    V: np.ndarray = field(repr=False)
+    tracking_error: np.ndarray = field(repr=False)
+    grasp_error: np.ndarray = field(repr=False)
+    saturated: np.ndarray = field(repr=False)
+    frozen: np.ndarray = field(repr=False)
+    fingers: tuple = (0, 1)
+    max_tracking_error: float | None = None
+    outlines: np.ndarray | None = field(default=None, repr=False)
+
+    def __post_init__(self):
+        for name in ("t", "q", "fingertips", "references", "goals", "V", "tracking_error",
+                     "grasp_error", "saturated", "frozen", "outlines"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            arr = np.array(value)
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+
+    @property
+    def reached(self) -> bool:
+        """bool: both fingertips arrived at the final grasp."""
+        return self.status == "reached"
+
+    @property
+    def fingertips_final(self) -> np.ndarray:
+        """ndarray of shape (2, 2): the fingertips at the end, in contact order."""
+        return self.fingertips[-1]
+
+
+@dataclass(frozen=True)
+class ReachResult:
+    """A synchronised reach of a synthesised grasp, with its sequential baseline.
+
+    Attributes
+    ----------
+    status : str
+        ``"reached"``, ``"unreachable"``, ``"joint_limits"``, ``"singular"``,
+        ``"stalled"``, ``"timeout"`` (of the synchronised run) or
+        ``"no_grasp"`` (the synthesis found no force-closure grasp; the arm
+        went for the closest pair).
+    reason : str
+    grasp : Grasp or None
+        The synthesised grasp (``None`` for a moving object; see ``final_frame``).
+    robot : ArmHand
+    contour : Contour
+        The object (for a moving object: at ``t = 0``).
+    synchronised : ReachRun
+    sequential : ReachRun or None
+    dt : float
+        Sampling time, seconds.
+    tolerance : float
+        Reach tolerance (object units).
+    law : ReachingLaw
+    final_frame : object or None
+        The tracker's last frame, for a moving object.
+    """
+
+    status: str
+    reason: str
+    grasp: object = field(repr=False)
+    robot: ArmHand = field(repr=False)
+    contour: object = field(repr=False)
+    synchronised: ReachRun = field(repr=False)
+    sequential: ReachRun | None = field(repr=False)
+    dt: float
+    tolerance: float
+    law: ReachingLaw = field(repr=False)
+    final_frame: object = field(default=None, repr=False)
+
+    @property
+    def reached(self) -> bool:
+        """bool: the synchronised run reached a force-closure grasp."""
+        return self.status == "reached"
+
+    @property
+    def time_to_grasp_s(self) -> float | None:
+        """float or None: time to grasp of the synchronised scheme, synthesis included."""
+        return self.synchronised.time_to_grasp_s
+
+    @property
+    def sequential_time_to_grasp_s(self) -> float | None:
+        """float or None: time to grasp of the sequential baseline, synthesis included."""
+        return None if self.sequential is None else self.sequential.time_to_grasp_s
+
+    @property
+    def max_tracking_error(self) -> float | None:
+        """float or None: see :attr:`ReachRun.max_tracking_error` (synchronised run)."""
+        return self.synchronised.max_tracking_error
+
+    @property
+    def fingertips_final(self) -> np.ndarray:
+        """ndarray of shape (2, 2): fingertips at the end, in contact order."""
+        return self.synchronised.fingertips_final
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary, as written by ``fcgrasp reach --json``.
+
+        Keys: ``status``, ``reason``, ``grasp`` (as ``fcgrasp synth --json``; for a
+        moving object the tracker's last frame),
+        ``fingertips_final`` ``[[x, y], [x, y]]`` (the fingertips on contact 1 and
+        contact 2), ``time_to_grasp_s``, ``sequential_time_to_grasp_s``,
+        ``max_tracking_error`` (``null`` when not reached / never caught up),
+        ``synthesis_time_s``, ``time_saved_s``, ``tracking_error_at_synthesis_end``,
+        ``sequential_status``, ``fingers`` (finger 1 or 2 on contact 1 and 2),
+        ``dt_s``, ``tolerance``, ``reaching_law`` and ``robot`` (as a robot file).
+        """
+        sync, seq = self.synchronised, self.sequential
+
+        def num(x):  # times are multiples of dt: drop the float noise of k * dt
+            return None if x is None or not math.isfinite(x) else round(float(x), 9)
+
+        saved = None
+        if self.time_to_grasp_s is not None and self.sequential_time_to_grasp_s is not None:
+            saved = self.sequential_time_to_grasp_s - self.time_to_grasp_s
+        k = int(np.searchsorted(sync.t, sync.synthesis_time_s - 1e-9 * self.dt))
+        lag = None
+        if k < sync.t.shape[0]:
+            lag = float(sync.tracking_error[k].max())
+        if self.grasp is not None:
+            grasp = self.grasp.to_dict()
+        else:  # a moving object: the tracker's last frame, as ``fcgrasp track`` writes it
+            grasp = {} if self.final_frame is None else self.final_frame.to_dict()
+        return {
+            "status": self.status,
+            "reason": self.reason,
+            "grasp": grasp,
+            "fingertips_final": [[float(v) for v in p] for p in self.fingertips_final],
+            "time_to_grasp_s": num(self.time_to_grasp_s),
+            "sequential_time_to_grasp_s": num(self.sequential_time_to_grasp_s),
+            "max_tracking_error": num(self.max_tracking_error),
+            "synthesis_time_s": num(sync.synthesis_time_s),
+            "time_saved_s": num(saved),
+            "tracking_error_at_synthesis_end": lag,
+            "sequential_status": None if seq is None else seq.status,
+            "fingers": [int(f) + 1 for f in sync.fingers],
+            "dt_s": float(self.dt),
+            "tolerance": float(self.tolerance),
+            "reaching_law": {"metric": self.law.metric, "gain": self.law.rate,
+                             "damping": float(self.law.damping)},
+            "robot": self.robot.to_dict(),
+        }
+
+    def plot(self, **kwargs):
+        """Scene, tracking errors, ``V_s``: :func:`fcgrasp.plots.manipulator.plot_reach`."""
+        from ..plots.manipulator import plot_reach
+
+        return plot_reach(self, **kwargs)
