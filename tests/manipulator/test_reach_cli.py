@@ -1,13 +1,15 @@
-"""``fcgrasp reach`` through a real subprocess: exit codes, JSON, figures, robot files, errors."""
+"""``fcgrasp reach``: exit codes, JSON, figures, robot files, errors.
+
+One test runs the command in a real subprocess (start-up, files, stdout as a
+user sees them); the others call :func:`fcgrasp.cli.main.main` in process.
+"""
 
 import json
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from common import call_cli, run_cli
 from fcgrasp.manipulator import default_robot
 from fcgrasp.shapes import ellipse, phone_outline
 
@@ -15,10 +17,9 @@ KEYS = {"grasp", "fingertips_final", "time_to_grasp_s", "sequential_time_to_gras
         "max_tracking_error", "status"}
 
 
-def run(*args, cwd=None):
-    env = dict(os.environ, MPLBACKEND="Agg")
-    return subprocess.run([sys.executable, "-m", "fcgrasp", "reach", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd, env=env, timeout=300)
+def run(capsys, *args):
+    """``fcgrasp reach ARGS`` in process: ``(exit code, stdout, stderr)``."""
+    return call_cli(capsys, "reach", *args)
 
 
 @pytest.fixture
@@ -40,7 +41,7 @@ def ellipse_csv(tmp_path):
 def test_reach_out_of_the_box(phone_csv, tmp_path):
     """No robot given: the default one is placed for the object; JSON, figure and animation."""
     out, fig, gif = tmp_path / "r.json", tmp_path / "r.png", tmp_path / "r.gif"
-    r = run(phone_csv, "--json", out, "--plot", fig, "--animation", gif)
+    r = run_cli("reach", phone_csv, "--json", out, "--plot", fig, "--animation", gif)
     assert r.returncode == 0, r.stderr
     doc = json.loads(out.read_text())
     assert set(doc) >= KEYS and doc["status"] == "reached"
@@ -55,34 +56,36 @@ def test_reach_out_of_the_box(phone_csv, tmp_path):
     assert "time to grasp: synchronised" in r.stdout and "robot: default" in r.stdout
 
 
-def test_robot_files_json_and_toml(ellipse_csv, tmp_path):
+def test_robot_files_json_and_toml(capsys, ellipse_csv, tmp_path):
     robot = default_robot(size=6.0)
     path = tmp_path / "robot.json"
     path.write_text(json.dumps(robot.to_dict()))
-    r = run(ellipse_csv, "--robot", path, "--start", "0.1,0.45", "--json", "-")
-    assert r.returncode == 0, r.stderr
-    doc = json.loads(r.stdout)
+    code, out, err = run(capsys, ellipse_csv, "--robot", path, "--start", "0.1,0.45",
+                         "--json", "-")
+    assert code == 0, err
+    doc = json.loads(out)
     assert doc["status"] == "reached" and doc["robot"]["base"] == pytest.approx([0.0, -12.0])
     toml = tmp_path / "robot.toml"
     d = robot.to_dict()
     lines = [f"{k} = {json.dumps(v)}" for k, v in d.items()]
     toml.write_text("\n".join(lines) + "\n")
-    r = run(ellipse_csv, "--robot", toml, "--start", "0.1,0.45", "--json", "-",
-            "--no-sequential", "--metric", "damped", "--reach-gain", "8")
-    assert r.returncode == 0, r.stderr
-    doc2 = json.loads(r.stdout)
+    code, out, err = run(capsys, ellipse_csv, "--robot", toml, "--start", "0.1,0.45",
+                         "--json", "-", "--no-sequential", "--metric", "damped",
+                         "--reach-gain", "8")
+    assert code == 0, err
+    doc2 = json.loads(out)
     assert doc2["sequential_time_to_grasp_s"] is None
     assert doc2["time_to_grasp_s"] <= doc["time_to_grasp_s"]  # a higher gain is not slower
 
 
-def test_unreachable_exit_1(ellipse_csv, tmp_path):
+def test_unreachable_exit_1(capsys, ellipse_csv, tmp_path):
     robot = default_robot(size=6.0, center=(80.0, 0.0))  # placed for an object elsewhere
     path = tmp_path / "far.json"
     path.write_text(json.dumps(robot.to_dict()))
     out = tmp_path / "far_out.json"
-    r = run(ellipse_csv, "--robot", path, "--start", "0.1,0.45", "--json", out,
-            "--no-sequential")
-    assert r.returncode == 1, r.stderr
+    code, _, err = run(capsys, ellipse_csv, "--robot", path, "--start", "0.1,0.45", "--json",
+                       out, "--no-sequential")
+    assert code == 1, err
     doc = json.loads(out.read_text())
     assert doc["status"] == "unreachable" and doc["time_to_grasp_s"] is None
     assert "beyond the reach" in doc["reason"]
@@ -94,29 +97,44 @@ def test_unreachable_exit_1(ellipse_csv, tmp_path):
     ({"arm_lengths": [3, 1, 2], "finger_lengths": [1, 1],
       "initial_posture_deg": [0, 0, 0, 0, 0, 0, 0]}, "initial_posture_deg"),
 ])
-def test_bad_robot_file_exit_2(ellipse_csv, tmp_path, content, field):
+def test_bad_robot_file_exit_2(capsys, ellipse_csv, tmp_path, content, field):
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(content))
-    r = run(ellipse_csv, "--robot", path)
-    assert r.returncode == 2
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and field in lines[0] and "Traceback" not in r.stderr
+    code, _, err = run(capsys, ellipse_csv, "--robot", path)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0] and "Traceback" not in err
 
 
-def test_bad_options_exit_2(ellipse_csv, tmp_path):
-    r = run(ellipse_csv, "--animation", tmp_path / "x.avi")
-    assert r.returncode == 2 and "--animation" in r.stderr
-    r = run(ellipse_csv, "--dt", "-1")
-    assert r.returncode == 2 and "dt" in r.stderr
+def test_bad_options_exit_2(capsys, ellipse_csv, tmp_path):
+    code, _, err = run(capsys, ellipse_csv, "--animation", tmp_path / "x.avi")
+    assert code == 2 and "--animation" in err
+    code, _, err = run(capsys, ellipse_csv, "--dt", "-1")
+    assert code == 2 and "dt" in err
 
 
-def test_moving_object(ellipse_csv, tmp_path):
+def test_moving_object(capsys, ellipse_csv, tmp_path):
     pytest.importorskip("fcgrasp.tracking")
     out = tmp_path / "moving.json"
-    r = run(ellipse_csv, "--object-velocity", "0.3,0", "--object-spin", "10", "--start",
-            "0.1,0.45", "--max-time", "6", "--json", out)
-    assert r.returncode == 0, r.stderr
+    code, _, err = run(capsys, ellipse_csv, "--object-velocity", "0.3,0", "--object-spin", "10",
+                       "--start", "0.1,0.45", "--max-time", "6", "--json", out)
+    assert code == 0, err
     doc = json.loads(out.read_text())
     assert doc["status"] == "reached"
     assert doc["time_to_grasp_s"] < doc["sequential_time_to_grasp_s"]
     assert doc["grasp"]["force_closure"] is True
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["--start", "0.1,0.45", "--starts", "4"], "--start"),
+    (["--object-spin", "10", "--starts", "4"], "--object-velocity/--object-spin"),
+    (["--object-velocity", "0.3,0", "--pairing", "start"], "--object-velocity/--object-spin"),
+    (["--object-velocity", "0.3,0", "--min-opening", "1"], "--min-opening"),
+    (["--object-velocity", "0.3"], "--object-velocity"),
+    (["--metric", "newton"], "--metric"),
+])
+def test_usage_errors_name_the_flag(capsys, ellipse_csv, args, flag):
+    code, out, err = run(capsys, ellipse_csv, *args)
+    assert code == 2 and out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and flag in lines[0], err
