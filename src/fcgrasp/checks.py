@@ -95,11 +95,12 @@ def boolean(value, name: str) -> bool:
     return bool(value)
 
 
-def one_of(value, name: str, options) -> str:
-    """One of a list of names; the message lists them."""
+def one_of(value, name: str, options, *, what: str = "value") -> str:
+    """One of a list of names; the message says what they are and lists them
+    (``law: unknown law 'fast', expected one of gradient, lm, tanh``)."""
     options = tuple(options)
     if not isinstance(value, str) or value not in options:
-        raise ValueError(f"{name}: unknown value {value!r}, expected one of "
+        raise ValueError(f"{name}: unknown {what} {value!r}, expected one of "
                          f"{', '.join(sorted(options))}")
     return value
 

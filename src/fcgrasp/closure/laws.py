@@ -159,11 +159,7 @@ def get_law(law):
     if law is None:
         return LevenbergMarquardt()
     if isinstance(law, str):
-        try:
-            return LAWS[law]()
-        except KeyError:
-            raise ValueError(f"law: unknown law {law!r}, expected one of "
-                             f"{', '.join(sorted(LAWS))}") from None
+        return LAWS[checks.one_of(law, "law", LAWS, what="law")]()
     if isinstance(law, (GradientLaw, TanhLaw, LevenbergMarquardt)):
         return law
     raise ValueError(f"law: expected a law name or instance, got {type(law).__name__}")

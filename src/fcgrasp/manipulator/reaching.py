@@ -89,13 +89,6 @@ METRICS = ("damped", "identity")
 MAX_HALVINGS = 8
 
 
-def _check_metric(metric) -> str:
-    # not checks.one_of: the message says "unknown metric" (tests/manipulator/test_reaching.py)
-    if metric not in METRICS:
-        raise ValueError(f"metric: unknown metric {metric!r}, expected one of "
-                         f"{', '.join(METRICS)}")
-    return metric
-
 
 def lyapunov(errors) -> np.ndarray:
     """``V_s = (|e1|**2 + |e2|**2) / 2`` of eq. (24).
@@ -150,7 +143,7 @@ def reaching_velocity(errors, jacobians, reference_velocity, *, gain: float,
     ``q_dot = -lambda W A^T + W A^T B / (A W A^T + (rho |e|)**2)``, the second
     term 0 where ``e = 0``; see the module docstring.
     """
-    _check_metric(metric)
+    checks.one_of(metric, "metric", METRICS, what="metric")
     e = np.asarray(errors, dtype=float)
     jac = np.asarray(jacobians, dtype=float)
     nq = jac.shape[-1]
@@ -203,7 +196,7 @@ class ReachingLaw:
     damping: float = 0.01
 
     def __post_init__(self):
-        _check_metric(self.metric)
+        checks.one_of(self.metric, "metric", METRICS, what="metric")
         if self.gain is not None:
             checks.positive(self.gain, "gain")
         checks.positive(self.damping, "damping")

@@ -325,9 +325,7 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
     ('reached', True)
     """
     dt = checks.positive(dt, "dt")
-    if pairing not in PAIRINGS:
-        raise ValueError(f"pairing: unknown pairing {pairing!r}, expected one of "
-                         f"{', '.join(PAIRINGS)}")
+    checks.one_of(pairing, "pairing", PAIRINGS, what="pairing")
     robot, controller, tol = _arm(contour, robot, controller, tolerance)
     if grasp is None:
         grasp = _synthesis(contour, mu, DEFAULT_LAW if law is None else law, synthesis_options)
