@@ -1,26 +1,26 @@
-"""The fcgrasp command through a real subprocess: exit codes, JSON, figures, errors."""
+"""The fcgrasp command: exit codes, JSON, figures, errors.
+
+One real subprocess per command (``synth``, ``demo``, the console script's
+``--version``) shows start-up, exit code and output as a user sees them; the
+options and usage errors run in process (``call_cli``: ``main([...])``), which
+gives the same exit code, stdout and stderr without a Python and numba start-up
+per case.
+"""
 
 import json
 import math
 import os
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from fcgrasp.shapes import phone_outline, star
-from common import ALPHA, blob_points, ellipse_points, exact_theta
+from common import ALPHA, blob_points, call_cli, ellipse_points, exact_theta, run_cli
 
 JSON_KEYS = {"status", "force_closure", "quality", "mu", "alpha_deg", "iterations", "elapsed_ms",
              "opening", "contour", "contacts"}
 CONTACT_KEYS = {"s", "fraction", "point", "normal", "theta_deg"}
-
-
-def run(*args, cwd=None):
-    env = dict(os.environ, MPLBACKEND="Agg")
-    return subprocess.run([sys.executable, "-m", "fcgrasp", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd, env=env, timeout=300)
 
 
 @pytest.fixture
@@ -52,38 +52,40 @@ def _check_json(doc, input_points=None):
 
 
 def test_synth_csv_with_header_to_json_stdout(csv_blob):
-    r = run("synth", csv_blob, "--json", "-")
+    r = run_cli("synth", csv_blob, "--json", "-")  # the real subprocess of synth
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
     assert doc["force_closure"] is True and doc["status"] == "converged"
     _check_json(doc, blob_points(300))
 
 
-def test_synth_npy_with_start_law_and_outputs(tmp_path):
+def test_synth_npy_with_start_law_and_outputs(tmp_path, capsys):
     path = tmp_path / "ell.npy"
     np.save(path, ellipse_points(3.0, 2.0, 200) + [100.0, 50.0])
     out, fig = tmp_path / "g.json", tmp_path / "g.png"
-    r = run("synth", path, "--start", "0.1,0.6", "--law", "gradient", "--max-iter", "3000",
-            "--json", out, "--plot", fig, "--mu", "0.5")
-    assert r.returncode == 0, r.stderr
+    code, stdout, err = call_cli(capsys, "synth", path, "--start", "0.1,0.6", "--law",
+                                 "gradient", "--max-iter", "3000", "--json", out, "--plot", fig,
+                                 "--mu", "0.5")
+    assert code == 0, err
     doc = json.loads(out.read_text())
     _check_json(doc)
     assert doc["mu"] == 0.5 and doc["iterations"] > 1
     assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "force closure" in r.stdout
+    assert "force closure" in stdout
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".fcgrasp-")]
 
 
-def test_synth_csv_without_header_and_harmonics(tmp_path):
+def test_synth_csv_without_header_and_harmonics(tmp_path, capsys):
     path = tmp_path / "phone.csv"
     np.savetxt(path, phone_outline(), delimiter=",")
-    r = run("synth", path, "--harmonics", "64", "--starts", "8", "--json", "-")
-    assert r.returncode == 0, r.stderr
-    doc = json.loads(r.stdout)
+    code, out, err = call_cli(capsys, "synth", path, "--harmonics", "64", "--starts", "8",
+                              "--json", "-")
+    assert code == 0, err
+    doc = json.loads(out)
     assert doc["contour"]["harmonics"] == 64 and doc["starts"] == 8
 
 
-def test_synth_silhouette_image(tmp_path):
+def test_synth_silhouette_image(tmp_path, capsys):
     from PIL import Image
 
     img = np.zeros((120, 160), dtype=np.uint8)
@@ -91,9 +93,9 @@ def test_synth_silhouette_image(tmp_path):
     img[((xx - 80) / 50.0) ** 2 + ((yy - 60) / 30.0) ** 2 <= 1] = 255
     path = tmp_path / "ellipse.png"
     Image.fromarray(img).save(path)
-    r = run("synth", path, "--json", "-")
-    assert r.returncode == 0, r.stderr
-    doc = json.loads(r.stdout)
+    code, out, err = call_cli(capsys, "synth", path, "--json", "-")
+    assert code == 0, err
+    doc = json.loads(out)
     _check_json(doc)
     pts = np.array([c["point"] for c in doc["contacts"]])
     # pixel coordinates (x = col, y = row): the minor-axis ends (80, 30) and (80, 90)
@@ -101,15 +103,16 @@ def test_synth_silhouette_image(tmp_path):
     np.testing.assert_allclose(pts[:, 0], [80.0, 80.0], atol=1.0)
 
 
-def test_no_force_closure_exits_1_and_still_writes_json(tmp_path):
+def test_no_force_closure_exits_1_and_still_writes_json(tmp_path, capsys):
     path = tmp_path / "star.npy"
     np.save(path, star(amplitude=0.2, lobes=5).sample(400))
     out = tmp_path / "g.json"
-    r = run("synth", path, "--mu", "1e-6", "--max-iter", "2", "--starts", "4", "--json", out)
-    assert r.returncode == 1, r.stderr
+    code, stdout, err = call_cli(capsys, "synth", path, "--mu", "1e-6", "--max-iter", "2",
+                                 "--starts", "4", "--json", out)
+    assert code == 1, err
     doc = json.loads(out.read_text())
     assert doc["force_closure"] is False and doc["status"] == "no_force_closure"
-    assert "NO force closure" in r.stdout
+    assert "NO force closure" in stdout
 
 
 @pytest.mark.parametrize("args,needle", [
@@ -134,7 +137,7 @@ def test_no_force_closure_exits_1_and_still_writes_json(tmp_path):
     (["frobnicate"], "invalid choice"),
     (["synth"], "required"),
 ])
-def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
+def test_bad_input_exits_2_with_one_line(tmp_path, monkeypatch, capsys, args, needle):
     from PIL import Image
 
     t = 2 * np.pi * np.arange(60) / 60
@@ -159,16 +162,17 @@ def test_bad_input_exits_2_with_one_line(tmp_path, args, needle):
     (tmp_path / "shape.xyz").write_text("1 2\n")
     subs["xyz"] = str(tmp_path / "shape.xyz")
     args = [a.format(**subs) for a in args]
-    r = run(*args, cwd=tmp_path)
-    assert r.returncode == 2, (r.stdout, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1, r.stderr
+    monkeypatch.chdir(tmp_path)  # "missing.csv" is relative
+    code, out, err = call_cli(capsys, *args)  # an exception escaping main() fails the test
+    assert code == 2, (out, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
     assert needle in lines[0]
-    assert "Traceback" not in r.stderr
+    assert "Traceback" not in err
 
 
 def test_demo_writes_the_figure_and_a_summary(tmp_path):
-    r = run("demo", "--json", tmp_path / "demo.json", cwd=tmp_path)
+    r = run_cli("demo", "--json", tmp_path / "demo.json", cwd=tmp_path)  # the real subprocess
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "fcgrasp-demo.png").read_bytes()[:4] == b"\x89PNG"
     doc = json.loads((tmp_path / "demo.json").read_text())
@@ -194,11 +198,12 @@ def pen_npy(tmp_path):
     return path
 
 
-def test_synth_with_constraints_writes_their_report(pen_npy):
-    r = run("synth", pen_npy, "--max-opening", "3", "--prefer-center", "--avoid", "0.9:0.95",
-            "--min-opening", "0.5", "--gain", "max_opening=6", "--json", "-")
-    assert r.returncode == 0, r.stderr
-    doc = json.loads(r.stdout)
+def test_synth_with_constraints_writes_their_report(pen_npy, capsys):
+    code, out, err = call_cli(capsys, "synth", pen_npy, "--max-opening", "3", "--prefer-center",
+                              "--avoid", "0.9:0.95", "--min-opening", "0.5", "--gain",
+                              "max_opening=6", "--json", "-")
+    assert code == 0, err
+    doc = json.loads(out)
     _check_json(doc)
     assert doc["opening"] < 3.0
     assert [c["name"] for c in doc["constraints"]] == ["max_opening", "min_opening", "avoid",
@@ -206,10 +211,10 @@ def test_synth_with_constraints_writes_their_report(pen_npy):
     assert all(c["holds"] for c in doc["constraints"])
 
 
-def test_no_grasp_within_the_constraints_exits_1_naming_it(pen_npy, tmp_path):
+def test_no_grasp_within_the_constraints_exits_1_naming_it(pen_npy, tmp_path, capsys):
     out = tmp_path / "g.json"
-    r = run("synth", pen_npy, "--max-opening", "0.3", "--json", out)
-    assert r.returncode == 1, r.stderr
+    code, _, err = call_cli(capsys, "synth", pen_npy, "--max-opening", "0.3", "--json", out)
+    assert code == 1, err
     doc = json.loads(out.read_text())
     assert doc["force_closure"] is False
     assert doc["status"] == "violated:max_opening"
@@ -228,16 +233,18 @@ def test_no_grasp_within_the_constraints_exits_1_naming_it(pen_npy, tmp_path):
     (["--max-opening", "3", "--gain", "speed=2"], "--gain: unknown constraint 'speed'"),
     (["--gain", "center=2"], "--gain: no center constraint was given"),
 ])
-def test_bad_constraint_options_exit_2(pen_npy, args, needle):
-    r = run("synth", pen_npy, *args)
-    assert r.returncode == 2, (r.stdout, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and needle in lines[0], r.stderr
+def test_bad_constraint_options_exit_2(pen_npy, capsys, args, needle):
+    code, out, err = call_cli(capsys, "synth", pen_npy, *args)
+    assert code == 2, (out, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], err
 
 
-def test_outputs_have_ordinary_permissions(tmp_path):
-    r = run("demo", "--json", tmp_path / "d.json", "--plot", tmp_path / "d.png", cwd=tmp_path)
-    assert r.returncode == 0, r.stderr
+def test_outputs_have_ordinary_permissions(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = call_cli(capsys, "demo", "--json", tmp_path / "d.json", "--plot",
+                            tmp_path / "d.png")
+    assert code == 0, err
     mask = os.umask(0)
     os.umask(mask)
     for name in ("d.json", "d.png"):
