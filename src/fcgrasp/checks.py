@@ -72,7 +72,7 @@ def in_range(value, name: str, low: float, high: float, *, closed: str = "left")
 
 def integer(value, name: str, *, low: int = 1, high: int | None = None) -> int:
     """An integer in ``[low, high]``, as ``int`` (``3.0`` is not an integer here)."""
-    what = (f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]")
+    what = f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]"
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
         raise ValueError(f"{name}: expected {what}, got {value!r}")
     v = int(value)

@@ -33,7 +33,7 @@ def csv_blob(tmp_path):
 
 def _check_json(doc, input_points=None):
     assert set(doc) >= JSON_KEYS
-    assert set(doc["contour"]) == {"length", "harmonics"}
+    assert set(doc["contour"]) == {"length", "harmonics", "fit_rms", "fit_max", "fit_rms_r", "fit_max_r"}
     assert len(doc["contacts"]) == 2
     for c in doc["contacts"]:
         assert set(c) >= CONTACT_KEYS
@@ -217,13 +217,13 @@ def test_no_grasp_within_the_constraints_exits_1_naming_it(pen_npy, tmp_path, ca
     assert code == 1, err
     doc = json.loads(out.read_text())
     assert doc["force_closure"] is False
-    assert doc["status"] == "violated:max_opening"
+    assert doc["status"] == "violated" and doc["violated"] == ["max_opening"]
     assert doc["constraints"][0]["name"] == "max_opening"
 
 
 @pytest.mark.parametrize("args,needle", [
-    (["--max-opening", "0"], "max_opening: expected a positive number"),
-    (["--max-opening", "-1"], "max_opening: expected a positive number"),
+    (["--max-opening", "0"], "--max-opening: expected a positive number"),
+    (["--max-opening", "-1"], "--max-opening: expected a positive number"),
     (["--max-opening", "2", "--min-opening", "3"], "must be below max_opening"),
     (["--opening-goal", "1"], "--opening-goal: needs --max-opening"),
     (["--avoid", "0.2:1.5"], "avoid end: expected a fraction"),

@@ -96,8 +96,8 @@ def test_centroid_of_a_shifted_asymmetric_blob():
 
 
 @pytest.mark.parametrize("kwargs,match", [
-    ({"harmonics": 0}, "harmonics: expected a positive integer"),
-    ({"harmonics": 2.5}, "harmonics: expected a positive integer"),
+    ({"harmonics": 0}, "harmonics: expected an integer >= 1"),
+    ({"harmonics": 2.5}, "harmonics: expected an integer >= 1"),
     ({"harmonics": 500}, "harmonics: 500 is too many"),
     ({"tolerance": -1.0}, "tolerance: expected a positive number"),
 ])

@@ -25,14 +25,15 @@ def moving():
 
 
 def _contacts(c, length):
-    return Contacts(c.s, c.points, c.normals, c.theta, length).to_json()
+    return Contacts(c.s, c.points, c.normals, c.theta, length,
+                    getattr(c, "input_theta", None)).to_json()
 
 
 def test_static_grasp_contacts_are_the_contacts_json(static):
     assert isinstance(static, ReachResult) and isinstance(static.synchronised, ReachRun)
     doc = json.loads(json.dumps(static.to_dict()))
     assert doc["grasp"]["contacts"] == _contacts(static.grasp, static.contour.length)
-    assert all(tuple(c) == CONTACT_KEYS for c in doc["grasp"]["contacts"])
+    assert all(tuple(c)[:len(CONTACT_KEYS)] == CONTACT_KEYS for c in doc["grasp"]["contacts"])
 
 
 def test_moving_grasp_is_the_tracked_frame_json(moving):

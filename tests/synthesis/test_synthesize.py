@@ -148,7 +148,8 @@ def test_single_start_result_fields():
     d = g.to_dict()
     assert set(d) >= {"status", "force_closure", "quality", "mu", "alpha_deg", "iterations",
                       "elapsed_ms", "opening", "contour", "contacts"}
-    assert set(d["contacts"][0]) == {"s", "fraction", "point", "normal", "theta_deg"}
+    assert set(d["contacts"][0]) == {"s", "fraction", "point", "normal", "theta_deg",
+                                     "input_theta_deg"}
 
 
 def test_no_force_closure_is_an_answer():

@@ -10,7 +10,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["best_pair"]
+__all__ = ["best_pair", "seed_pairs"]
 
 
 @numba.njit(cache=True)
@@ -48,3 +48,53 @@ def best_pair(frames, min_d, max_d):
                 bi = i
                 bj = j
     return bi, bj, best
+
+
+@numba.njit(cache=True)
+def seed_pairs(frames, min_d, max_d, k, gap):
+    """Up to ``k`` good and mutually distant pairs of rows of ``frames`` (N, 5).
+
+    Pairs are ranked by ``min(cos theta1, cos theta2)`` (openings in
+    ``[min_d, max_d)``); each chosen pair suppresses every pair within ``gap``
+    samples of it in both indices (cyclically, either order), so that the seeds
+    lie in different basins. Returns ``(m, 2)`` sample indices, best first.
+    """
+    n = frames.shape[0]
+    score = np.full((n, n), -np.inf)
+    for i in range(n):
+        x1 = frames[i, 0]
+        y1 = frames[i, 1]
+        n1x = -frames[i, 3]
+        n1y = frames[i, 2]
+        for j in range(i + 1, n):
+            dx = frames[j, 0] - x1
+            dy = frames[j, 1] - y1
+            d = math.sqrt(dx * dx + dy * dy)
+            if d < min_d or d >= max_d:
+                continue
+            c1 = (n1x * dx + n1y * dy) / d
+            c2 = (frames[j, 3] * dx - frames[j, 2] * dy) / d  # -(n2 . l12)
+            score[i, j] = min(c1, c2)
+    out = np.empty((k, 2), dtype=np.int64)
+    m = 0
+    while m < k:
+        best = -np.inf
+        bi = -1
+        bj = -1
+        for i in range(n):
+            for j in range(i + 1, n):
+                if score[i, j] > best:
+                    best = score[i, j]
+                    bi = i
+                    bj = j
+        if bi < 0:
+            break
+        out[m, 0] = bi
+        out[m, 1] = bj
+        m += 1
+        for di in range(-gap, gap + 1):
+            for dj in range(-gap, gap + 1):
+                a = (bi + di) % n
+                b = (bj + dj) % n
+                score[min(a, b), max(a, b)] = -np.inf
+    return out[:m]

@@ -42,6 +42,9 @@ class Contacts:
         Force-closure errors of eq. (5)-(6), radians.
     length : float
         Perimeter ``L`` of the contour the arc lengths refer to.
+    input_theta : ndarray of shape (n,), optional
+        The errors by the input outline's own normals (radians), where the
+        contour was fitted to one (:mod:`fcgrasp.synthesis.verify`).
     """
 
     s: np.ndarray
@@ -49,11 +52,14 @@ class Contacts:
     normals: np.ndarray
     theta: np.ndarray
     length: float
+    input_theta: np.ndarray | None = None
 
     def __post_init__(self):
         for name in ("s", "points", "normals", "theta"):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
         object.__setattr__(self, "length", float(self.length))
+        if self.input_theta is not None:
+            object.__setattr__(self, "input_theta", _frozen(self.input_theta))
 
     @property
     def fractions(self) -> np.ndarray:
@@ -66,9 +72,14 @@ class Contacts:
         return float(math.hypot(*(self.points[0] - self.points[1])))
 
     def to_json(self) -> list:
-        """list of dict: ``s``, ``fraction``, ``point``, ``normal``, ``theta_deg`` per contact."""
-        return [{"s": float(self.s[i]), "fraction": float(self.s[i] / self.length),
-                 "point": [float(v) for v in self.points[i]],
-                 "normal": [float(v) for v in self.normals[i]],
-                 "theta_deg": math.degrees(float(self.theta[i]))}
-                for i in range(self.s.shape[0])]
+        """list of dict: ``s``, ``fraction``, ``point``, ``normal``, ``theta_deg`` per contact,
+        and ``input_theta_deg`` where the input outline's errors are known."""
+        out = [{"s": float(self.s[i]), "fraction": float(self.s[i] / self.length),
+                "point": [float(v) for v in self.points[i]],
+                "normal": [float(v) for v in self.normals[i]],
+                "theta_deg": math.degrees(float(self.theta[i]))}
+               for i in range(self.s.shape[0])]
+        if self.input_theta is not None:
+            for c, t in zip(out, self.input_theta):
+                c["input_theta_deg"] = math.degrees(float(t))
+        return out

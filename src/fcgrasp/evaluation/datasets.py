@@ -19,7 +19,7 @@ import numpy as np
 from ..closure.constraints import NearCenter
 from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, check_thresholds
 from ..images.pipeline import contour_from_image, read_color_image
-from ..synthesis import synthesize
+from ..synthesis import DEFAULT_STARTS, synthesize
 from .rectangles import grasp_rectangle, read_rectangles, rectangle_match
 
 __all__ = ["ImageResult", "CornellReport", "SilhouetteReport", "evaluate_cornell",
@@ -105,15 +105,19 @@ def grasp_near_center(contour, *, mu: float, max_opening=None, center: float = 0
     midpoint is within ``center * R`` of the area centroid (a hard
     :class:`~fcgrasp.closure.constraints.NearCenter`); qualities within
     ``quality_tolerance`` tie and the smaller opening wins. Without such a
-    grasp, the best one anywhere. ``center = 0`` skips the preference.
+    grasp, the best one anywhere. ``center = 0`` skips the preference. The
+    search is the :data:`~fcgrasp.synthesis.DEFAULT_STARTS` spread starts
+    without the shape's seeds: the policy (and its scores) were set on that
+    search, and a wider one finds narrower, off-centre grasps that it ranks
+    first (the README's sensitivity table).
     """
     if center > 0:
-        g = synthesize(contour, mu=mu, max_opening=max_opening,
+        g = synthesize(contour, mu=mu, max_opening=max_opening, starts=DEFAULT_STARTS,
                        constraints=[NearCenter(max_distance=center * contour.scale)],
                        quality_tolerance=quality_tolerance)
         if g.force_closure:
             return g
-    return synthesize(contour, mu=mu, max_opening=max_opening,
+    return synthesize(contour, mu=mu, max_opening=max_opening, starts=DEFAULT_STARTS,
                       quality_tolerance=quality_tolerance)
 
 

@@ -8,18 +8,32 @@ from dataclasses import dataclass
 import numpy as np
 import pyefd
 
+from .. import checks
 from .._kernels.curve import Curve
 from .fourier import DEFAULT_NODES, arc_length_table, evaluate_s, evaluate_u
+from .outline import Outline, resample
 from .polygon import clean_polygon, self_intersects
 
-__all__ = ["Contour", "CurveFrame", "HARMONICS_LADDER"]
+__all__ = ["Contour", "CurveFrame", "HARMONICS_LADDER", "LOOSE_FIT"]
 
 #: Harmonic counts tried, smallest first, when ``harmonics=None``.
 HARMONICS_LADDER = (8, 12, 16, 24, 32, 48, 64, 96, 128)
 
 #: Default fit tolerance (RMS distance of the input points from the fit),
-#: relative to the outline's radius ``R = perimeter / (2 pi)``.
+#: relative to the outline's radius ``R = perimeter / (2 pi)``: its floor.
 DEFAULT_RELATIVE_TOLERANCE = 5e-4
+#: The default tolerance is this many noise levels of the outline (when above the floor):
+#: the RMS residual of a fit that does not follow the noise is about one noise level.
+NOISE_FACTOR = 1.5
+#: A fit that deviates from its outline by more than this (times R) does not follow it
+#: (the command line says so; grasps are checked on the outline in any case).
+LOOSE_FIT = 0.05
+#: Outlines are resampled to at least this many points uniform in arc length ...
+RESAMPLE = 1024
+#: ... and at most this many.
+MAX_RESAMPLE = 8192
+#: Samples of the fit per input sample when measuring the deviation between samples.
+_DENSE = 4
 
 
 @dataclass(frozen=True)
@@ -47,6 +61,62 @@ class CurveFrame:
     normals: np.ndarray
     curvature: np.ndarray
     normal_derivative: np.ndarray
+
+
+def _fit_ladder(pts, candidates, tolerance):
+    """The first rung whose fit to ``pts`` (uniform in arc length) is within ``tolerance``
+    (RMS distance normal to the fit) and simple; else the closest simple fit.
+    Returns ``(residual, H, coef, center)``."""
+    m = pts.shape[0]
+    u_pts = np.arange(m) / m
+    cx, cy = pyefd.calculate_dc_coefficients(pts)
+    center = np.array([cx, cy])
+    # A harmonic's coefficients do not depend on how many are fitted: compute them
+    # once for the first rungs of the ladder, once more if it climbs higher.
+    pool = np.zeros((0, 4))
+
+    def coefficients(h):
+        nonlocal pool
+        if pool.shape[0] < h:
+            order = max(h, min(32, candidates[-1]) if h <= 32 else candidates[-1])
+            pool = pyefd.elliptic_fourier_descriptors(pts, order=order)
+        return pool[:h].copy()
+
+    def simple(h, coef):
+        k = 8 * max(h, 32)
+        return not self_intersects(evaluate_u(coef, center, np.arange(k) / k)[:, :2])
+
+    tried = []  # (residual, h, coef)
+    for h in candidates:
+        coef = coefficients(h)
+        f = evaluate_u(coef, center, u_pts)
+        # the residual normal to the fit: a noisy outline's arc length runs ahead of the
+        # curve's, and the along-curve drift that makes is no misfit
+        tangent = f[:, 2:4] / np.linalg.norm(f[:, 2:4], axis=1)[:, None]
+        d = pts - f[:, :2]
+        normal = d[:, 0] * tangent[:, 1] - d[:, 1] * tangent[:, 0]
+        residual = float(np.sqrt(np.mean(normal ** 2)))
+        tried.append((residual, h, coef))
+        if residual <= tolerance and simple(h, coef):
+            return residual, h, coef, center
+    for residual, h, coef in sorted(tried, key=lambda e: e[0]):
+        if simple(h, coef):  # none within tolerance: the closest fit that does not cross itself
+            return residual, h, coef, center
+    raise ValueError(f"input: every fit of {', '.join(str(e[1]) for e in tried)} harmonics "
+                     "crosses itself; give more points or other harmonics")
+
+
+def _deviation(contour, outline) -> float:
+    """The largest distance between a fitted contour and its outline, either way, between
+    samples too: fit points ``_DENSE`` times denser than the outline against its edges,
+    and the outline's vertices against the dense fit."""
+    k = max(_DENSE * outline.points.shape[0], 4096)
+    dense = contour.point(np.arange(k) * (contour.length / k))
+    to_outline = outline.nearest(dense)[0].max()
+    from scipy.spatial import cKDTree
+
+    to_fit = cKDTree(dense).query(outline.points)[0].max()
+    return float(max(to_outline, to_fit))
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -113,6 +183,9 @@ class Contour:
         self._fit_residual = fit_residual
         self._centroid = None
         self._n_input = n_input_points
+        self._outline = None
+        self._tolerance = None
+        self._fit_max = None
         self._curve = tuple(Curve(coefficients=self._coef, center=self._center,
                                   table_u=self._tab_u, table_du=self._tab_du,
                                   table_ddu=self._tab_ddu, length=self._length))
@@ -130,87 +203,66 @@ class Contour:
             closing point. The first point becomes ``s = 0``.
         harmonics : int, optional
             Number of harmonics ``H``. By default the smallest ``H`` of
-            :data:`HARMONICS_LADDER` (at most ``(N - 1) // 2``) whose fit
-            passes within ``tolerance`` (RMS) of the input points and does not
-            cross itself (if none does, the closest fit that does not cross
-            itself). The RMS residual falls with ``H`` until it reaches
-            the noise of the outline (about 0.25 px for a traced silhouette),
-            so the rule stops before the fit follows the noise; round outlines
-            stop at 8, rectangle-like ones need 24 to 64.
+            :data:`HARMONICS_LADDER` whose fit passes within ``tolerance``
+            (RMS) of the outline and does not cross itself (if none does, the
+            closest fit that does not cross itself).
         tolerance : float, optional
-            RMS fit tolerance in the input's units; default ``5e-4 R`` with
-            ``R = perimeter / (2 pi)`` of the input polygon.
+            RMS fit tolerance in the input's units; default the outline's own
+            noise level (:func:`fcgrasp.geometry.outline.noise_level`) times
+            :data:`NOISE_FACTOR`, and at least ``5e-4 R`` with
+            ``R = perimeter / (2 pi)``: a fit closer than the noise follows it.
         nodes : int, optional
             Intervals of the arc-length table.
 
         Returns
         -------
         Contour
+            With :attr:`outline` (the input polygon a grasp must hold on:
+            :mod:`fcgrasp.synthesis.verify`), :attr:`fit_residual` (RMS) and
+            :attr:`fit_max` (the largest deviation, anywhere).
 
         Raises
         ------
         ValueError
             For outlines that are not simple closed polygons of at least
             8 distinct finite points, or an invalid ``harmonics``.
+
+        Notes
+        -----
+        The outline is resampled uniformly in arc length (:data:`RESAMPLE`
+        points, or as many as it has) before fitting, so that uneven spacing
+        cannot make the fit ring between far-apart samples; the residual is
+        measured at those samples, the deviation (:attr:`fit_max`) between
+        them too. A fit that cannot follow the outline (sharp corners, a
+        jagged or spiky outline) is kept, closest first, and says so by its
+        :attr:`fit_max`: every grasp on it is checked on the outline itself
+        before it is reported.
         """
         pts = clean_polygon(xy, "xy")
+        outline = Outline(pts)
         n = pts.shape[0]
-        max_h = max(1, (n - 1) // 2)
-        seg = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1)
-        perimeter = float(seg.sum())
-        u_pts = np.concatenate(([0.0], np.cumsum(seg[:-1]))) / perimeter
+        perimeter = outline.length
+        scale = perimeter / (2.0 * math.pi)
+        m = int(min(max(n, RESAMPLE), MAX_RESAMPLE))
+        even = resample(pts, m)
+        max_h = max(1, (min(n, m) - 1) // 2)
         if tolerance is None:
-            tolerance = DEFAULT_RELATIVE_TOLERANCE * perimeter / (2.0 * math.pi)
-        elif not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance)
-                  and tolerance > 0):
-            raise ValueError(f"tolerance: expected a positive number, got {tolerance!r}")
+            tolerance = max(DEFAULT_RELATIVE_TOLERANCE * scale, NOISE_FACTOR * outline.noise)
+        else:
+            tolerance = checks.positive(tolerance, "tolerance")
         if harmonics is not None:
-            if (isinstance(harmonics, bool) or not isinstance(harmonics, (int, np.integer))
-                    or harmonics < 1):
-                raise ValueError(f"harmonics: expected a positive integer, got {harmonics!r}")
+            harmonics = checks.integer(harmonics, "harmonics")
             if harmonics > max_h:
                 raise ValueError(f"harmonics: {harmonics} is too many for {n} distinct points "
                                  f"(at most {max_h})")
-            candidates = [int(harmonics)]
+            candidates = [harmonics]
         else:
             candidates = [h for h in HARMONICS_LADDER if h <= max_h] or [max_h]
-        cx, cy = pyefd.calculate_dc_coefficients(pts)
-        center = np.array([cx, cy])
-        # A harmonic's coefficients do not depend on how many are fitted: compute
-        # them once for the first rungs of the ladder, once more if it climbs higher.
-        pool = np.zeros((0, 4))
-
-        def coefficients(h):
-            nonlocal pool
-            if pool.shape[0] < h:
-                order = max(h, min(32, candidates[-1]) if h <= 32 else candidates[-1])
-                pool = pyefd.elliptic_fourier_descriptors(pts, order=order)
-            return pool[:h].copy()
-
-        def simple(h, coef):
-            m = 8 * max(h, 32)
-            return not self_intersects(evaluate_u(coef, center, np.arange(m) / m)[:, :2])
-
-        tried = []  # (residual, h, coef)
-        chosen = None
-        for h in candidates:
-            coef = coefficients(h)
-            fit = evaluate_u(coef, center, u_pts)[:, :2]
-            residual = float(np.sqrt(np.mean(np.sum((fit - pts) ** 2, axis=1))))
-            tried.append((residual, h, coef))
-            if residual <= tolerance and simple(h, coef):
-                chosen = tried[-1]
-                break
-        if chosen is None:  # none within tolerance: the closest fit that does not cross itself
-            for entry in sorted(tried, key=lambda e: e[0]):
-                if simple(entry[1], entry[2]):
-                    chosen = entry
-                    break
-        if chosen is None:
-            raise ValueError(f"harmonics: the fit with {tried[-1][1]} harmonics intersects "
-                             "itself; give more points or other harmonics")
-        residual, h, coef = chosen
-        return cls(coef, center, nodes=nodes, fit_residual=residual, n_input_points=n)
+        residual, h, coef, center = _fit_ladder(even, candidates, tolerance)
+        contour = cls(coef, center, nodes=nodes, fit_residual=residual, n_input_points=n)
+        contour._outline = outline
+        contour._tolerance = float(tolerance)
+        return contour
 
     @classmethod
     def from_image(cls, path, *, harmonics: int | None = None) -> "Contour":
@@ -290,6 +342,25 @@ class Contour:
     def fit_residual(self) -> float | None:
         """float or None: RMS distance from the input points to the fit."""
         return self._fit_residual
+
+    @property
+    def outline(self):
+        """Outline or None: the input polygon a fitted contour must hold on
+        (:class:`fcgrasp.geometry.outline.Outline`); None for exact shapes."""
+        return self._outline
+
+    @property
+    def fit_max(self) -> float | None:
+        """float or None: the largest distance between the fit and its outline, either way,
+        between samples too (computed on first use: a few milliseconds)."""
+        if self._fit_max is None and self._outline is not None:
+            self._fit_max = _deviation(self, self._outline)
+        return self._fit_max
+
+    @property
+    def fit_tolerance(self) -> float | None:
+        """float or None: the RMS tolerance the harmonics were chosen against."""
+        return self._tolerance
 
     @property
     def n_input_points(self) -> int | None:

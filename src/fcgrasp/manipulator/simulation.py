@@ -255,8 +255,12 @@ def _synthesis(contour, mu, law, options):
     is reached, so the chosen start is run again without refinement (its
     trajectory is a prefix of the refined one). An explicit ``refine`` is kept.
     """
-    from ..synthesis import synthesize
+    from ..synthesis import DEFAULT_STARTS, synthesize
 
+    if "start" not in options and "starts" not in options:
+        # spread starts without the shape's seeds: a seed starts at a grasp already, and
+        # the reach is the motion of the fingers from where the synthesis starts them
+        options = dict(options, starts=DEFAULT_STARTS)
     best = synthesize(contour, mu=mu, law=law, **options)
     if "refine" in options or best.n_starts == 1 or not best.force_closure:
         return best

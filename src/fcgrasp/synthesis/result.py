@@ -9,7 +9,20 @@ import numpy as np
 
 from ..closure.contacts import Contacts
 
-__all__ = ["Grasp"]
+__all__ = ["Grasp", "contour_report"]
+
+
+def contour_report(contour) -> dict:
+    """The JSON form of a contour: ``length``, ``harmonics`` and, for a contour fitted to an
+    outline, ``fit_rms`` and ``fit_max`` (input units) and the same relative to ``R``
+    (``fit_rms_r``, ``fit_max_r``); ``None`` for an exact shape."""
+    out = {"length": float(contour.length), "harmonics": int(contour.harmonics),
+           "fit_rms": None, "fit_max": None, "fit_rms_r": None, "fit_max_r": None}
+    if contour.outline is not None:
+        r = contour.scale
+        out.update(fit_rms=float(contour.fit_residual), fit_max=float(contour.fit_max),
+                   fit_rms_r=float(contour.fit_residual) / r, fit_max_r=float(contour.fit_max) / r)
+    return out
 
 
 @dataclass(frozen=True)
@@ -64,6 +77,10 @@ class Grasp:
         Iterations over all starts.
     elapsed_s : float
         Wall time of the synthesis, seconds.
+    input_theta : ndarray of shape (2,), optional
+        The errors by the input outline's own normals (radians), the check a
+        grasp passes before it is reported (:mod:`fcgrasp.synthesis.verify`);
+        for an exact shape, ``theta``.
     violated : tuple of str
         Hard constraints the reported pair violates (with ``status ==
         "violated"``: the one that blocks every force-closure grasp).
@@ -99,6 +116,7 @@ class Grasp:
     constraints: tuple = ()
     hard_constraints: tuple = ()
     violated: tuple = ()
+    input_theta: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self):
         for name in ("s", "points", "normals", "theta", "start", "trajectory",
@@ -122,7 +140,7 @@ class Grasp:
     def contacts(self) -> Contacts:
         """Contacts: the two contacts as one value (its ``to_json`` is the JSON form)."""
         return Contacts(s=self.s, points=self.points, normals=self.normals, theta=self.theta,
-                        length=self.contour.length)
+                        length=self.contour.length, input_theta=self.input_theta)
 
     @property
     def opening(self) -> float:
@@ -157,8 +175,7 @@ class Grasp:
             "target_quality": float(self.target_quality),
             "elapsed_ms": 1e3 * float(self.elapsed_s),
             "opening": self.opening,
-            "contour": {"length": float(self.contour.length),
-                        "harmonics": int(self.contour.harmonics)},
+            "contour": contour_report(self.contour),
             "contacts": self.contacts.to_json(),
             "constraints": [dict(c) for c in self.constraints],
         }

@@ -15,18 +15,29 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import checks
+from .._kernels.brute import seed_pairs
+from .._kernels.curve import frames_batch
 from .._kernels.grasp import assess
 from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS, run_batch, run_pair
 from ..closure.constraints import build_constraints, constraint_terms
 from ..closure.problem import DEFAULT_TARGET_QUALITY, MIN_OPENING, STALL_STEP, Problem
 from ..geometry.contour import Contour
 from .result import Grasp
+from .verify import check_on_input
 
-__all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "check_start_fractions",
+__all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "shape_seeds",
+           "check_start_fractions",
            "DEFAULT_STARTS", "DEFAULT_TARGET_QUALITY", "MIN_OPENING", "STALL_STEP"]
 
 #: Number of spread starts when neither ``start`` nor ``starts`` is given.
 DEFAULT_STARTS = 32
+#: Several starts also run from the shape's own seeds (:func:`shape_seeds`): the best
+#: pairs of this many samples ...
+SEED_SAMPLES = 64
+#: ... at most this many of them ...
+SEED_COUNT = 16
+#: ... each at least this many samples from the others.
+SEED_GAP = 2
 #: With ``refine``, runs go on past the target quality until
 #: ``max theta <= REFINE_THETA * alpha``, or until a step fails to halve V
 #: (linear convergence: degenerate grasps, fixed-step laws).
@@ -202,6 +213,35 @@ def _start_fractions(start, starts) -> np.ndarray:
     return check_start_fractions(starts, "starts")
 
 
+def shape_seeds(contour, problem: Problem, *, samples: int = SEED_SAMPLES,
+                count: int = SEED_COUNT) -> np.ndarray:
+    """Start pairs from the shape: the best pairs of a coarse all-pairs pass.
+
+    The ``samples (samples - 1) / 2`` pairs of ``samples`` points uniform in
+    arc length are ranked by their worse friction-cone angle, within the
+    problem's opening limits; the best ``count`` that lie in different basins
+    (each suppresses the pairs within :data:`SEED_GAP` samples of it) become
+    starts, so that the control law refines the grasps a brute-force search
+    would find instead of hoping to fall into their basins.
+
+    Returns
+    -------
+    ndarray of shape (m, 2)
+        Fractions of the perimeter, ``m <= count``.
+    """
+    lo = problem.min_distance(contour)
+    hi = np.inf
+    for c in problem.hard:
+        if c.name == "max_opening":
+            hi = c.d_max
+        elif c.name == "min_opening":
+            lo = max(lo, c.d_min)
+    frac = np.arange(samples) / samples
+    frames = frames_batch(frac * contour.length, contour.curve)
+    idx = seed_pairs(frames, lo, hi, count, SEED_GAP)
+    return frac[idx]
+
+
 def _soft_cost(contour, problem, s) -> np.ndarray:
     """Sum of the soft preferences' Lyapunov functions at final states ``(B, 2)``."""
     cost = np.zeros(s.shape[0])
@@ -210,14 +250,20 @@ def _soft_cost(contour, problem, s) -> np.ndarray:
     return cost
 
 
-def _pick(contour, problem, batch, tolerance) -> int:
-    """The best grasp of a batch: quality (to ``tolerance``), then preferences, then opening."""
+def _ranked(contour, problem, batch, tolerance) -> np.ndarray:
+    """The grasps of a batch, best first: the best by quality (to ``tolerance``), then
+    preferences, then opening; then the others by quality."""
     score = np.where(batch.force_closure, batch.quality, -np.inf)
+    grasps = np.nonzero(batch.force_closure)[0]
+    if grasps.size == 0:
+        return grasps
     tied = np.nonzero(score >= score.max() - tolerance)[0]
     if problem.soft:
         cost = _soft_cost(contour, problem, batch.s[tied])
         tied = tied[cost <= cost.min() + SOFT_TOLERANCE]
-    return int(tied[np.argmin(batch.opening[tied])])
+    first = int(tied[np.argmin(batch.opening[tied])])
+    rest = grasps[np.lexsort((batch.opening[grasps], -batch.quality[grasps]))]
+    return np.concatenate([[first], rest[rest != first]]).astype(int)
 
 
 def _pick_failure(contour, problem, batch) -> int:
@@ -344,6 +390,8 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     problem = Problem.build(mu=mu, law=law, target_quality=target_quality, max_iter=max_iter,
                             constraints=cons)
     fractions = _start_fractions(start, starts)
+    if start is None and starts is None:
+        fractions = np.vstack([fractions, shape_seeds(contour, problem)])
     refine = fractions.shape[0] > 1 if refine is None else checks.boolean(refine, "refine")
     if quality_tolerance is None:
         quality_tolerance = PREFERENCE_TOLERANCE if problem.soft else QUALITY_TOLERANCE
@@ -352,9 +400,18 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
                                             closed="both")
     run = problem.refined(REFINE_THETA * problem.alpha) if refine else problem
     batch = _batch(contour, run, fractions * contour.length)
-    success = bool(batch.force_closure.any())
-    pick = (_pick(contour, problem, batch, quality_tolerance) if success
-            else _pick_failure(contour, problem, batch))
+    ranked = _ranked(contour, problem, batch, quality_tolerance)
+    on_input = None
+    if ranked.size:
+        check = check_on_input(contour, batch.s[ranked], alpha=problem.alpha,
+                               theta=batch.theta[ranked])
+        held = np.nonzero(check.holds)[0]
+        k = int(held[0]) if held.size else 0
+        pick = int(ranked[k])
+        on_input = (bool(check.holds[k]), check.theta[k], check.distance[k], check.limit,
+                    int(ranked.size))
+    else:
+        pick = _pick_failure(contour, problem, batch)
 
     # re-run the chosen start, recording its trajectory (deterministic)
     curve = contour.curve
@@ -373,11 +430,24 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         st = CONVERGED  # refined as far as it went, past the target
     status_name = STATUS_NAMES[st]
     reason = _describe(problem, status_name, theta_max, q, it)
+    if on_input is None:
+        input_theta = check_on_input(contour, s, alpha=problem.alpha, theta=theta[None]).theta[0]
+    else:
+        held, input_theta, distance, limit, n_grasps = on_input
+        if not held:
+            fc = False
+            status_name = "fails_on_input"
+            worst = int(np.argmax(input_theta))
+            why = (f"contact {worst + 1} is {distance[worst]:.3g} from the outline (limit "
+                   f"{limit:.3g})" if distance.max() > limit else
+                   f"on the outline {problem.describe_theta(float(input_theta.max()))}")
+            reason = (f"none of the {n_grasps} force-closure grasps of the fitted contour holds "
+                      f"on the input outline; the best: {why}")
     if violated:
         reason = f"{reason}; violates {', '.join(violated)}"
         if not fc:
             status_name = "violated"
-    if not fc and fractions.shape[0] > 1:
+    if not fc and fractions.shape[0] > 1 and status_name != "fails_on_input":
         counts = {name: int(np.sum(batch.status == k)) for k, name in enumerate(STATUS_NAMES)}
         parts = ", ".join(f"{v} {k}" for k, v in counts.items() if v)
         status_name, why = "no_force_closure", ""
@@ -395,4 +465,4 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         target_quality=problem.target_quality, n_starts=int(fractions.shape[0]),
         total_iterations=int(batch.iterations.sum()), elapsed_s=time.perf_counter() - t0,
         constraints=tuple(c.report(contour, s) for c in problem.constraints),
-        hard_constraints=problem.hard_names)
+        hard_constraints=problem.hard_names, input_theta=input_theta)

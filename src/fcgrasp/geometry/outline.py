@@ -1,0 +1,253 @@
+"""The input outline itself: its noise, resampling, distances and normals.
+
+A contour fitted to an outline is a model of it; a grasp is only reported if it
+holds on the outline it came from (:mod:`fcgrasp.synthesis.verify`). This
+module answers the questions that check asks of the input polygon:
+
+* how noisy it is (:func:`noise_level`: a difference-based estimator, robust to
+  corners), which sets how closely a fit may follow it;
+* the same polygon resampled uniformly in arc length (:func:`resample`), so that
+  uneven spacing cannot make a Fourier fit ring between far-apart samples;
+* the distance of any point to the polygon and the nearest point on it
+  (:meth:`Outline.nearest`);
+* the polygon's own normal at a place, from a line fitted to its vertices over
+  the noise scale (:meth:`Outline.normals`).
+
+Conventions (counter-clockwise, inward normals, ``(x, y)``): ``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+__all__ = ["Outline", "noise_level", "resample", "polygon_length", "NORMAL_TILT"]
+
+#: Candidate vertices per query of the nearest-point search.
+_NEIGHBOURS = 6
+#: Largest segment of the refined polygon the nearest-point search runs on, as a
+#: fraction of the perimeter (the search's error is at most half of it).
+_REFINE = 1.0 / 8192
+#: The local normal fit spans enough of the outline that its noise tilts the fitted
+#: line by at most about this angle (radians): half-width noise / tan(angle) ...
+NORMAL_TILT = np.radians(1.0)
+#: ... at least this many mean sample spacings ...
+_NORMAL_SPACING = 2.0
+#: ... and at most this fraction of R (the curve's own bend).
+_NORMAL_MAX = 0.25
+
+
+def polygon_length(pts: np.ndarray) -> tuple[np.ndarray, float]:
+    """Cumulative arc length at each vertex of a closed polygon ``(N, 2)``, and the perimeter."""
+    seg = np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1)
+    return np.concatenate(([0.0], np.cumsum(seg[:-1]))), float(seg.sum())
+
+
+def resample(pts: np.ndarray, m: int) -> np.ndarray:
+    """``m`` points uniform in arc length along a closed polygon, the first vertex first.
+
+    Parameters
+    ----------
+    pts : ndarray of shape (N, 2)
+    m : int
+
+    Returns
+    -------
+    ndarray of shape (m, 2)
+        Points on the polygon's edges (linear interpolation: the polygon itself).
+    """
+    cum, length = polygon_length(pts)
+    closed = np.vstack([pts, pts[:1]])
+    knots = np.concatenate([cum, [length]])
+    t = np.arange(m) * (length / m)
+    return np.column_stack([np.interp(t, knots, closed[:, 0]), np.interp(t, knots, closed[:, 1])])
+
+
+def noise_level(pts: np.ndarray) -> float:
+    """Standard deviation of the outline's noise normal to the curve, estimated from the points.
+
+    For each vertex, ``e_i`` is its signed distance from the chord of its two
+    neighbours. On a smooth curve ``e_i`` varies slowly (it is about
+    ``kappa h**2 / 2``), so its first differences ``e_{i+1} - e_i`` are noise:
+    with independent normal noise of deviation ``sigma`` they have variance
+    ``5 sigma**2``. The median absolute difference makes the estimate robust
+    to corners and to a few outliers (a difference-based variance estimator,
+    as in nonparametric regression).
+
+    Parameters
+    ----------
+    pts : ndarray of shape (N, 2)
+        A closed polygon, ``N >= 5``.
+
+    Returns
+    -------
+    float
+        ``sigma`` in the input's units (0 for a polygon whose vertices lie on
+        a smooth curve, up to its curvature's variation).
+    """
+    prev = np.roll(pts, 1, axis=0)
+    nxt = np.roll(pts, -1, axis=0)
+    chord = nxt - prev
+    norm = np.linalg.norm(chord, axis=1)
+    norm = np.where(norm > 0.0, norm, 1.0)
+    e = (chord[:, 0] * (pts[:, 1] - prev[:, 1]) - chord[:, 1] * (pts[:, 0] - prev[:, 0])) / norm
+    d = np.diff(np.concatenate([e, e[:1]]))
+    return float(1.4826 * np.median(np.abs(d)) / math.sqrt(5.0))
+
+
+class Outline:
+    """A closed counter-clockwise input polygon, with the queries a check on it needs.
+
+    Parameters
+    ----------
+    points : ndarray of shape (N, 2)
+        The cleaned, counter-clockwise input polygon
+        (:func:`fcgrasp.geometry.polygon.clean_polygon`).
+    noise : float, optional
+        Its noise level; default :func:`noise_level`.
+    """
+
+    def __init__(self, points: np.ndarray, *, noise: float | None = None):
+        pts = np.array(points, dtype=float)
+        pts.setflags(write=False)
+        self._pts = pts
+        self._cum, self._length = polygon_length(pts)
+        self._noise = noise_level(pts) if noise is None else float(noise)
+        self._tree = None
+
+    @property
+    def points(self) -> np.ndarray:
+        """ndarray of shape (N, 2): the polygon's vertices."""
+        return self._pts
+
+    @property
+    def length(self) -> float:
+        """float: the perimeter."""
+        return self._length
+
+    @property
+    def noise(self) -> float:
+        """float: the estimated noise level normal to the outline."""
+        return self._noise
+
+    @property
+    def spacing(self) -> float:
+        """float: the mean distance between consecutive vertices."""
+        return self._length / self._pts.shape[0]
+
+    def _refined(self):
+        if self._tree is None:
+            # split long edges so that a query's nearest vertex is on (or next to)
+            # the edge of its nearest point
+            pts = self._pts
+            closed = np.vstack([pts, pts[:1]])
+            seg = np.diff(closed, axis=0)
+            lens = np.linalg.norm(seg, axis=1)
+            parts = np.maximum(1, np.ceil(lens / (_REFINE * self._length)).astype(int))
+            owner = np.repeat(np.arange(pts.shape[0]), parts)
+            frac = np.concatenate([np.arange(k) / k for k in parts]) if parts.max() > 1 \
+                else np.zeros(pts.shape[0])
+            verts = pts[owner] + frac[:, None] * seg[owner]
+            arc = self._cum[owner] + frac * lens[owner]
+            self._verts, self._arc = verts, arc
+            self._tree = cKDTree(verts)
+        return self._verts, self._arc, self._tree
+
+    def nearest(self, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Nearest points of the polygon to query points.
+
+        Parameters
+        ----------
+        q : array_like of shape (M, 2)
+
+        Returns
+        -------
+        distance : ndarray of shape (M,)
+        point : ndarray of shape (M, 2)
+            The nearest point on the polygon's edges.
+        arc : ndarray of shape (M,)
+            Its arc length along the polygon from the first vertex.
+        """
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        verts, arc, tree = self._refined()
+        n = verts.shape[0]
+        k = min(_NEIGHBOURS, n)
+        _, idx = tree.query(q, k=k)
+        idx = idx.reshape(q.shape[0], k)
+        # the edges on both sides of each candidate vertex
+        a = np.concatenate([idx, (idx - 1) % n], axis=1)
+        b = (a + 1) % n
+        pa, pb = verts[a], verts[b]
+        ab = pb - pa
+        len2 = np.einsum("mki,mki->mk", ab, ab)
+        t = np.clip(np.einsum("mki,mki->mk", q[:, None, :] - pa, ab) / np.where(len2 > 0, len2, 1),
+                    0.0, 1.0)
+        foot = pa + t[..., None] * ab
+        dist = np.linalg.norm(foot - q[:, None, :], axis=2)
+        j = np.argmin(dist, axis=1)
+        rows = np.arange(q.shape[0])
+        seg_len = np.sqrt(len2[rows, j])
+        s = (arc[a[rows, j]] + t[rows, j] * seg_len) % self._length
+        return dist[rows, j], foot[rows, j], s
+
+    def window(self, contour_scale: float) -> float:
+        """float: half-width (arc length) of the local normal fit, from the noise scale:
+        ``noise / tan(NORMAL_TILT)``, at least two sample spacings, at most ``R / 4``."""
+        w = max(self._noise / math.tan(NORMAL_TILT), _NORMAL_SPACING * self.spacing)
+        return min(w, _NORMAL_MAX * contour_scale)
+
+    def _sums(self):
+        if not hasattr(self, "_prefix"):
+            pts = self._pts
+            n = pts.shape[0]
+            # vertices three times over (arc - L, arc, arc + L), so that a window never wraps
+            arc3 = np.concatenate([self._cum - self._length, self._cum, self._cum + self._length])
+            xy3 = np.vstack([pts, pts, pts])
+            x, y = xy3[:, 0] - pts[0, 0], xy3[:, 1] - pts[0, 1]  # centred: no cancellation
+            cols = np.column_stack([np.ones(3 * n), x, y, x * x, y * y, x * y])
+            self._prefix = (arc3, np.vstack([np.zeros(6), np.cumsum(cols, axis=0)]), xy3)
+        return self._prefix
+
+    def normals(self, arc, *, half_width: float) -> np.ndarray:
+        """The polygon's own inward unit normals at arc lengths ``arc``.
+
+        Each is the normal of the line fitted (total least squares) to the
+        vertices within ``half_width`` of arc length, oriented along the
+        polygon's direction there; with fewer than two such vertices, the
+        normal of the edge itself.
+
+        Parameters
+        ----------
+        arc : array_like of shape (M,)
+        half_width : float
+
+        Returns
+        -------
+        ndarray of shape (M, 2)
+        """
+        arc = np.atleast_1d(np.asarray(arc, dtype=float)) % self._length
+        arc3, prefix, xy3 = self._sums()
+        lo = np.searchsorted(arc3, arc - half_width, side="left")
+        hi = np.searchsorted(arc3, arc + half_width, side="right")
+        w = prefix[hi] - prefix[lo]
+        count = w[:, 0]
+        c = np.maximum(count, 1.0)
+        mx, my = w[:, 1] / c, w[:, 2] / c
+        sxx = w[:, 3] / c - mx * mx
+        syy = w[:, 4] / c - my * my
+        sxy = w[:, 5] / c - mx * my
+        angle = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)  # principal direction of the window
+        tangent = np.column_stack([np.cos(angle), np.sin(angle)])
+        # the edge under each query point: its direction orients the fitted line, and
+        # stands in for it where the window holds fewer than two vertices
+        k = np.searchsorted(arc3, arc, side="right") - 1
+        edge = xy3[k + 1] - xy3[k]
+        span = np.where((count >= 2)[:, None], xy3[np.maximum(hi - 1, lo)] - xy3[lo], edge)
+        flip = np.sum(tangent * span, axis=1) < 0.0
+        tangent[flip] *= -1.0
+        few = count < 2
+        tangent[few] = edge[few]
+        tangent /= np.linalg.norm(tangent, axis=1)[:, None]
+        return np.column_stack([-tangent[:, 1], tangent[:, 0]])

@@ -1,0 +1,96 @@
+"""Every reported grasp holds on the input itself, not only on its fitted model.
+
+A contour fitted to an outline (:meth:`fcgrasp.Contour.from_points`, images)
+keeps the outline (:class:`fcgrasp.geometry.outline.Outline`). Before a grasp
+on it is reported as force closure, :func:`check_on_input` checks it there:
+
+* each contact lies on the outline: its distance to the outline's edges is at
+  most :data:`CONTACT_DISTANCE` times the fit's tolerance (the noise the fit
+  was allowed not to follow);
+* each contact lies in the other's friction cone by the outline's *own*
+  normals (a line fitted to the outline's vertices around the contact, over
+  the noise scale), with the chord between the two points on the outline.
+
+A contour without an outline (an exact shape) is its own input. Conventions:
+``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["InputCheck", "check_on_input", "CONTACT_DISTANCE"]
+
+#: A contact may lie at most this many fit tolerances from the outline.
+CONTACT_DISTANCE = 3.0
+
+
+@dataclass(frozen=True)
+class InputCheck:
+    """Contact pairs checked on the input outline.
+
+    Attributes
+    ----------
+    holds : ndarray of bool, shape (B,)
+        Force closure on the outline, both contacts on it.
+    theta : ndarray of shape (B, 2)
+        The errors of eq. (5)-(6) by the outline's normals (radians); the
+        fit's own errors for a contour without an outline.
+    distance : ndarray of shape (B, 2)
+        Distance of each contact to the outline (0 without an outline).
+    limit : float
+        The largest distance allowed.
+    """
+
+    holds: np.ndarray
+    theta: np.ndarray
+    distance: np.ndarray
+    limit: float
+
+
+def _angle(u, v):
+    """Angles between unit vectors, rows of ``u`` and ``v`` (atan2: exact near 0)."""
+    cross = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    return np.arctan2(np.abs(cross), np.sum(u * v, axis=-1))
+
+
+def check_on_input(contour, s, *, alpha: float, theta=None) -> InputCheck:
+    """Check contact pairs of ``contour`` on its input outline.
+
+    Parameters
+    ----------
+    contour : Contour
+    s : array_like of shape (B, 2)
+        Arc lengths of the pairs on the contour.
+    alpha : float
+        Friction-cone half-angle, radians.
+    theta : ndarray of shape (B, 2), optional
+        The pairs' errors on the contour, returned for a contour without an
+        outline.
+
+    Returns
+    -------
+    InputCheck
+    """
+    s = np.atleast_2d(np.asarray(s, dtype=float))
+    outline = contour.outline
+    if outline is None:
+        th = np.zeros(s.shape) if theta is None else np.asarray(theta, dtype=float)
+        return InputCheck(holds=th.max(axis=1) <= alpha, theta=th, distance=np.zeros(s.shape),
+                          limit=0.0)
+    points = contour.point(s.ravel())
+    dist, foot, arc = outline.nearest(points)
+    normals = outline.normals(arc, half_width=outline.window(contour.scale))
+    foot = foot.reshape(-1, 2, 2)
+    normals = normals.reshape(-1, 2, 2)
+    chord = foot[:, 1] - foot[:, 0]
+    length = np.linalg.norm(chord, axis=1)
+    ell = chord / np.where(length > 0, length, 1.0)[:, None]
+    th = np.column_stack([_angle(normals[:, 0], ell), _angle(normals[:, 1], -ell)])
+    th[length == 0] = np.pi
+    dist = dist.reshape(-1, 2)
+    limit = CONTACT_DISTANCE * contour.fit_tolerance
+    holds = (th.max(axis=1) <= alpha) & (dist.max(axis=1) <= limit)
+    return InputCheck(holds=holds, theta=th, distance=dist, limit=float(limit))
