@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+import fcgrasp
 from fcgrasp import brute_force, synthesize
 from fcgrasp.shapes import pen
 from fcgrasp.synthesis import run_starts
@@ -136,3 +137,28 @@ def test_to_dict_reports_every_constraint():
         assert set(x) == {"name", "value", "limit", "holds"}
         assert x["holds"] is True
     assert math.isclose(d["constraints"][0]["value"], d["opening"], rel_tol=1e-9)
+
+
+@pytest.mark.parametrize("aspect", [4.0, 6.0, 10.0, 15.0, 20.0])
+def test_fig6_from_the_ends_converges_within_the_default_cap(aspect):
+    """Fig. 6's situation on pens of aspect 4 to 20, d_max from 1.2 widths to half the length:
+    the default (LM) law reaches a grasp across the width within its default cap, also where
+    the opening goal d_max / 2 is below the width (unreachable: released at the minimum of V_c)."""
+    c = pen(aspect, 1.0)
+    for d_max in (1.2, 1.7, 3.0, 0.5 * aspect):
+        for start in ((0.02, 0.52), (0.01, 0.51), (0.98, 0.48)):
+            g = synthesize(c, mu=MU, start=start, max_opening=d_max)
+            assert g.force_closure, (aspect, d_max, start, g.status, g.reason)
+            assert g.iterations <= fcgrasp.LevenbergMarquardt.default_max_iter
+            assert g.opening < d_max
+            # across the width (the pen's flat sides are 1 apart)
+            assert g.opening == pytest.approx(1.0, abs=0.05), (aspect, d_max, start)
+
+
+def test_a_stationary_constraint_error_does_not_stop_the_fixed_step_laws():
+    """From the exact ends of a pen the opening's gradient vanishes (D = 0, eq. (14));
+    the constraint phase steps in the best diagonal direction instead of stalling there."""
+    c = pen(10.0, 1.0)
+    for law in ("gradient", "tanh"):
+        g = synthesize(c, mu=MU, start=(0.0, 0.5), max_opening=3.0, law=law, max_iter=300)
+        assert g.opening < 3.0, (law, g.status, g.reason)

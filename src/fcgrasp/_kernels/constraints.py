@@ -171,7 +171,8 @@ def update(mask, ckind, cparam, cgain, s1, s2, x1, y1, t1x, t1y, k1, x2, y2, t2x
     (eq. (12)); the returned step is the constraint part of eq. (19) for the
     constraints that are on.
 
-    Returns ``(mask, any_violated, u1, u2)``.
+    Returns ``(mask, any_violated, u1, u2, V_c)`` with ``V_c = sum gain_i V_i`` over
+    the constraints that are on.
     """
     scale = curve.length / (2.0 * math.pi)
     any_violated = False
@@ -188,8 +189,8 @@ def update(mask, ckind, cparam, cgain, s1, s2, x1, y1, t1x, t1y, k1, x2, y2, t2x
         elif released:
             mask &= ~bit
         if mask & bit:
-            if law == LM:  # gradient of V_c = sum gain_i V_i
-                vsum += cgain[i] * v
+            vsum += cgain[i] * v  # V_c = sum gain_i V_i over the constraints that are on
+            if law == LM:  # its gradient
                 u1 += cgain[i] * g1
                 u2 += cgain[i] * g2
             else:  # eq. (18)-(19): tanh-normalised terms
@@ -199,11 +200,11 @@ def update(mask, ckind, cparam, cgain, s1, s2, x1, y1, t1x, t1y, k1, x2, y2, t2x
         # Gauss-Newton step to V_c = 0, reading V_c as e**2 / 2:
         # ds = -e grad e / |grad e|**2 = -2 V_c grad V_c / |grad V_c|**2
         g2sum = u1 * u1 + u2 * u2
-        if g2sum > 0.0:
+        if g2sum * scale * scale > 1e-24 * vsum * vsum:  # else no direction: a stationary V_c
             f = -2.0 * vsum / g2sum
             u1 *= f
             u2 *= f
         else:
             u1 = 0.0
             u2 = 0.0
-    return mask, any_violated, u1, u2
+    return mask, any_violated, u1, u2, vsum

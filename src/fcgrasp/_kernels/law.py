@@ -47,6 +47,8 @@ _CRITICAL = -2  # an LM step too short to take: a critical point of V, not an it
 #: near a zero of e the decrease is quadratic, so a creeping decrease means a
 #: local minimum of V with e != 0 (or a plateau of it).
 SLOW = 1e-6
+#: Halvings of a constraint step of the LM law before V_c is taken to be at its minimum.
+MAX_HALVINGS = 8
 #: Columns of a recorded trajectory row.
 TRAJECTORY_COLUMNS = 5
 
@@ -71,10 +73,10 @@ def with_fields(problem: tuple, **fields) -> tuple:
 #: A contact pair with everything the loop needs: the two frames (point, unit
 #: tangent, curvature), the signed errors and their Jacobian, the opening ``d``,
 #: the constraints' on/off bits ``mask``, whether any hard constraint is violated,
-#: and the constraint step ``(cu1, cu2)`` of eq. (19).
+#: the constraint step ``(cu1, cu2)`` of eq. (19) and ``V_c`` of the constraints on.
 State = namedtuple("State", ["s1", "s2", "x1", "y1", "t1x", "t1y", "k1", "x2", "y2", "t2x",
                              "t2y", "k2", "phi1", "phi2", "j11", "j12", "j21", "j22", "d",
-                             "mask", "violated", "cu1", "cu2"])
+                             "mask", "violated", "cu1", "cu2", "vc"])
 
 
 @numba.njit(cache=True, inline="always")
@@ -111,10 +113,10 @@ def evaluate(s1, s2, mask, curve, law, ckind, cparam, cgain, cstep):
     x2, y2, t2x, t2y, k2 = frame_at_s(s2, curve)
     phi1, phi2, j11, j12, j21, j22, d = pair_from_frames(x1, y1, t1x, t1y, k1,
                                                          x2, y2, t2x, t2y, k2)
-    mask, violated, cu1, cu2 = update(mask, ckind, cparam, cgain, s1, s2, x1, y1, t1x, t1y, k1,
-                                      x2, y2, t2x, t2y, k2, curve, law, cstep)
+    mask, violated, cu1, cu2, vc = update(mask, ckind, cparam, cgain, s1, s2, x1, y1, t1x, t1y,
+                                          k1, x2, y2, t2x, t2y, k2, curve, law, cstep)
     return State(s1, s2, x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2, phi1, phi2, j11, j12, j21,
-                 j22, d, mask, violated, cu1, cu2)
+                 j22, d, mask, violated, cu1, cu2, vc)
 
 
 @numba.njit(cache=True, inline="always")
@@ -138,38 +140,99 @@ def _record(traj, row, st):
 
 
 @numba.njit(cache=True, inline="always")
+def _release(st):
+    """The state with every constraint switched off (eq. (12)'s kappa = 0)."""
+    return State(st.s1, st.s2, st.x1, st.y1, st.t1x, st.t1y, st.k1, st.x2, st.y2, st.t2x, st.t2y,
+                 st.k2, st.phi1, st.phi2, st.j11, st.j12, st.j21, st.j22, st.d, np.int64(0),
+                 st.violated, 0.0, 0.0, 0.0)
+
+
+@numba.njit(cache=True, inline="always")
+def constraint_step(st, curve, law, ckind, cparam, cgain, params, stall_tol):
+    """One step of the constraint phase of eq. (19)-(21), for any law.
+
+    The force-closure term is off (eq. (21)). The gradient and tanh laws step
+    ``-sum gain_i * step * tanh(R grad V_i)`` (eq. (18)); the LM law takes the
+    Gauss-Newton step to ``V_c = 0``, capped at ``params[4]`` and halved until
+    ``V_c`` decreases. A constraint is released (eq. (12)) when driven back to
+    its goal -- or, where the goal cannot be reached (a goal opening below the
+    object's width), at the minimum of ``V_c``: once the step no longer lowers
+    ``V_c`` and no constraint is violated. A constraint still violated there
+    cannot be satisfied from this pair: stalled.
+
+    Returns ``(state, status)``; status ``-1`` to go on.
+    """
+    d1 = st.cu1
+    d2 = st.cu2
+    length = curve.length
+    if max(abs(d1), abs(d2)) < stall_tol:
+        # V_c is stationary (a symmetric pair, such as the two ends of a pen): its
+        # gradient gives no direction, so step the length of a constraint step in the
+        # best of the four diagonal directions
+        best = st
+        for k in range(4):
+            e1 = params[4] if k < 2 else -params[4]
+            e2 = params[4] if k % 2 == 0 else -params[4]
+            trial = evaluate(wrap(st.s1 + e1, length), wrap(st.s2 + e2, length), st.mask, curve,
+                             law, ckind, cparam, cgain, params[4])
+            if trial.vc < best.vc:
+                best = trial
+        if best.vc < st.vc:
+            return best, _GO_ON
+        return (st, STALLED) if st.violated else (_release(st), _GO_ON)
+    if law == LM:
+        norm = math.sqrt(d1 * d1 + d2 * d2)
+        if norm > params[4]:
+            d1 *= params[4] / norm
+            d2 *= params[4] / norm
+        for _ in range(MAX_HALVINGS):
+            trial = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve,
+                             law, ckind, cparam, cgain, params[4])
+            if trial.vc < st.vc:
+                return trial, _GO_ON
+            d1 *= 0.5
+            d2 *= 0.5
+        if st.violated:
+            return st, STALLED
+        return _release(st), _GO_ON
+    trial = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve, law,
+                     ckind, cparam, cgain, params[4])
+    if trial.mask != 0 and trial.vc >= st.vc and not trial.violated:
+        return _release(trial), _GO_ON  # the minimum of V_c, inside the constraints
+    return trial, _GO_ON
+
+
+@numba.njit(cache=True, inline="always")
 def fixed_step(st, v, curve, law, target, good, ckind, cparam, cgain, params, min_d, stall_tol):
     """One step of a fixed-step law, or of any law's constraint phase.
 
-    While a constraint is on, the step is the constraint part of eq. (19)
-    with the force-closure term off (eq. (21)): for the gradient and tanh laws
-    the sum of ``gain_i * step * tanh(R grad V_i)``, for LM the Gauss-Newton
-    step to ``V_c = 0`` capped at ``params[4]``. Otherwise the gradient law
-    steps ``-eta grad V`` (eq. (8)-(9)) and the tanh law
+    While a constraint is on, :func:`constraint_step`. Otherwise the gradient
+    law steps ``-eta grad V`` (eq. (8)-(9)) and the tanh law
     ``-lambda dt tanh(R grad V)`` (eq. (18)).
 
     Returns ``(state, V, status)``; status ``-1`` to go on.
     """
     if st.mask != 0:
-        d1 = st.cu1
-        d2 = st.cu2
-        if law == LM:
-            norm = math.sqrt(d1 * d1 + d2 * d2)
-            if norm > params[4]:
-                d1 *= params[4] / norm
-                d2 *= params[4] / norm
+        st, status = constraint_step(st, curve, law, ckind, cparam, cgain, params, stall_tol)
+        if status != _GO_ON:
+            return st, v, status
+        if collapsed(st.d, min_d):
+            return st, v, COLLAPSED
+        vn = _lyapunov(st)
+        if st.mask == 0 and not st.violated and _theta(st) <= good and vn > 0.5 * v:
+            return st, vn, CONVERGED
+        return st, vn, _GO_ON
+    g1 = st.j11 * st.phi1 + st.j21 * st.phi2
+    g2 = st.j12 * st.phi1 + st.j22 * st.phi2
+    if law == GRADIENT:
+        d1 = -params[0] * g1
+        d2 = -params[0] * g2
     else:
-        g1 = st.j11 * st.phi1 + st.j21 * st.phi2
-        g2 = st.j12 * st.phi1 + st.j22 * st.phi2
-        if law == GRADIENT:
-            d1 = -params[0] * g1
-            d2 = -params[0] * g2
-        else:
-            d1 = -params[0] * math.tanh(params[1] * g1)
-            d2 = -params[0] * math.tanh(params[1] * g2)
+        d1 = -params[0] * math.tanh(params[1] * g1)
+        d2 = -params[0] * math.tanh(params[1] * g2)
     length = curve.length
-    st = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve, law, ckind,
-                  cparam, cgain, params[4])
+    st = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve, law,
+                  ckind, cparam, cgain, params[4])
     if collapsed(st.d, min_d):
         return st, v, COLLAPSED
     vn = _lyapunov(st)
