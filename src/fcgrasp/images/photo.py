@@ -17,20 +17,22 @@ Two cues, each optional, combined:
   dropped, cut off from an object standing at their foot where the depth
   steps between them.
 
-Binary silhouettes (two grey levels, either polarity) go straight through
+Binary silhouettes (two grey levels, either polarity), and two-tone ones whose
+other levels are only their soft edges (the anti-aliasing of a rendered frame,
+the ringing of a compressed video), go straight through
 :func:`fcgrasp.images.silhouette.segment`.
 """
 
 from __future__ import annotations
 
-import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
 from skimage.filters import threshold_otsu
 
+from ..checks import non_negative, positive
+from .files import decode_image
 from .silhouette import segment, to_gray
 
 __all__ = ["Segmentation", "segment_photo", "table_height", "read_depth", "parse_roi",
@@ -47,6 +49,15 @@ COLOUR_THRESHOLD = 6.0
 #: separates two surfaces (an object from a wall behind it); walls and slanted
 #: faces seen from above rise by 1-4 noise levels per pixel.
 STEP_FACTOR = 3.0
+
+#: Two-tone silhouettes (:func:`_two_tone`): a pixel within this fraction of the grey
+#: range from the darkest or the brightest level is at that level ...
+TWO_TONE_BAND = 0.1
+#: ... the others are edges, with both levels within this many pixels (an 8 x 8 block
+#: of a compressed video rings about half a block) ...
+TWO_TONE_REACH = 4
+#: ... and at most this fraction of the image is edges.
+TWO_TONE_EDGES = 0.1
 
 #: Smallest object accepted, as a fraction of the image (or ROI) area.
 MIN_OBJECT_FRACTION = 2e-4
@@ -100,17 +111,7 @@ def read_depth(path, shape) -> np.ndarray:
     ValueError
         If it cannot be read, is not 2-D, or its size differs from the photo's.
     """
-    import imageio.v3 as iio
-    import os
-
-    path = os.fspath(path)
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read()
-        depth = np.asarray(iio.imread(data, index=0, extension=os.path.splitext(path)[1] or None),
-                           dtype=float)
-    except Exception:  # any decoder failure: the file is not an image we can read
-        raise ValueError(f"depth: cannot read {path!r}: damaged, or not an image file") from None
+    depth = np.asarray(decode_image(path, name="depth"), dtype=float)
     if depth.ndim == 3 and depth.shape[2] == 1:
         depth = depth[..., 0]
     if depth.ndim != 2:
@@ -296,6 +297,31 @@ def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
     return obj - surface.astype(obj.dtype), mad
 
 
+def _two_tone(gray: np.ndarray, lo: float, hi: float) -> bool:
+    """A silhouette with soft edges: two grey levels and, between them, only their edges.
+
+    Every pixel is within :data:`TWO_TONE_BAND` of the range from the darkest or
+    the brightest level, except pixels that have both levels within
+    :data:`TWO_TONE_REACH` pixels: the anti-aliased edge of a rendered frame, the
+    ringing of a compressed one. A photo fails at once: its paper's shading,
+    texture and noise are neither level, far from any edge.
+    """
+    if not hi > lo:
+        return False
+    band = TWO_TONE_BAND * (float(hi) - float(lo))
+    low = gray <= lo + band
+    high = gray >= hi - band
+    between = ~(low | high)
+    if between.mean() > TWO_TONE_EDGES:
+        return False
+    if not between.any():
+        return True
+    size = 2 * TWO_TONE_REACH + 1
+    near_low = ndimage.maximum_filter(low.view(np.uint8), size=size)
+    near_high = ndimage.maximum_filter(high.view(np.uint8), size=size)
+    return not np.any(between & ~(near_low.view(bool) & near_high.view(bool)))
+
+
 def _otsu(values: np.ndarray, nbins: int = 256) -> float:
     """Otsu's threshold of ``values`` over ``nbins`` bins spanning their range.
 
@@ -325,11 +351,8 @@ def _components(mask: np.ndarray, min_size: int):
 
 def check_thresholds(*, height_threshold=HEIGHT_THRESHOLD, colour_threshold=COLOUR_THRESHOLD):
     """Raise ``ValueError`` naming the threshold that is not a positive finite number."""
-    for name, value in (("height_threshold", height_threshold),
-                        ("colour_threshold", colour_threshold)):
-        if (isinstance(value, bool) or not isinstance(value, numbers.Real)
-                or not (math.isfinite(value) and value > 0)):
-            raise ValueError(f"{name}: expected a positive number, got {value!r}")
+    positive(height_threshold, "height_threshold")
+    positive(colour_threshold, "colour_threshold")
 
 
 def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIGHT_THRESHOLD,
@@ -363,9 +386,7 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
         If no object is found, or the whole image (region) is one object.
     """
     check_thresholds(height_threshold=height_threshold, colour_threshold=colour_threshold)
-    if (isinstance(colour_floor, bool) or not isinstance(colour_floor, numbers.Real)
-            or not (math.isfinite(colour_floor) and colour_floor >= 0)):
-        raise ValueError(f"colour_floor: expected a number >= 0, got {colour_floor!r}")
+    non_negative(colour_floor, "colour_floor")
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype == np.uint8:
         # only to tell binary images: the channels' sum (exact in 16 bits)
@@ -385,6 +406,11 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
     binary = not np.any((sub_gray != lo) & (sub_gray != hi))
     if depth is None and binary:
         mask = segment(sub_gray)
+        method = "silhouette"
+    elif depth is None and _two_tone(sub_gray, lo, hi):
+        # a silhouette with soft edges (a rendered or compressed frame): Otsu's threshold
+        # on the luminance, as for a binary one
+        mask = segment(to_gray(img, "image")[rs, cs])
         method = "silhouette"
     else:
         masks = []

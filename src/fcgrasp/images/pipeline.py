@@ -1,16 +1,21 @@
-"""From an image file (photo or silhouette) to a :class:`~fcgrasp.Contour`."""
+"""From an image (photo or silhouette) to a :class:`~fcgrasp.Contour`: the one pipeline.
+
+Every caller -- ``fcgrasp synth`` and ``eval``, every frame of ``fcgrasp
+track``, the API -- goes through :func:`contour_from_array`, so a picture
+gives the same object and the same contour whichever command reads it.
+"""
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
 import numpy as np
 import pyefd
 
 from ..geometry.contour import Contour
-from ..geometry.fourier import evaluate_u
+from ..geometry.fourier import DEFAULT_NODES, evaluate_u
 from ..geometry.polygon import clean_polygon
+from .files import read_color_image
 from .photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, Segmentation, read_depth, segment_photo
 from .silhouette import PIXEL_TOLERANCE, outline_from_mask
 
@@ -47,31 +52,6 @@ class ImageContour:
     mask: np.ndarray
 
 
-def read_color_image(path) -> np.ndarray:
-    """Read an image file as an array (gray ``(rows, cols)`` or colour ``(rows, cols, 3|4)``).
-
-    Raises
-    ------
-    ValueError
-        If the file is missing or cannot be decoded.
-    """
-    import imageio.v3 as iio
-
-    path = os.fspath(path)
-    try:
-        with open(path, "rb") as fh:  # imageio leaks the handle when decoding fails
-            data = fh.read()
-    except OSError as exc:
-        raise ValueError(f"input: cannot read image {path!r} ({exc.strerror})") from None
-    try:
-        img = np.asarray(iio.imread(data, index=0, extension=os.path.splitext(path)[1] or None))
-    except Exception:  # any decoder failure: the file is not an image we can read
-        raise ValueError(f"input: cannot read image {path!r}: damaged, or not an image file") from None
-    if img.ndim not in (2, 3) or min(img.shape[:2]) < 3:
-        raise ValueError(f"input: expected a 2-D image, got shape {img.shape}")
-    return img
-
-
 def noise_tolerance(points: np.ndarray, *, floor: float = PIXEL_TOLERANCE) -> float:
     """RMS fit tolerance for a traced outline: its noise level, at least ``floor`` pixels.
 
@@ -93,7 +73,8 @@ def noise_tolerance(points: np.ndarray, *, floor: float = PIXEL_TOLERANCE) -> fl
 
 def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = None,
                        height_threshold: float = HEIGHT_THRESHOLD,
-                       colour_threshold: float = COLOUR_THRESHOLD) -> ImageContour:
+                       colour_threshold: float = COLOUR_THRESHOLD,
+                       nodes: int = DEFAULT_NODES) -> ImageContour:
     """Segment the largest object of an image array and fit its contour.
 
     Parameters
@@ -107,6 +88,10 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
     height_threshold, colour_threshold : float
         The segmentation's thresholds, in noise levels (see
         :func:`~fcgrasp.images.photo.segment_photo`).
+    nodes : int
+        Intervals of the contour's arc-length table
+        (:meth:`~fcgrasp.Contour.from_points`); they do not change its
+        coefficients.
 
     Returns
     -------
@@ -117,7 +102,8 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
                                       colour_threshold=colour_threshold)
     outline = outline_from_mask(seg.mask)
     tol = noise_tolerance(outline.points) if harmonics is None else PIXEL_TOLERANCE
-    contour = Contour.from_points(outline.points, harmonics=harmonics, tolerance=tol)
+    contour = Contour.from_points(outline.points, harmonics=harmonics, tolerance=tol,
+                                  nodes=nodes)
     return ImageContour(contour=contour, outline=outline.points, n_objects=seg.n_objects,
                         method=seg.method, tolerance=tol, image_shape=tuple(seg.mask.shape),
                         mask=seg.mask)

@@ -13,11 +13,10 @@ from scipy import ndimage
 from skimage import measure
 from skimage.filters import threshold_otsu
 
+from .files import IMAGE_SUFFIXES, read_color_image
+
 __all__ = ["Outline", "read_image", "to_gray", "segment", "outline_from_mask",
            "outline_from_array", "outline_from_image", "IMAGE_SUFFIXES"]
-
-#: File suffixes read as images.
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".tif", ".tiff", ".bmp")
 
 #: RMS fit tolerance for traced outlines, pixels: marching squares on a
 #: binary mask deviates from the true edge by about 0.25 px RMS (the
@@ -64,11 +63,10 @@ def read_image(path) -> np.ndarray:
     Raises
     ------
     ValueError
-        If the file cannot be read as an image.
+        If the file cannot be read as an image
+        (:func:`~fcgrasp.images.files.read_color_image`).
     """
-    from .pipeline import read_color_image
-
-    return to_gray(read_color_image(path), "input")
+    return to_gray(read_color_image(path), "path")
 
 
 def to_gray(image, name: str = "image") -> np.ndarray:
