@@ -9,11 +9,12 @@ the other's friction cone. Conventions: ``docs/conventions.md``.
 from .closure import GradientLaw, LevenbergMarquardt, TanhLaw, contact_errors, quality
 from . import shapes
 from .geometry import Contour
+from .images import contour_from_image
 from .synthesis import Grasp, brute_force, synthesize
 from .tracking import TrackFrame, Tracker, track
 
 __version__ = "0.1.0"
 
-__all__ = ["Contour", "Grasp", "synthesize", "brute_force", "shapes", "contact_errors",
-           "quality", "GradientLaw", "LevenbergMarquardt", "TanhLaw", "Tracker", "TrackFrame",
-           "track", "__version__"]
+__all__ = ["Contour", "contour_from_image", "Grasp", "synthesize", "brute_force", "shapes",
+           "contact_errors", "quality", "GradientLaw", "LevenbergMarquardt", "TanhLaw", "Tracker",
+           "TrackFrame", "track", "__version__"]

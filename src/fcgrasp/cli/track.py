@@ -1,8 +1,9 @@
 """``fcgrasp track``: keep a force-closure grasp through a video or a sequence of frames.
 
-Each frame goes through the image pipeline (outline, EFD contour) and then the
-tracker (:mod:`fcgrasp.tracking`): the contacts are carried to the new outline
-by their place in the image and the control law runs a few iterations.
+Each frame goes through the image pipeline of ``fcgrasp synth`` (segmentation,
+outline, EFD contour: :mod:`fcgrasp.images.pipeline`) and then the tracker
+(:mod:`fcgrasp.tracking`): the contacts are carried to the new outline by their
+place in the image and the control law runs a few iterations.
 
 Exit codes: 0 every frame ended with a grasp; 1 the run was fine but some frame
 did not (a bad frame, or force closure lost and not recovered; the outputs are
@@ -143,9 +144,19 @@ class _Stats:
         return "\n".join(lines)
 
 
+def _input_error(exc: ValueError) -> UsageError:
+    """The library names the input ``source`` (:func:`fcgrasp.io.frames.open_frames`); here it
+    is INPUT."""
+    msg = str(exc)
+    return UsageError("INPUT: " + msg[len("source: "):] if msg.startswith("source: ") else msg)
+
+
 def run(args) -> int:
-    from ..tracking.video import (OUTPUT_VIDEO_SUFFIXES, Progress, VideoWriter, draw_overlay,
-                                  open_frames, track_frames)
+    from ..images.tracking import track_frames
+    from ..io.frames import open_frames
+    from ..io.progress import Progress
+    from ..io.video import OUTPUT_VIDEO_SUFFIXES, VideoWriter
+    from ..plots.raster import draw_overlay
     from .synth import constraints_from_args
 
     check_output(args.jsonl, "--jsonl")
@@ -162,11 +173,15 @@ def run(args) -> int:
                "recover": not args.no_recover, "constraints": constraints_from_args(args)}
     if args.plot:
         options["history"] = None
-    source = open_frames(args.input)
+    try:
+        source = open_frames(args.input)
+    except ValueError as exc:
+        raise _input_error(exc) from None
     fps = args.fps or source.fps or 10.0
     stats = _Stats()
     frames = []
-    progress = Progress(source.count, enabled=_show_progress(args.progress, source.count))
+    progress = Progress(source.count, enabled=_show_progress(args.progress, source.count),
+                        label="track", unit="frames")
     t0 = time.perf_counter()
     with contextlib.ExitStack() as stack:
         out = stack.enter_context(_jsonl(args.jsonl))
@@ -184,6 +199,8 @@ def run(args) -> int:
                 if args.plot and result.ok:
                     frames.append(result.track)
                 progress.update()
+        except ValueError as exc:
+            raise _input_error(exc) from None
         finally:
             progress.close()
         if stats.frames and stats.bad == stats.frames:

@@ -10,15 +10,16 @@ from __future__ import annotations
 
 import glob
 import os
-import sys
 import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from ..closure.constraints import NearCenter
+from ..images.files import read_color_image
 from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, check_thresholds
-from ..images.pipeline import contour_from_image, read_color_image
+from ..images.pipeline import contour_from_image
+from ..io.progress import Progress
 from ..synthesis import synthesize
 from .rectangles import grasp_rectangle, read_rectangles, rectangle_match
 
@@ -117,31 +118,6 @@ def grasp_near_center(contour, *, mu: float, max_opening=None, center: float = 0
                       quality_tolerance=quality_tolerance)
 
 
-class _Progress:
-    """A one-line progress bar on standard error (only on a terminal)."""
-
-    def __init__(self, total: int, label: str, enabled: bool | None = None):
-        self.total = total
-        self.label = label
-        self.enabled = sys.stderr.isatty() if enabled is None else enabled
-        self.t0 = time.perf_counter()
-
-    def update(self, k: int, name: str) -> None:
-        if not self.enabled:
-            return
-        width = 30
-        done = int(width * k / max(self.total, 1))
-        rate = k / max(time.perf_counter() - self.t0, 1e-9)
-        sys.stderr.write(f"\r{self.label} [{'#' * done}{'.' * (width - done)}] {k}/{self.total} "
-                         f"{rate:.1f}/s {name:24s}")
-        sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
-
-
 def _write_figure(figures, name, path, grasp, traced, title, *, labels=None, rectangle=None):
     if figures is None or grasp is None:
         return
@@ -203,11 +179,11 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
     files = _check_folder(folder, "pcd*r.png", "Cornell photos")
     if figures is not None:
         os.makedirs(figures, exist_ok=True)
-    bar = _Progress(len(files), "cornell", progress)
+    bar = Progress(len(files), label="cornell", unit="photos", enabled=progress)
     results = []
-    for k, path in enumerate(files):
+    for path in files:
         name = os.path.basename(path)[:-5]
-        bar.update(k, name)
+        bar.update(note=name)
         labels_path = path[:-5] + "cpos.txt"
         t0 = time.perf_counter()
         try:
@@ -237,7 +213,6 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
         _write_figure(figures, name, path, g, traced,
                       f"{name}: {'correct' if ok else 'wrong'}, IoU {iou:.2f}, "
                       f"angle {ang:.0f} deg, m = {g.quality:.2f}", labels=labels, rectangle=rect)
-    bar.update(len(files), "")
     bar.close()
     times = np.array([r.elapsed_ms for r in results if r.error is None] or [np.nan])
     return CornellReport(
@@ -265,11 +240,11 @@ def evaluate_silhouettes(folder, *, mu: float = 0.364, figures=None,
         raise ValueError(f"DIR: no silhouettes (gif/png/bmp/tif) in {os.fspath(folder)!r}")
     if figures is not None:
         os.makedirs(figures, exist_ok=True)
-    bar = _Progress(len(files), "silhouettes", progress)
+    bar = Progress(len(files), label="silhouettes", unit="images", enabled=progress)
     results = []
-    for k, path in enumerate(files):
+    for path in files:
         name = os.path.splitext(os.path.basename(path))[0]
-        bar.update(k, name)
+        bar.update(note=name)
         t0 = time.perf_counter()
         try:
             traced = contour_from_image(path)
@@ -285,7 +260,6 @@ def evaluate_silhouettes(folder, *, mu: float = 0.364, figures=None,
             segmentation=traced.method, elapsed_ms=(time.perf_counter() - t0) * 1e3,
             error=None if g.force_closure else g.reason))
         _write_figure(figures, name, path, g, traced, None)
-    bar.update(len(files), "")
     bar.close()
     times = np.array([r.elapsed_ms for r in results if r.status != "error"] or [np.nan])
     return SilhouetteReport(

@@ -60,8 +60,8 @@ class Contour:
     The curve is a finite Fourier series (elliptic Fourier descriptors) in a
     parameter ``u`` of period 1, re-parametrised by true arc length ``s`` in
     ``[0, L)`` through a table (see :mod:`fcgrasp.geometry.fourier`). Build it
-    with :meth:`from_points`, :meth:`from_image` or the exact shapes of
-    :mod:`fcgrasp.shapes`; the constructor takes Fourier coefficients.
+    with :meth:`from_points`, :func:`fcgrasp.images.contour_from_image` or the exact
+    shapes of :mod:`fcgrasp.shapes`; the constructor takes Fourier coefficients.
 
     Parameters
     ----------
@@ -209,29 +209,6 @@ class Contour:
                              "itself; give more points or other harmonics")
         residual, h, coef = chosen
         return cls(coef, center, nodes=nodes, fit_residual=residual, n_input_points=n)
-
-    @classmethod
-    def from_image(cls, path, *, harmonics: int | None = None) -> "Contour":
-        """Fit a contour to the outline of the largest object in an image.
-
-        Parameters
-        ----------
-        path : str or path-like
-            A binary silhouette or a photo of an object on a plain background
-            (see :func:`fcgrasp.images.pipeline.contour_from_image` for depth
-            and a region of interest).
-        harmonics : int, optional
-            As in :meth:`from_points`; by default chosen against the traced
-            outline's noise.
-
-        Returns
-        -------
-        Contour
-            In pixel coordinates, ``x`` = column and ``y`` = row.
-        """
-        from ..images.pipeline import contour_from_image
-
-        return contour_from_image(path, harmonics=harmonics).contour
 
     # ------------------------------------------------------------- properties
     @property

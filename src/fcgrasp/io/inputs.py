@@ -7,7 +7,8 @@ import os
 import numpy as np
 
 from ..geometry.contour import Contour
-from ..images.silhouette import IMAGE_SUFFIXES
+from ..images.files import IMAGE_SUFFIXES
+from ..images.pipeline import contour_from_image
 
 __all__ = ["CONTOUR_SUFFIXES", "read_points", "load_contour", "load_input"]
 
@@ -41,7 +42,8 @@ def read_points(path) -> np.ndarray:
         try:
             arr = np.load(path, allow_pickle=False)
         except Exception as exc:
-            raise ValueError(f"input: cannot read {path!r} as .npy ({type(exc).__name__})") from None
+            raise ValueError(f"input: cannot read {path!r} as .npy "
+                             f"({type(exc).__name__})") from None
         return np.asarray(arr)
     if suffix not in (".csv", ".txt"):
         raise ValueError(f"input: unsupported file type {suffix!r}, expected one of "
@@ -88,7 +90,7 @@ def load_contour(path, *, harmonics: int | None = None) -> Contour:
     if suffix in IMAGE_SUFFIXES:
         if not os.path.isfile(path):
             raise ValueError(f"input: no such file {path!r}")
-        return Contour.from_image(path, harmonics=harmonics)
+        return contour_from_image(path, harmonics=harmonics).contour
     points = read_points(path)
     try:
         return Contour.from_points(points, harmonics=harmonics)
@@ -118,8 +120,6 @@ def load_input(path, *, harmonics: int | None = None, depth=None, roi=None,
     traced : ImageContour or None
         For an image: the outline, objects found, segmentation cue, mask.
     """
-    from ..images.pipeline import contour_from_image
-
     path = os.fspath(path)
     suffix = os.path.splitext(path)[1].lower()
     if suffix in IMAGE_SUFFIXES:

@@ -8,9 +8,9 @@ RGB arrays, and :func:`save_animation` writes them whole as GIF or MP4.
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
+
+from ..io.video import OUTPUT_VIDEO_SUFFIXES, VideoWriter
 
 __all__ = ["plot_robot", "plot_scene", "plot_tracking_errors", "plot_lyapunov", "plot_reach",
            "render_frames", "save_animation", "ANIMATION_SUFFIXES"]
@@ -18,8 +18,8 @@ __all__ = ["plot_robot", "plot_scene", "plot_tracking_errors", "plot_lyapunov", 
 _COLORS = ("#1f77b4", "#d62728")  # contact 1, contact 2 (as plots.synthesis)
 _ARM = "#555555"
 _FINGER = "#2ca02c"
-#: File suffixes :func:`save_animation` writes.
-ANIMATION_SUFFIXES = (".gif", ".mp4")
+#: File suffixes :func:`save_animation` writes: those of :class:`fcgrasp.io.video.VideoWriter`.
+ANIMATION_SUFFIXES = OUTPUT_VIDEO_SUFFIXES
 
 
 def _axes(ax):
@@ -319,6 +319,9 @@ def save_animation(result, path, *, scheme: str = "synchronised", fps: int = 25,
                    size=(640, 480), max_frames: int = 400) -> int:
     """Write the reach as an animated GIF or an MP4 video, whole (temporary file, then rename).
 
+    The frames go through :class:`fcgrasp.io.video.VideoWriter`, the writer of
+    ``fcgrasp track --video``.
+
     Parameters
     ----------
     result : ReachResult
@@ -332,28 +335,9 @@ def save_animation(result, path, *, scheme: str = "synchronised", fps: int = 25,
     int
         Number of frames written.
     """
-    import imageio.v2 as imageio
-
-    from ..io.atomic import atomic_path
-
-    path = os.fspath(path)
-    suffix = os.path.splitext(path)[1].lower()
-    if suffix not in ANIMATION_SUFFIXES:
-        raise ValueError(f"animation: unsupported file type {suffix!r}, expected one of "
-                         f"{', '.join(ANIMATION_SUFFIXES)}")
+    writer = VideoWriter(path, fps=fps, quality=7)  # checks the file type first
     frames = render_frames(result, scheme=scheme, fps=fps, size=size, max_frames=max_frames)
-    count = 0
-    with atomic_path(path, suffix=suffix) as tmp:
-        if suffix == ".gif":
-            writer = imageio.get_writer(tmp, format="GIF", mode="I",
-                                        duration=1000.0 / fps, loop=0)
-        else:
-            writer = imageio.get_writer(tmp, format="FFMPEG", mode="I", fps=fps,
-                                        macro_block_size=1, quality=7)
-        try:
-            for frame in frames:
-                writer.append_data(frame)
-                count += 1
-        finally:
-            writer.close()
-    return count
+    with writer:
+        for frame in frames:
+            writer.write(frame)
+    return writer.frames

@@ -1,0 +1,281 @@
+"""Frames in: a video file, a folder of images or a glob, as one sequence of arrays.
+
+:func:`open_frames` opens the input and checks what can be checked before any
+work: that there are frames, that a video can be read, that every frame has
+the same size. Iterating the :class:`FrameSource` decodes the frames: videos
+through imageio's ffmpeg plugin (an animated GIF through pillow), image files
+through :func:`fcgrasp.images.files.decode_image`, the decoder of every image
+fcgrasp reads. Arrays keep the image's ``(row, col)`` layout.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import glob
+import math
+import os
+import re
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..images.files import IMAGE_SUFFIXES, ImageReadError, read_color_image
+
+__all__ = ["VIDEO_SUFFIXES", "FrameSource", "open_frames"]
+
+#: Suffixes read as videos through ffmpeg.
+VIDEO_SUFFIXES = (".mp4", ".m4v", ".mov", ".avi", ".mkv", ".webm", ".mpg", ".mpeg", ".wmv",
+                  ".flv", ".ogv")
+
+_GLOB_CHARS = re.compile(r"[*?\[]")
+
+
+def _natural_key(path: str):
+    """Sort ``frame2.png`` before ``frame10.png``."""
+    return [int(t) if t.isdigit() else t.lower() for t in re.split(r"(\d+)", path)]
+
+
+def _first_line(exc: Exception) -> str:
+    """``Type: first sentence`` of an exception's message, at most 160 characters.
+
+    For the messages of third-party decoders, which can run over many lines.
+    """
+    text = str(exc).strip().splitlines()
+    if not text:
+        return type(exc).__name__
+    line = text[0].split(". ")[0].rstrip(".")
+    if len(line) > 160:
+        line = line[:157] + "..."
+    return f"{type(exc).__name__}: {line}"
+
+
+@dataclass(frozen=True)
+class FrameSource:
+    """A sequence of frames: a video, or image files in order.
+
+    Attributes
+    ----------
+    name : str
+        The input as given.
+    kind : str
+        ``"video"`` (one file of several frames) or ``"images"``.
+    paths : tuple of str
+        The image files, in order (``kind == "images"``), or the video file.
+    count : int or None
+        Number of frames, if known (for a video: estimated from its duration).
+    fps : float or None
+        Frame rate of a video (of a GIF: from its first frame's duration).
+    shape : tuple of int or None
+        ``(rows, cols)`` of every frame, when known before reading.
+    """
+
+    name: str
+    kind: str
+    paths: tuple
+    count: int | None = None
+    fps: float | None = None
+    shape: tuple | None = None
+
+    def __iter__(self):
+        """Yield ``(index, image, error)``: an image array and ``None``, or ``None`` and a message.
+
+        Raises
+        ------
+        ValueError
+            When a video cannot be read on, or a frame's size differs from
+            the first frame's.
+        """
+        shape = self.shape
+        for index, image, error in (self._video() if self.kind == "video" else self._images()):
+            if image is not None:
+                if shape is None:
+                    shape = image.shape[:2]
+                elif image.shape[:2] != shape:
+                    raise ValueError(f"source: frames of changing size: frame {index} is "
+                                     f"{image.shape[1]}x{image.shape[0]}, the first is "
+                                     f"{shape[1]}x{shape[0]} (width x height)")
+            yield index, image, error
+
+    def _images(self):
+        for index, path in enumerate(self.paths):
+            try:
+                image = read_color_image(path)
+            except ImageReadError as exc:
+                yield index, None, f"cannot read {os.path.basename(path)}: {exc.reason}"
+                continue
+            except ValueError as exc:  # not a 2-D image
+                yield index, None, f"cannot use {os.path.basename(path)} ({exc})"
+                continue
+            yield index, image, None
+
+    def _video(self):
+        path = self.paths[0]
+        if path.lower().endswith(".gif"):
+            import imageio.v3 as iio
+
+            reader = None
+            frames = iio.imiter(path)
+        else:
+            reader = _open_video(path)
+            frames = iter(reader)
+        index = -1
+        try:
+            while True:
+                try:
+                    with _quiet_pipes(collect=False):  # ffmpeg exits at the end
+                        image = next(frames)
+                except StopIteration:
+                    break
+                except Exception as exc:
+                    raise ValueError(f"source: cannot read frame {index + 1} of {self.name!r} "
+                                     f"({_first_line(exc)})") from None
+                index += 1
+                yield index, np.asarray(image), None
+        finally:
+            close = getattr(frames, "close", None)
+            if close is not None:
+                close()
+            if reader is not None:
+                with _quiet_pipes():
+                    reader.close()
+        if index < 0:
+            raise ValueError(f"source: no frames in {self.name!r}")
+
+
+def _open_video(path):
+    import imageio.v2 as iio2
+
+    with _quiet_pipes():
+        try:
+            return iio2.get_reader(path, format="FFMPEG")
+        except Exception as exc:
+            message = f"source: cannot read video {path!r} ({_first_line(exc)})"
+    raise ValueError(message)
+
+
+@contextlib.contextmanager
+def _quiet_pipes(*, collect: bool = True):
+    """Collect the pipes of a finished ffmpeg without a ``ResourceWarning``.
+
+    imageio-ffmpeg (0.4 to 0.8 at least) closes the pipes of an ffmpeg that is
+    still running, not those of one that has already exited (at the end of a
+    video, or on a broken file); they are closed when the reader is collected,
+    which happens here.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResourceWarning)
+        try:
+            yield
+        finally:
+            if collect:
+                gc.collect()
+
+
+def _image_files(paths) -> list:
+    return sorted((p for p in paths if os.path.isfile(p)
+                   and os.path.splitext(p)[1].lower() in IMAGE_SUFFIXES), key=_natural_key)
+
+
+def _common_shape(paths, name) -> tuple | None:
+    """The size of every readable image of ``paths`` from the headers; error if they differ."""
+    from PIL import Image
+
+    first = None
+    for path in paths:
+        try:
+            with Image.open(path) as im:
+                size = im.size
+        except Exception:  # an unreadable frame is reported when it is reached
+            continue
+        if first is None:
+            first = (path, size)
+        elif size != first[1]:
+            raise ValueError(f"source: frames of changing size in {name!r}: "
+                             f"{os.path.basename(first[0])} is {first[1][0]}x{first[1][1]}, "
+                             f"{os.path.basename(path)} is {size[0]}x{size[1]} (width x height)")
+    return None if first is None else (first[1][1], first[1][0])
+
+
+def _gif_source(name: str) -> FrameSource:
+    import imageio.v3 as iio
+
+    try:
+        props = iio.improps(name)
+    except Exception as exc:
+        raise ValueError(f"source: cannot read {name!r} ({_first_line(exc)})") from None
+    count = props.n_images if props.is_batch else 1
+    try:
+        duration = float(iio.immeta(name, index=0).get("duration") or 0.0)  # ms
+    except Exception:
+        duration = 0.0
+    return FrameSource(name, "video", (name,), count,
+                       fps=1000.0 / duration if duration > 0 else None,
+                       shape=tuple(props.shape[1:3] if props.is_batch else props.shape[:2]))
+
+
+def _video_source(name: str) -> FrameSource:
+    reader = _open_video(name)
+    try:
+        meta = reader.get_meta_data()
+    finally:
+        with _quiet_pipes():
+            reader.close()
+    fps = meta.get("fps")
+    duration = meta.get("duration")
+    count = meta.get("nframes")
+    if not isinstance(count, int):
+        count = (int(round(fps * duration)) if fps and duration
+                 and math.isfinite(fps * duration) else None)
+    size = meta.get("size")
+    return FrameSource(name, "video", (name,), count, fps=float(fps) if fps else None,
+                       shape=None if size is None else (int(size[1]), int(size[0])))
+
+
+def open_frames(source) -> FrameSource:
+    """Open a video file, a folder of frames or a glob of image files.
+
+    Parameters
+    ----------
+    source : str or path-like
+        A video (``.mp4``, ``.avi``, ``.mov``, ... through ffmpeg; an animated
+        ``.gif``), a single image, a folder (its image files in natural order:
+        ``2.png`` before ``10.png``) or a glob pattern such as ``"frames/*.png"``.
+
+    Returns
+    -------
+    FrameSource
+
+    Raises
+    ------
+    ValueError
+        No such file or folder, a folder or glob without images, an unreadable
+        video, or images of different sizes.
+    """
+    name = os.fspath(source)
+    if os.path.isdir(name):
+        paths = _image_files(os.path.join(name, p) for p in os.listdir(name))
+        if not paths:
+            raise ValueError(f"source: no images ({', '.join(s[1:] for s in IMAGE_SUFFIXES)}) "
+                             f"in the folder {name!r}")
+        return FrameSource(name, "images", tuple(paths), len(paths),
+                           shape=_common_shape(paths, name))
+    if os.path.isfile(name):
+        suffix = os.path.splitext(name)[1].lower()
+        if suffix == ".gif":
+            return _gif_source(name)
+        if suffix in VIDEO_SUFFIXES:
+            return _video_source(name)
+        if suffix in IMAGE_SUFFIXES:
+            return FrameSource(name, "images", (name,), 1)
+        raise ValueError(f"source: unsupported file type {suffix or name!r}, expected a video "
+                         f"({', '.join(VIDEO_SUFFIXES + ('.gif',))}), a folder of frames or a "
+                         "glob")
+    if _GLOB_CHARS.search(name):
+        paths = _image_files(glob.glob(name))
+        if not paths:
+            raise ValueError(f"source: the pattern {name!r} matches no image files")
+        return FrameSource(name, "images", tuple(paths), len(paths),
+                           shape=_common_shape(paths, name))
+    raise ValueError(f"source: no such file or folder {name!r}")

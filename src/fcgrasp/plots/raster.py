@@ -1,0 +1,71 @@
+"""A tracked grasp drawn into the frame's pixels (for the frames of ``fcgrasp track --video``).
+
+Unlike the other plots, this draws with numpy and scikit-image straight into
+a copy of the image, fast enough for every frame of a video; points are in the
+pixel coordinates of :mod:`fcgrasp.images` (``x`` = column, ``y`` = row).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..images.tracking import FrameResult
+from ..io.video import rgb_frame
+
+__all__ = ["draw_overlay"]
+
+_GREEN = (40, 200, 60)
+_RED = (230, 40, 40)
+_YELLOW = (250, 200, 0)
+_CONTACT = ((30, 120, 255), (255, 60, 60))
+_OUTLINE = (0, 230, 230)
+
+
+def _line(out, p, q, color):
+    from skimage.draw import line
+
+    shape = out.shape[:2]
+    r, c = line(int(round(p[1])), int(round(p[0])), int(round(q[1])), int(round(q[0])))
+    ok = (r >= 0) & (r < shape[0]) & (c >= 0) & (c < shape[1])
+    out[r[ok], c[ok]] = color
+
+
+def draw_overlay(image, result) -> np.ndarray:
+    """A frame with the traced outline, the contacts and their normals drawn on it.
+
+    Parameters
+    ----------
+    image : array_like of shape (rows, cols) or (rows, cols, 3|4)
+    result : FrameResult or TrackFrame or None
+        ``None`` or a bad frame: the frame gets a red border.
+
+    Returns
+    -------
+    ndarray of uint8, shape (rows, cols, 3)
+        The joining line of the contacts is green for a grasp, yellow on a
+        re-synthesised frame, red without force closure.
+    """
+    from skimage.draw import disk, polygon_perimeter
+
+    out = rgb_frame(image).copy()
+    frame = result.track if isinstance(result, FrameResult) else result
+    rows, cols = out.shape[:2]
+    if frame is None:
+        b = max(2, min(rows, cols) // 80)
+        out[:b], out[-b:], out[:, :b], out[:, -b:] = _RED, _RED, _RED, _RED
+        return out
+    contour = frame.contour
+    pts = contour.sample(int(min(4096, max(64, contour.length))))
+    r, c = polygon_perimeter(pts[:, 1].round(), pts[:, 0].round(), shape=(rows, cols),
+                             clip=False)
+    ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+    out[r[ok], c[ok]] = _OUTLINE
+    color = _YELLOW if frame.recovered else (_GREEN if frame.force_closure else _RED)
+    _line(out, frame.points[0], frame.points[1], color)
+    size = 0.25 * contour.scale
+    radius = max(2.5, 0.01 * min(rows, cols))
+    for p, n, col in zip(frame.points, frame.normals, _CONTACT):
+        _line(out, p, p + size * n, col)
+        rr, cc = disk((p[1], p[0]), radius, shape=(rows, cols))
+        out[rr, cc] = col
+    return out
