@@ -1,9 +1,7 @@
 """Photos: segmentation on a shaded, noisy paper background, depth, ROI, the pipeline."""
 
 import json
-import os
-import subprocess
-import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -12,7 +10,7 @@ from PIL import Image
 from fcgrasp import synthesize
 from fcgrasp.images.photo import parse_roi, segment_photo, table_height
 from fcgrasp.images.pipeline import contour_from_array, contour_from_image
-from common import ALPHA, MU, SHARED_DATA, exact_theta
+from common import ALPHA, MU, SHARED_DATA, call_cli, exact_theta, run_cli
 
 ROWS, COLS = 240, 320
 
@@ -153,18 +151,23 @@ def test_bad_images_and_depth(tmp_path):
         contour_from_image(tmp_path / "p.png", depth=tmp_path / "bad.tiff")
 
 
-def _run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "fcgrasp", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd, timeout=300,
-                          env=dict(os.environ, MPLBACKEND="Agg"))
+@pytest.fixture
+def _run(capsys):
+    """``fcgrasp ARGS`` in process, with the fields of a finished subprocess."""
+    def call(*args):
+        code, out, err = call_cli(capsys, *args)
+        return SimpleNamespace(returncode=code, stdout=out, stderr=err)
+
+    return call
 
 
-def test_cli_photo_with_scale_plot_and_objects(tmp_path):
+def test_cli_photo_with_scale_plot_and_objects(tmp_path, _run):
     m1 = _ellipse_mask(100, 120, 50, 22, 0.2)
     m2 = _ellipse_mask(250, 100, 20, 12, 0.0)
     path = tmp_path / "photo.png"
     Image.fromarray(_photo(m1 | m2)).save(path)
-    r = _run("synth", path, "--scale", "0.5", "--plot", tmp_path / "o.png", "--json", "-")
+    # the one real subprocess of this file: a photo through `fcgrasp synth` as a user runs it
+    r = run_cli("synth", path, "--scale", "0.5", "--plot", tmp_path / "o.png", "--json", "-")
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
     assert doc["image"]["n_objects"] == 2 and doc["image"]["segmentation"] == "colour"
@@ -177,7 +180,7 @@ def test_cli_photo_with_scale_plot_and_objects(tmp_path):
         assert r.returncode == 2 and needle in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
 
-def test_segmentation_thresholds_reach_the_segmentation(tmp_path):
+def test_segmentation_thresholds_reach_the_segmentation(tmp_path, _run):
     photo = _photo(_ellipse_mask(), colour=(150, 150, 155))  # a pale grey object
     base = contour_from_array(photo)
     assert base.method == "colour"
@@ -221,7 +224,7 @@ def _cornell_like(folder, n=3):
         np.savetxt(folder / f"pcd{k:04d}cpos.txt", np.array(rect))
 
 
-def test_cli_eval_cornell_on_a_folder_the_test_draws(tmp_path):
+def test_cli_eval_cornell_on_a_folder_the_test_draws(tmp_path, _run):
     folder = tmp_path / "cornell"
     _cornell_like(folder)
     out = tmp_path / "rep.json"

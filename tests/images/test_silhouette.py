@@ -5,7 +5,8 @@ import pytest
 from PIL import Image
 
 from fcgrasp import Contour, synthesize
-from fcgrasp.images import outline_from_image, outline_from_mask, read_image, segment
+from fcgrasp.images import (contour_from_image, outline_from_image, outline_from_mask, read_image,
+                            segment)
 from common import ALPHA, MU, SHARED_DATA, exact_theta
 
 
@@ -47,7 +48,7 @@ def test_largest_object_holes_filled_and_border_touching(tmp_path):
 def test_grasp_on_a_drawn_silhouette_matches_the_exact_shape(tmp_path):
     path = tmp_path / "e.gif"
     Image.fromarray(np.where(_ellipse_mask(), 255, 0).astype(np.uint8)).save(path)
-    c = Contour.from_image(path)
+    c = contour_from_image(path).contour
     g = synthesize(c, mu=MU)
     assert g.force_closure
     # on the exact (pixel-edge) ellipse, the grasp is close to the minor-axis ends
@@ -83,7 +84,7 @@ def test_shared_silhouettes_give_force_closure_grasps(name):
     path = MPEG7 / f"{name}.gif"
     if not path.exists():
         pytest.skip(f"{path} not in the shared data")
-    c = Contour.from_image(path)
+    c = contour_from_image(path).contour
     g = synthesize(c, mu=MU)
     assert g.force_closure, g.reason
     th = exact_theta(g.points, g.normals)

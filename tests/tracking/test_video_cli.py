@@ -1,4 +1,4 @@
-"""``fcgrasp track`` through a real subprocess, on synthetic videos the tests render.
+"""``fcgrasp track`` on synthetic videos the tests render: one real subprocess, the rest in process.
 
 The video is an ellipse translating, rotating and deforming; every frame's grasp
 from the JSON lines is checked against the exact ellipse of that frame.
@@ -6,14 +6,12 @@ from the JSON lines is checked against the exact ellipse of that frame.
 
 import json
 import math
-import os
-import subprocess
-import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from common import ALPHA, ellipse_frame, exact_theta
+from common import ALPHA, call_cli, ellipse_frame, exact_theta, run_cli
 
 SHAPE = (240, 320)  # rows, cols
 N_FRAMES = 30
@@ -24,10 +22,14 @@ NORMAL_DEG = 3.0
 JSON_KEYS = {"frame", "status", "force_closure", "quality", "contacts", "elapsed_ms"}
 
 
-def run(*args):
-    env = dict(os.environ, MPLBACKEND="Agg")
-    return subprocess.run([sys.executable, "-m", "fcgrasp", "track", *map(str, args)],
-                          capture_output=True, text=True, env=env, timeout=300)
+@pytest.fixture
+def run(capsys):
+    """``fcgrasp track ARGS`` in process, with the fields of a finished subprocess."""
+    def call(*args):
+        code, out, err = call_cli(capsys, "track", *args)
+        return SimpleNamespace(returncode=code, stdout=out, stderr=err)
+
+    return call
 
 
 def ellipse_at(k, n=N_FRAMES):
@@ -89,8 +91,9 @@ def gif_video(tmp_path_factory, frames):
 
 
 def test_track_gif_every_frame_against_the_exact_shape(gif_video, tmp_path):
+    """The one real subprocess: start-up, exit code and outputs as a user gets them."""
     jsonl, video, plot = tmp_path / "track.jsonl", tmp_path / "overlay.mp4", tmp_path / "fig.png"
-    r = run(gif_video, "--jsonl", jsonl, "--video", video, "--plot", plot)
+    r = run_cli("track", gif_video, "--jsonl", jsonl, "--video", video, "--plot", plot)
     assert r.returncode == 0, r.stderr
     assert "force closure in 30" in r.stdout
     docs = read_jsonl(jsonl)
@@ -108,7 +111,7 @@ def test_track_gif_every_frame_against_the_exact_shape(gif_video, tmp_path):
     assert plot.read_bytes()[:4] == b"\x89PNG"
 
 
-def test_track_mp4_to_stdout(frames, tmp_path):
+def test_track_mp4_to_stdout(frames, tmp_path, run):
     import imageio.v2 as iio2
 
     path = tmp_path / "ellipse.mp4"
@@ -127,7 +130,7 @@ def test_track_mp4_to_stdout(frames, tmp_path):
         check_against_exact(d, d["frame"])
 
 
-def test_folder_glob_with_a_bad_frame(frames, tmp_path):
+def test_folder_glob_with_a_bad_frame(frames, tmp_path, run):
     import imageio.v3 as iio
 
     folder = tmp_path / "frames"
@@ -164,7 +167,7 @@ def _one_line_error(r, *words):
         assert w in lines[0], lines[0]
 
 
-def test_bad_inputs(tmp_path, frames):
+def test_bad_inputs(tmp_path, frames, run):
     import imageio.v3 as iio
 
     empty = tmp_path / "empty"
@@ -186,3 +189,24 @@ def test_bad_inputs(tmp_path, frames):
     iio.imwrite(blank / "0.png", np.zeros(SHAPE, np.uint8))
     _one_line_error(run(blank), "no object")  # none of the frames could be tracked
     _one_line_error(run(blank, "--video", tmp_path / "out.avi"), "--video")
+
+
+def test_usage_errors_name_the_input_and_flags(tmp_path, gif_video, run):
+    _one_line_error(run(tmp_path / "missing.mp4"), "INPUT: no such file")  # `source` in the API
+    _one_line_error(run(gif_video, "--fps", "0"), "--fps")
+    _one_line_error(run(gif_video, "--workers", "0"), "--workers")
+    _one_line_error(run(gif_video, "--video", tmp_path / "out.webm"), "--video", ".mp4 or .gif")
+    _one_line_error(run(gif_video, "--jsonl", tmp_path / "no" / "t.jsonl"), "--jsonl")
+    _one_line_error(run(gif_video, "--mu", "-1"), "mu")
+    _one_line_error(run(gif_video, "--progress", "sometimes"), "--progress")
+    assert not list(tmp_path.iterdir())  # nothing written on an error
+
+
+def test_options_reach_the_tracker(tmp_path, gif_video, run):
+    r = run(gif_video, "--jsonl", "-", "--harmonics", "12", "--iterations-per-frame", "0",
+            "--workers", "1", "--no-recover")
+    assert r.returncode == 1, r.stderr  # without control nor recovery the grasp is lost
+    docs = [json.loads(line) for line in r.stdout.splitlines()]
+    assert len(docs) == N_FRAMES and all(d["iterations"] == 0 for d in docs[1:])
+    assert not docs[-1]["force_closure"] and "resynthesized" not in {d["status"] for d in docs}
+    assert r.stderr == ""  # --progress auto: not a terminal
