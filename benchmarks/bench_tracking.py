@@ -10,8 +10,9 @@ Prints two tables.
    the compiled step, the frozen ``TrackFrame``) on a stream of contours built beforehand, as
    ``fcgrasp.tracking.track`` runs it; ``kernel`` is the compiled step alone, repeated right
    after (caches warm). Medians are the best of the runs, p90 over all. Target: <= 10 us.
-2. The whole pipeline on 640x480 frames decoded from an MP4 (synthetic videos rendered first):
-   decoding, outline (fcgrasp.images) and EFD contour (``track_frames``: two threads, frames
+2. The whole pipeline on 640x480 frames decoded from an MP4 (synthetic videos rendered first:
+   two silhouettes, and an object on textured paper): decoding, segmentation, outline and EFD
+   contour (``fcgrasp.images.track_frames``: the pipeline of ``synth``, two threads, frames
    ahead), the tracker, and the JSON line; then the same with the overlay video written.
    ``image ms`` is per frame and thread; ``control`` is the tracker's own time per frame there:
    the image processing around each update evicts the caches, so it is several times the
@@ -26,17 +27,23 @@ import argparse
 import json
 import math
 import os
+import sys
 import tempfile
 import time
 
 import numpy as np
 
 from fcgrasp import Contour
-from fcgrasp.shapes import rounded_rectangle_outline
+from fcgrasp.images import track_frames
+from fcgrasp.io.frames import open_frames
+from fcgrasp.io.video import VideoWriter
+from fcgrasp.plots.raster import draw_overlay
+from fcgrasp.shapes import ellipse, rounded_rectangle_outline
 from fcgrasp.tracking import Tracker, fig7_motion
 from fcgrasp.tracking.tracker import _track_step
-from fcgrasp.tracking.video import (VideoWriter, draw_overlay, open_frames, render_silhouette,
-                                    track_frames)
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+from rendering import render_photo, render_silhouette  # noqa: E402  (test helpers, not library)
 
 MU = 0.364
 TARGET_US = 10.0
@@ -117,7 +124,8 @@ def control_table(quick):
 
 
 def make_videos(folder, frames):
-    """Two synthetic 640x480 MP4s: an ellipse and a phone-like outline, moving and deforming."""
+    """Synthetic 640x480 MP4s: an ellipse and a phone-like outline (silhouettes), and an
+    ellipse on textured paper, moving and deforming."""
     phone = rounded_rectangle_outline(190.0, 360.0, 28.0, n=800)
     paths = {}
     with VideoWriter(os.path.join(folder, "ellipse.mp4"), fps=30) as w:
@@ -134,6 +142,11 @@ def make_videos(folder, frames):
             w.write(render_silhouette(Contour.from_points(pts, harmonics=64), SIZE,
                                       supersample=2))
         paths["phone"] = w.path
+    with VideoWriter(os.path.join(folder, "paper.mp4"), fps=30) as w:
+        for k, t in enumerate(np.linspace(0.0, 1.0, frames)):
+            c = ellipse(110 - 20 * t, 60 + 10 * t, center=(280 + 80 * t, 240), angle=t)
+            w.write(render_photo(c, SIZE, colour=(60, 50, 140), seed=k, supersample=2))
+        paths["paper"] = w.path
     return paths
 
 
