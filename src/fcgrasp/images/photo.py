@@ -29,11 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
-from skimage.filters import threshold_otsu
 
 from ..checks import non_negative, positive
 from .files import decode_image
-from .silhouette import segment, to_gray
+from .silhouette import _fill_holes, _otsu, _reaching_border, segment, to_gray
 
 __all__ = ["Segmentation", "segment_photo", "table_height", "read_depth", "parse_roi",
            "check_thresholds", "HEIGHT_THRESHOLD", "COLOUR_THRESHOLD"]
@@ -231,18 +230,6 @@ def _off_border(mask: np.ndarray) -> np.ndarray:
     return ~_reaching_border(labels, n, background=True)[labels]
 
 
-def _reaching_border(labels: np.ndarray, n: int, *, background: bool) -> np.ndarray:
-    """ndarray of bool, shape (n + 1,): which labels reach the image border.
-
-    Entry 0 (the unlabelled pixels) is ``background``; index it with the
-    labels for a mask.
-    """
-    edge = np.zeros(n + 1, dtype=bool)
-    edge[labels[0]] = edge[labels[-1]] = edge[labels[:, 0]] = edge[labels[:, -1]] = True
-    edge[0] = background
-    return edge
-
-
 def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
     """The largest background region (paper), holes filled; None if it is small."""
     paper = objectness <= thr
@@ -254,18 +241,6 @@ def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
     if big.mean() < 0.2:
         return None
     return _fill_holes(big)
-
-
-def _fill_holes(mask: np.ndarray) -> np.ndarray:
-    """``mask`` with its holes filled: what of its complement does not reach the border.
-
-    The same as :func:`scipy.ndimage.binary_fill_holes` (4-connected holes), by
-    one labelling instead of an iterated dilation.
-    """
-    labels, n = ndimage.label(~mask)
-    if n == 0:
-        return mask.copy()
-    return ~_reaching_border(labels, n, background=False)[labels]
 
 
 def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
@@ -316,29 +291,15 @@ def _two_tone(gray: np.ndarray, lo: float, hi: float) -> bool:
         return False
     if not between.any():
         return True
-    size = 2 * TWO_TONE_REACH + 1
-    near_low = ndimage.maximum_filter(low.view(np.uint8), size=size)
-    near_high = ndimage.maximum_filter(high.view(np.uint8), size=size)
-    return not np.any(between & ~(near_low.view(bool) & near_high.view(bool)))
-
-
-def _otsu(values: np.ndarray, nbins: int = 256) -> float:
-    """Otsu's threshold of ``values`` over ``nbins`` bins spanning their range.
-
-    :func:`skimage.filters.threshold_otsu` exactly, given the histogram that
-    :func:`numpy.histogram` would count (its edges and its rule for values on
-    an edge), counted in one pass instead of blocks.
-    """
-    edges = np.histogram_bin_edges(values, bins=nbins)
-    v = values.ravel().astype(edges.dtype, copy=False)
-    first, last = v.min(), v.max()
-    idx = (((v - first) / (last - first)) * nbins).astype(np.intp)
-    idx[idx == nbins] -= 1
-    idx[v < edges[idx]] -= 1  # numpy's correction within an ulp of an edge
-    idx[(v >= edges[idx + 1]) & (idx != nbins - 1)] += 1
-    counts = np.bincount(idx, minlength=nbins)
-    centers = (edges[:-1] + edges[1:]) / 2.0
-    return float(threshold_otsu(hist=(counts, centers)))
+    # only around the edges: their box, widened by the reach
+    r = TWO_TONE_REACH
+    rows = np.nonzero(np.any(between, axis=1))[0]
+    cols = np.nonzero(np.any(between, axis=0))[0]
+    box = (slice(max(rows[0] - r, 0), rows[-1] + r + 1),
+           slice(max(cols[0] - r, 0), cols[-1] + r + 1))
+    near_low = ndimage.maximum_filter(low[box].view(np.uint8), size=2 * r + 1)
+    near_high = ndimage.maximum_filter(high[box].view(np.uint8), size=2 * r + 1)
+    return not np.any(between[box] & ~(near_low.view(bool) & near_high.view(bool)))
 
 
 def _components(mask: np.ndarray, min_size: int):
@@ -404,13 +365,9 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
     full = np.zeros(gray.shape, dtype=bool)
     lo, hi = float(sub_gray.min()), float(sub_gray.max())
     binary = not np.any((sub_gray != lo) & (sub_gray != hi))
-    if depth is None and binary:
+    if depth is None and (binary or _two_tone(sub_gray, lo, hi)):
+        # two grey levels, or two with soft edges (a rendered or compressed frame)
         mask = segment(sub_gray)
-        method = "silhouette"
-    elif depth is None and _two_tone(sub_gray, lo, hi):
-        # a silhouette with soft edges (a rendered or compressed frame): Otsu's threshold
-        # on the luminance, as for a binary one
-        mask = segment(to_gray(img, "image")[rs, cs])
         method = "silhouette"
     else:
         masks = []
@@ -474,10 +431,11 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
     if sizes.size == 0 or sizes.max() < min_size:
         raise ValueError("image: no object found (nothing larger than "
                          f"{min_size} pixels)")
-    largest = labels == (int(np.argmax(sizes)) + 1)
+    k = int(np.argmax(sizes)) + 1
+    largest = labels == k
     n_objects = int(np.sum(sizes >= max(min_size, 0.05 * sizes.max())))
-    box = ndimage.find_objects(largest.astype(np.int8))[0]
+    box = ndimage.find_objects(labels, max_label=k)[k - 1]
     filled = np.zeros_like(largest)
-    filled[box] = ndimage.binary_fill_holes(largest[box])
+    filled[box] = _fill_holes(largest[box])
     full[rs, cs] = filled
     return Segmentation(mask=full, n_objects=n_objects, method=method)

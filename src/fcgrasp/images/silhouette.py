@@ -101,6 +101,49 @@ def to_gray(image, name: str = "image") -> np.ndarray:
     return (img - lo) / (hi - lo) if hi > lo else np.zeros_like(img)
 
 
+def _reaching_border(labels: np.ndarray, n: int, *, background: bool) -> np.ndarray:
+    """ndarray of bool, shape (n + 1,): which labels reach the image border.
+
+    Entry 0 (the unlabelled pixels) is ``background``; index it with the
+    labels for a mask.
+    """
+    edge = np.zeros(n + 1, dtype=bool)
+    edge[labels[0]] = edge[labels[-1]] = edge[labels[:, 0]] = edge[labels[:, -1]] = True
+    edge[0] = background
+    return edge
+
+
+def _fill_holes(mask: np.ndarray) -> np.ndarray:
+    """``mask`` with its holes filled: what of its complement does not reach the border.
+
+    The same as :func:`scipy.ndimage.binary_fill_holes` (4-connected holes), by
+    one labelling instead of an iterated dilation.
+    """
+    labels, n = ndimage.label(~mask)
+    if n == 0:
+        return mask.copy()
+    return ~_reaching_border(labels, n, background=False)[labels]
+
+
+def _otsu(values: np.ndarray, nbins: int = 256) -> float:
+    """Otsu's threshold of ``values`` over ``nbins`` bins spanning their range.
+
+    :func:`skimage.filters.threshold_otsu` exactly, given the histogram that
+    :func:`numpy.histogram` would count (its edges and its rule for values on
+    an edge), counted in one pass instead of blocks.
+    """
+    edges = np.histogram_bin_edges(values, bins=nbins)
+    v = values.ravel().astype(edges.dtype, copy=False)
+    first, last = v.min(), v.max()
+    idx = (((v - first) / (last - first)) * nbins).astype(np.intp)
+    idx[idx == nbins] -= 1
+    idx[v < edges[idx]] -= 1  # numpy's correction within an ulp of an edge
+    idx[(v >= edges[idx + 1]) & (idx != nbins - 1)] += 1
+    counts = np.bincount(idx, minlength=nbins)
+    centers = (edges[:-1] + edges[1:]) / 2.0
+    return float(threshold_otsu(hist=(counts, centers)))
+
+
 def segment(gray: np.ndarray) -> np.ndarray:
     """Separate foreground from background by Otsu's threshold.
 
@@ -121,10 +164,13 @@ def segment(gray: np.ndarray) -> np.ndarray:
     ValueError
         If the image is uniform (no object).
     """
-    if float(gray.max()) <= float(gray.min()):
+    lo, hi = gray.min(), gray.max()
+    if float(hi) <= float(lo):
         raise ValueError("image: no object found (the image is uniform)")
-    values = np.unique(gray)
-    thr = 0.5 * (values[0] + values[-1]) if values.size == 2 else threshold_otsu(gray)
+    if not np.any((gray != lo) & (gray != hi)):  # binary
+        thr = 0.5 * (lo + hi)
+    else:  # numpy's histogram for floats (counted in one pass), one bin per level for integers
+        thr = _otsu(gray) if gray.dtype.kind == "f" else threshold_otsu(gray)
     bright = gray > thr
     border = np.concatenate([bright[0], bright[-1], bright[1:-1, 0], bright[1:-1, -1]])
     return ~bright if border.mean() > 0.5 else bright
@@ -160,8 +206,8 @@ def outline_from_mask(mask: np.ndarray) -> Outline:
     sizes = np.bincount(labels.ravel())[1:]
     largest = int(np.argmax(sizes)) + 1
     n_objects = int(np.sum(sizes >= max(16, 0.01 * sizes.max())))
-    box = ndimage.find_objects((labels == largest).astype(np.int8))[0]  # trace its box only
-    crop = ndimage.binary_fill_holes(labels[box] == largest)
+    box = ndimage.find_objects(labels, max_label=largest)[largest - 1]  # trace its box only
+    crop = _fill_holes(labels[box] == largest)
     obj = np.zeros_like(mask)
     obj[box] = crop
     padded = np.pad(crop.astype(float), 1)
