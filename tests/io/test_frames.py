@@ -54,17 +54,17 @@ def test_library_errors_name_the_argument(tmp_path):
         open_frames(broken)
 
 
-def test_gif_source_round_trip(tmp_path):
-    frames = _frames(5)
-    path = tmp_path / "clip.gif"
-    with VideoWriter(path, fps=5) as w:
-        for f in frames:
-            w.write(f)
-    src = open_frames(path)
-    assert src.kind == "video" and src.count == 5 and src.fps == pytest.approx(5.0)
-    read = [img for _, img, _ in src]
-    assert len(read) == 5 and read[0].shape[:2] == SHAPE
-    np.testing.assert_array_equal(read[2][..., 0], frames[2])  # GIF is lossless for gray
+def test_gif_source_reads_every_frame_and_its_rate(tmp_path):
+    import imageio.v3 as iio
+
+    frames = np.stack(_frames(4))
+    iio.imwrite(tmp_path / "clip.gif", frames, duration=250, loop=0)  # 4 frames per second
+    src = open_frames(tmp_path / "clip.gif")
+    assert (src.kind, src.count, src.shape) == ("video", 4, SHAPE)
+    assert src.fps == pytest.approx(4.0)
+    read = np.stack([np.asarray(img)[..., 0] if np.ndim(img) == 3 else img
+                     for _, img, _ in src])
+    np.testing.assert_array_equal(read, frames)  # a gray GIF is lossless
 
 
 def test_mp4_source(tmp_path):

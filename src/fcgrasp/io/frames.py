@@ -4,8 +4,9 @@
 work: that there are frames, that a video can be read, that every frame has
 the same size. Iterating the :class:`FrameSource` decodes the frames: videos
 through imageio's ffmpeg plugin (an animated GIF through pillow), image files
-through :func:`fcgrasp.images.files.decode_image`, the decoder of every image
-fcgrasp reads. Arrays keep the image's ``(row, col)`` layout.
+through :func:`fcgrasp.images.files.read_color_image`, the reader of every image
+fcgrasp reads. Arrays keep the image's ``(row, col)`` layout; the flip to
+``(x, y)`` is :mod:`fcgrasp.images`' (``docs/conventions.md``).
 """
 
 from __future__ import annotations

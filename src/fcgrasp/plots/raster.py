@@ -2,7 +2,8 @@
 
 Unlike the other plots, this draws with numpy and scikit-image straight into
 a copy of the image, fast enough for every frame of a video; points are in the
-pixel coordinates of :mod:`fcgrasp.images` (``x`` = column, ``y`` = row).
+pixel coordinates of :mod:`fcgrasp.images` (``x`` = column, ``y`` = row;
+``docs/conventions.md``).
 """
 
 from __future__ import annotations
