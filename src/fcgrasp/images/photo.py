@@ -17,21 +17,22 @@ Two cues, each optional, combined:
   dropped, cut off from an object standing at their foot where the depth
   steps between them.
 
-Binary silhouettes (two grey levels, either polarity) go straight through
+Binary silhouettes (two grey levels, either polarity), and two-tone ones whose
+other levels are only their soft edges (the anti-aliasing of a rendered frame,
+the ringing of a compressed video), go straight through
 :func:`fcgrasp.images.silhouette.segment`.
 """
 
 from __future__ import annotations
 
-import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
-from skimage.filters import threshold_otsu
 
-from .silhouette import segment, to_gray
+from ..checks import non_negative, positive
+from .files import decode_image
+from .silhouette import _fill_holes, _otsu, _reaching_border, segment, to_gray
 
 __all__ = ["Segmentation", "segment_photo", "table_height", "read_depth", "parse_roi",
            "check_thresholds", "HEIGHT_THRESHOLD", "COLOUR_THRESHOLD"]
@@ -47,6 +48,15 @@ COLOUR_THRESHOLD = 6.0
 #: separates two surfaces (an object from a wall behind it); walls and slanted
 #: faces seen from above rise by 1-4 noise levels per pixel.
 STEP_FACTOR = 3.0
+
+#: Two-tone silhouettes (:func:`_two_tone`): a pixel within this fraction of the grey
+#: range from the darkest or the brightest level is at that level ...
+TWO_TONE_BAND = 0.1
+#: ... the others are edges, with both levels within this many pixels (an 8 x 8 block
+#: of a compressed video rings about half a block) ...
+TWO_TONE_REACH = 4
+#: ... and at most this fraction of the image is edges.
+TWO_TONE_EDGES = 0.1
 
 #: Smallest object accepted, as a fraction of the image (or ROI) area.
 MIN_OBJECT_FRACTION = 2e-4
@@ -100,17 +110,7 @@ def read_depth(path, shape) -> np.ndarray:
     ValueError
         If it cannot be read, is not 2-D, or its size differs from the photo's.
     """
-    import imageio.v3 as iio
-    import os
-
-    path = os.fspath(path)
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read()
-        depth = np.asarray(iio.imread(data, index=0, extension=os.path.splitext(path)[1] or None),
-                           dtype=float)
-    except Exception:  # any decoder failure: the file is not an image we can read
-        raise ValueError(f"depth: cannot read {path!r}: damaged, or not an image file") from None
+    depth = np.asarray(decode_image(path, name="depth"), dtype=float)
     if depth.ndim == 3 and depth.shape[2] == 1:
         depth = depth[..., 0]
     if depth.ndim != 2:
@@ -230,18 +230,6 @@ def _off_border(mask: np.ndarray) -> np.ndarray:
     return ~_reaching_border(labels, n, background=True)[labels]
 
 
-def _reaching_border(labels: np.ndarray, n: int, *, background: bool) -> np.ndarray:
-    """ndarray of bool, shape (n + 1,): which labels reach the image border.
-
-    Entry 0 (the unlabelled pixels) is ``background``; index it with the
-    labels for a mask.
-    """
-    edge = np.zeros(n + 1, dtype=bool)
-    edge[labels[0]] = edge[labels[-1]] = edge[labels[:, 0]] = edge[labels[:, -1]] = True
-    edge[0] = background
-    return edge
-
-
 def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
     """The largest background region (paper), holes filled; None if it is small."""
     paper = objectness <= thr
@@ -253,18 +241,6 @@ def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
     if big.mean() < 0.2:
         return None
     return _fill_holes(big)
-
-
-def _fill_holes(mask: np.ndarray) -> np.ndarray:
-    """``mask`` with its holes filled: what of its complement does not reach the border.
-
-    The same as :func:`scipy.ndimage.binary_fill_holes` (4-connected holes), by
-    one labelling instead of an iterated dilation.
-    """
-    labels, n = ndimage.label(~mask)
-    if n == 0:
-        return mask.copy()
-    return ~_reaching_border(labels, n, background=False)[labels]
 
 
 def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
@@ -296,23 +272,34 @@ def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
     return obj - surface.astype(obj.dtype), mad
 
 
-def _otsu(values: np.ndarray, nbins: int = 256) -> float:
-    """Otsu's threshold of ``values`` over ``nbins`` bins spanning their range.
+def _two_tone(gray: np.ndarray, lo: float, hi: float) -> bool:
+    """A silhouette with soft edges: two grey levels and, between them, only their edges.
 
-    :func:`skimage.filters.threshold_otsu` exactly, given the histogram that
-    :func:`numpy.histogram` would count (its edges and its rule for values on
-    an edge), counted in one pass instead of blocks.
+    Every pixel is within :data:`TWO_TONE_BAND` of the range from the darkest or
+    the brightest level, except pixels that have both levels within
+    :data:`TWO_TONE_REACH` pixels: the anti-aliased edge of a rendered frame, the
+    ringing of a compressed one. A photo fails at once: its paper's shading,
+    texture and noise are neither level, far from any edge.
     """
-    edges = np.histogram_bin_edges(values, bins=nbins)
-    v = values.ravel().astype(edges.dtype, copy=False)
-    first, last = v.min(), v.max()
-    idx = (((v - first) / (last - first)) * nbins).astype(np.intp)
-    idx[idx == nbins] -= 1
-    idx[v < edges[idx]] -= 1  # numpy's correction within an ulp of an edge
-    idx[(v >= edges[idx + 1]) & (idx != nbins - 1)] += 1
-    counts = np.bincount(idx, minlength=nbins)
-    centers = (edges[:-1] + edges[1:]) / 2.0
-    return float(threshold_otsu(hist=(counts, centers)))
+    if not hi > lo:
+        return False
+    band = TWO_TONE_BAND * (float(hi) - float(lo))
+    low = gray <= lo + band
+    high = gray >= hi - band
+    between = ~(low | high)
+    if between.mean() > TWO_TONE_EDGES:
+        return False
+    if not between.any():
+        return True
+    # only around the edges: their box, widened by the reach
+    r = TWO_TONE_REACH
+    rows = np.nonzero(np.any(between, axis=1))[0]
+    cols = np.nonzero(np.any(between, axis=0))[0]
+    box = (slice(max(rows[0] - r, 0), rows[-1] + r + 1),
+           slice(max(cols[0] - r, 0), cols[-1] + r + 1))
+    near_low = ndimage.maximum_filter(low[box].view(np.uint8), size=2 * r + 1)
+    near_high = ndimage.maximum_filter(high[box].view(np.uint8), size=2 * r + 1)
+    return not np.any(between[box] & ~(near_low.view(bool) & near_high.view(bool)))
 
 
 def _components(mask: np.ndarray, min_size: int):
@@ -325,11 +312,8 @@ def _components(mask: np.ndarray, min_size: int):
 
 def check_thresholds(*, height_threshold=HEIGHT_THRESHOLD, colour_threshold=COLOUR_THRESHOLD):
     """Raise ``ValueError`` naming the threshold that is not a positive finite number."""
-    for name, value in (("height_threshold", height_threshold),
-                        ("colour_threshold", colour_threshold)):
-        if (isinstance(value, bool) or not isinstance(value, numbers.Real)
-                or not (math.isfinite(value) and value > 0)):
-            raise ValueError(f"{name}: expected a positive number, got {value!r}")
+    positive(height_threshold, "height_threshold")
+    positive(colour_threshold, "colour_threshold")
 
 
 def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIGHT_THRESHOLD,
@@ -363,9 +347,7 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
         If no object is found, or the whole image (region) is one object.
     """
     check_thresholds(height_threshold=height_threshold, colour_threshold=colour_threshold)
-    if (isinstance(colour_floor, bool) or not isinstance(colour_floor, numbers.Real)
-            or not (math.isfinite(colour_floor) and colour_floor >= 0)):
-        raise ValueError(f"colour_floor: expected a number >= 0, got {colour_floor!r}")
+    non_negative(colour_floor, "colour_floor")
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype == np.uint8:
         # only to tell binary images: the channels' sum (exact in 16 bits)
@@ -383,7 +365,8 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
     full = np.zeros(gray.shape, dtype=bool)
     lo, hi = float(sub_gray.min()), float(sub_gray.max())
     binary = not np.any((sub_gray != lo) & (sub_gray != hi))
-    if depth is None and binary:
+    if depth is None and (binary or _two_tone(sub_gray, lo, hi)):
+        # two grey levels, or two with soft edges (a rendered or compressed frame)
         mask = segment(sub_gray)
         method = "silhouette"
     else:
@@ -448,10 +431,11 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
     if sizes.size == 0 or sizes.max() < min_size:
         raise ValueError("image: no object found (nothing larger than "
                          f"{min_size} pixels)")
-    largest = labels == (int(np.argmax(sizes)) + 1)
+    k = int(np.argmax(sizes)) + 1
+    largest = labels == k
     n_objects = int(np.sum(sizes >= max(min_size, 0.05 * sizes.max())))
-    box = ndimage.find_objects(largest.astype(np.int8))[0]
+    box = ndimage.find_objects(labels, max_label=k)[k - 1]
     filled = np.zeros_like(largest)
-    filled[box] = ndimage.binary_fill_holes(largest[box])
+    filled[box] = _fill_holes(largest[box])
     full[rs, cs] = filled
     return Segmentation(mask=full, n_objects=n_objects, method=method)
