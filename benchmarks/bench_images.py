@@ -22,7 +22,7 @@ import numpy as np
 import fcgrasp
 from fcgrasp.evaluation.datasets import grasp_near_center
 from fcgrasp.images.photo import read_depth, segment_photo
-from fcgrasp.images.files import read_color_image
+from fcgrasp.io.images import read_color_image
 from fcgrasp.images.pipeline import noise_tolerance
 from fcgrasp.images.silhouette import outline_from_mask
 

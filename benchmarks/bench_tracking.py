@@ -12,7 +12,7 @@ Prints two tables.
    after (caches warm). Medians are the best of the runs, p90 over all. Target: <= 10 us.
 2. The whole pipeline on 640x480 frames decoded from an MP4 (synthetic videos rendered first:
    two silhouettes, and an object on textured paper): decoding, segmentation, outline and EFD
-   contour (``fcgrasp.images.track_frames``: the pipeline of ``synth``, two threads, frames
+   contour (``fcgrasp.tracking.frames.track_frames``: the pipeline of ``synth``, two threads, frames
    ahead), the tracker, and the JSON line; then the same with the overlay video written.
    ``image ms`` is per frame and thread; ``control`` is the tracker's own time per frame there:
    the image processing around each update evicts the caches, so it is several times the
@@ -34,7 +34,7 @@ import time
 import numpy as np
 
 from fcgrasp import Contour
-from fcgrasp.images import track_frames
+from fcgrasp.tracking.frames import track_frames
 from fcgrasp.io.frames import open_frames
 from fcgrasp.io.video import VideoWriter
 from fcgrasp.plots.raster import draw_overlay

@@ -199,7 +199,7 @@ def test_segmentation_thresholds_reach_the_segmentation(tmp_path, _run):
     assert r.returncode == 2 and "--height-threshold: expected a positive number" in r.stderr
     np.savetxt(tmp_path / "c.csv", base.outline, delimiter=",")
     r = _run("synth", tmp_path / "c.csv", "--colour-threshold", "5")
-    assert r.returncode == 2 and "colour_threshold: applies to image inputs only" in r.stderr
+    assert r.returncode == 2 and "--colour-threshold: applies to image inputs only" in r.stderr
     r = _run("eval", "silhouettes", tmp_path, "--height-threshold", "5")
     assert r.returncode == 2 and "--height-threshold: applies to eval cornell only" in r.stderr
     from fcgrasp.evaluation import evaluate_cornell

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from fcgrasp.images import contour_from_array, contour_from_image, track_frames
+from fcgrasp.images import contour_from_array, contour_from_image
+from fcgrasp.tracking.frames import track_frames
 from fcgrasp.io.frames import open_frames
 from fcgrasp.io.inputs import load_input
 from fcgrasp.shapes import ellipse

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from fcgrasp.images import FrameResult, track_frames
+from fcgrasp.tracking.frames import FrameResult, track_frames
 from fcgrasp.io.frames import open_frames
 from fcgrasp.io.video import VideoWriter
 from fcgrasp.plots.raster import draw_overlay

@@ -152,7 +152,7 @@ def _input_error(exc: ValueError) -> UsageError:
 
 
 def run(args) -> int:
-    from ..images.tracking import track_frames
+    from ..tracking.frames import track_frames
     from ..io.frames import open_frames
     from ..io.progress import Progress
     from ..io.video import OUTPUT_VIDEO_SUFFIXES, VideoWriter

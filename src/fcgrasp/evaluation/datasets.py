@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from ..closure.constraints import NearCenter
-from ..images.files import read_color_image
+from ..io.images import read_color_image
 from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, check_thresholds
 from ..images.pipeline import contour_from_image
 from ..io.progress import Progress

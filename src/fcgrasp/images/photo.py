@@ -31,7 +31,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..checks import non_negative, positive
-from .files import decode_image
+from ..io.images import decode_image
 from .silhouette import _fill_holes, _otsu, _reaching_border, segment, to_gray
 
 __all__ = ["Segmentation", "segment_photo", "table_height", "read_depth", "parse_roi",

@@ -15,7 +15,7 @@ import pyefd
 from ..geometry.contour import Contour
 from ..geometry.fourier import DEFAULT_NODES, evaluate_u
 from ..geometry.polygon import clean_polygon
-from .files import read_color_image
+from ..io.images import read_color_image
 from .photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, Segmentation, read_depth, segment_photo
 from .silhouette import PIXEL_TOLERANCE, outline_from_mask
 

@@ -13,7 +13,7 @@ from scipy import ndimage
 from skimage import measure
 from skimage.filters import threshold_otsu
 
-from .files import IMAGE_SUFFIXES, read_color_image
+from ..io.images import IMAGE_SUFFIXES, read_color_image
 
 __all__ = ["Outline", "read_image", "to_gray", "segment", "outline_from_mask",
            "outline_from_array", "outline_from_image", "IMAGE_SUFFIXES"]
@@ -64,7 +64,7 @@ def read_image(path) -> np.ndarray:
     ------
     ValueError
         If the file cannot be read as an image
-        (:func:`~fcgrasp.images.files.read_color_image`).
+        (:func:`~fcgrasp.io.images.read_color_image`).
     """
     return to_gray(read_color_image(path), "path")
 

@@ -4,7 +4,7 @@
 work: that there are frames, that a video can be read, that every frame has
 the same size. Iterating the :class:`FrameSource` decodes the frames: videos
 through imageio's ffmpeg plugin (an animated GIF through pillow), image files
-through :func:`fcgrasp.images.files.read_color_image`, the reader of every image
+through :func:`fcgrasp.io.images.read_color_image`, the reader of every image
 fcgrasp reads. Arrays keep the image's ``(row, col)`` layout; the flip to
 ``(x, y)`` is :mod:`fcgrasp.images`' (``docs/conventions.md``).
 """
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..images.files import IMAGE_SUFFIXES, ImageReadError, read_color_image
+from .images import IMAGE_SUFFIXES, ImageReadError, read_color_image
 
 __all__ = ["VIDEO_SUFFIXES", "FrameSource", "open_frames"]
 

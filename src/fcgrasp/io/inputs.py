@@ -7,7 +7,7 @@ import os
 import numpy as np
 
 from ..geometry.contour import Contour
-from ..images.files import IMAGE_SUFFIXES
+from .images import IMAGE_SUFFIXES
 from ..images.pipeline import contour_from_image
 
 __all__ = ["CONTOUR_SUFFIXES", "read_points", "load_contour", "load_input"]

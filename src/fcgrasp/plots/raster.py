@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..images.tracking import FrameResult
 from ..io.video import rgb_frame
 
 __all__ = ["draw_overlay"]
@@ -49,7 +48,7 @@ def draw_overlay(image, result) -> np.ndarray:
     from skimage.draw import disk, polygon_perimeter
 
     out = rgb_frame(image).copy()
-    frame = result.track if isinstance(result, FrameResult) else result
+    frame = getattr(result, "track", result)  # a FrameResult holds its TrackFrame
     rows, cols = out.shape[:2]
     if frame is None:
         b = max(2, min(rows, cols) // 80)

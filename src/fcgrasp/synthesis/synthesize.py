@@ -302,6 +302,53 @@ def _blocking(contour, problem, fractions, batch) -> tuple[str, tuple, str]:
             f"grasps violate it")
 
 
+def _choose(contour, problem, batch, tolerance):
+    """The start to report: the best-ranked grasp that holds on the input outline (else the
+    best-ranked grasp), or the run closest to a grasp; and what the input check found."""
+    ranked = _ranked(contour, problem, batch, tolerance)
+    if not ranked.size:
+        return _pick_failure(contour, problem, batch), None
+    check = check_on_input(contour, batch.s[ranked], alpha=problem.alpha,
+                           theta=batch.theta[ranked])
+    held = np.nonzero(check.holds)[0]
+    k = int(held[0]) if held.size else 0
+    return int(ranked[k]), (bool(check.holds[k]), check.theta[k], check.distance[k],
+                            check.limit, int(ranked.size))
+
+
+def _explain(contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input):
+    """Status, reason, violated constraints and the input's errors of the reported pair."""
+    theta_max = float(theta.max())
+    status_name = STATUS_NAMES[st]
+    reason = _describe(problem, status_name, theta_max, float(problem.quality(theta_max)), it)
+    if on_input is None:
+        input_theta = check_on_input(contour, s, alpha=problem.alpha, theta=theta[None]).theta[0]
+    else:
+        held, input_theta, distance, limit, n_grasps = on_input
+        if not held:
+            fc = False
+            status_name = "fails_on_input"
+            worst = int(np.argmax(input_theta))
+            why = (f"contact {worst + 1} is {distance[worst]:.3g} from the outline (limit "
+                   f"{limit:.3g})" if distance.max() > limit else
+                   f"on the outline {problem.describe_theta(float(input_theta.max()))}")
+            reason = (f"none of the {n_grasps} force-closure grasps of the fitted contour holds "
+                      f"on the input outline; the best: {why}")
+    if violated:
+        reason = f"{reason}; violates {', '.join(violated)}"
+        if not fc:
+            status_name = "violated"
+    if not fc and fractions.shape[0] > 1 and status_name != "fails_on_input":
+        counts = {name: int(np.sum(batch.status == k)) for k, name in enumerate(STATUS_NAMES)}
+        parts = ", ".join(f"{v} {k}" for k, v in counts.items() if v)
+        status_name, why = "no_force_closure", ""
+        if problem.hard:
+            status_name, violated, why = _blocking(contour, problem, fractions, batch)
+        reason = (f"no force-closure grasp from {fractions.shape[0]} starts ({parts})"
+                  + (f": {why}" if why else "") + f"; closest: {reason}")
+    return status_name, reason, violated, input_theta
+
+
 def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
                target_quality: float = DEFAULT_TARGET_QUALITY,
                max_iter: int | None = None, refine: bool | None = None,
@@ -400,18 +447,7 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
                                             closed="both")
     run = problem.refined(REFINE_THETA * problem.alpha) if refine else problem
     batch = _batch(contour, run, fractions * contour.length)
-    ranked = _ranked(contour, problem, batch, quality_tolerance)
-    on_input = None
-    if ranked.size:
-        check = check_on_input(contour, batch.s[ranked], alpha=problem.alpha,
-                               theta=batch.theta[ranked])
-        held = np.nonzero(check.holds)[0]
-        k = int(held[0]) if held.size else 0
-        pick = int(ranked[k])
-        on_input = (bool(check.holds[k]), check.theta[k], check.distance[k], check.limit,
-                    int(ranked.size))
-    else:
-        pick = _pick_failure(contour, problem, batch)
+    pick, on_input = _choose(contour, problem, batch, quality_tolerance)
 
     # re-run the chosen start, recording its trajectory (deterministic)
     curve = contour.curve
@@ -428,33 +464,9 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     fc = bool(state[4] == 1.0)
     if refine and st != CONVERGED and theta_max <= problem.target and fc:
         st = CONVERGED  # refined as far as it went, past the target
-    status_name = STATUS_NAMES[st]
-    reason = _describe(problem, status_name, theta_max, q, it)
-    if on_input is None:
-        input_theta = check_on_input(contour, s, alpha=problem.alpha, theta=theta[None]).theta[0]
-    else:
-        held, input_theta, distance, limit, n_grasps = on_input
-        if not held:
-            fc = False
-            status_name = "fails_on_input"
-            worst = int(np.argmax(input_theta))
-            why = (f"contact {worst + 1} is {distance[worst]:.3g} from the outline (limit "
-                   f"{limit:.3g})" if distance.max() > limit else
-                   f"on the outline {problem.describe_theta(float(input_theta.max()))}")
-            reason = (f"none of the {n_grasps} force-closure grasps of the fitted contour holds "
-                      f"on the input outline; the best: {why}")
-    if violated:
-        reason = f"{reason}; violates {', '.join(violated)}"
-        if not fc:
-            status_name = "violated"
-    if not fc and fractions.shape[0] > 1 and status_name != "fails_on_input":
-        counts = {name: int(np.sum(batch.status == k)) for k, name in enumerate(STATUS_NAMES)}
-        parts = ", ".join(f"{v} {k}" for k, v in counts.items() if v)
-        status_name, why = "no_force_closure", ""
-        if problem.hard:
-            status_name, violated, why = _blocking(contour, problem, fractions, batch)
-        reason = (f"no force-closure grasp from {fractions.shape[0]} starts ({parts})"
-                  + (f": {why}" if why else "") + f"; closest: {reason}")
+    status_name, reason, violated, input_theta = _explain(
+        contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input)
+    fc = fc and status_name != "fails_on_input"
     frame = contour.evaluate(s)
     return Grasp(
         contour=contour, mu=problem.mu, s=s, points=frame.points, normals=frame.normals,

@@ -4,7 +4,7 @@
 world and runs a few iterations of the control law per frame, re-synthesising
 when force closure is lost; :func:`track` runs it over a stream of contours or
 a time-varying curve such as :class:`DeformingEllipse` (the paper's Fig. 7,
-:func:`fig7_motion`). Video and folders of frames: :func:`fcgrasp.images.track_frames`.
+:func:`fig7_motion`). Video and folders of frames: :func:`fcgrasp.tracking.frames.track_frames`.
 """
 
 from ..geometry.motion import DeformingEllipse, fig7_motion

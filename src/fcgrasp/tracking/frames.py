@@ -25,8 +25,8 @@ import numpy as np
 
 from ..checks import integer
 from ..closure.contacts import Contacts
-from ..tracking.tracker import Tracker, check_tracker_options
-from .pipeline import contour_from_array
+from ..images.pipeline import contour_from_array
+from .tracker import Tracker, check_tracker_options
 
 __all__ = ["FrameResult", "track_frames", "DEFAULT_WORKERS", "FRAME_NODES"]
 
