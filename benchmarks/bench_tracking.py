@@ -40,7 +40,8 @@ from fcgrasp.io.video import VideoWriter
 from fcgrasp.plots.raster import draw_overlay
 from fcgrasp.shapes import ellipse, rounded_rectangle_outline
 from fcgrasp.tracking import Tracker, fig7_motion
-from fcgrasp.tracking.tracker import _track_step
+from fcgrasp._kernels.track import track_step
+from fcgrasp.tracking.carry import DEFAULT_CARRY_SAMPLES
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
 from rendering import render_photo, render_silhouette  # noqa: E402  (test helpers, not library)
@@ -77,14 +78,14 @@ def time_updates(contours, repeats, **options):
         tracker = Tracker(contours[0], mu=MU, history=1, **options)
         k_run, u_run = [], []
         for c in contours[1:]:
-            q = tracker._q.copy()
+            args = (np.array(tracker.frame.points), c.curve,  # carried from there
+                    tracker.problem.kernel(c, max_iter=tracker.iterations_per_frame),
+                    DEFAULT_CARRY_SAMPLES, np.empty((6, 2)))
             t0 = time.perf_counter()
             frame = tracker.update(c)
             t1 = time.perf_counter()
-            out = np.empty((11, 2))
-            args = (q, c.kernel_args, tracker._cfg, *tracker._carray, out)
             t2 = time.perf_counter()
-            _track_step(*args)  # the same step again, alone
+            track_step(*args)  # the same step again, alone
             t3 = time.perf_counter()
             u_run.append(t1 - t0)
             k_run.append(t3 - t2)

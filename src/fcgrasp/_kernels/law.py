@@ -94,7 +94,7 @@ def _term(c, p, scale):
     return c * scale ** p
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def scaled_params(problem, scale):
     """The law's five parameters at scale ``R``: ``coef * R**power``."""
     problem = Problem(*problem)

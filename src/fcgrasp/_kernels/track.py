@@ -23,27 +23,30 @@ from .pair import is_grasp, pair_from_frames
 
 __all__ = ["TrackStep", "track_step"]
 
-#: The outcome of a frame: ``rows`` (6, 2) holds the final arc lengths, the two
-#: points, the two inward normals and the errors ``theta1, theta2`` (a row each,
-#: in that order), then ``s1, s2``; how the law stopped and after how many iterations;
-#: whether the pair is a grasp at the end and was one on arrival; the violated
-#: hard constraints (bit masks) and the largest error at the end and on
-#: arrival; the final opening; whether the carried contacts had run together.
+#: The outcome of a frame, as :func:`track_step` returns it: the final arc lengths;
+#: how the law stopped and after how many iterations; whether the pair is a grasp at
+#: the end and was one on arrival; the violated hard constraints (bit masks) at the end
+#: and on arrival; the largest error at the end and on arrival; the final opening;
+#: whether the carried contacts had run together.
 TrackStep = namedtuple("TrackStep", [
-    "rows", "s1", "s2", "law_status", "iterations", "grasp", "arrived", "mask", "arrival_mask", "theta_max",
-    "arrival_theta", "opening", "carried_collapsed"])
+    "s1", "s2", "law_status", "iterations", "grasp", "arrived", "mask", "arrival_mask",
+    "theta_max", "arrival_theta", "opening", "carried_collapsed"])
 
 
 @numba.njit(cache=True)
-def track_step(q1x, q1y, q2x, q2y, curve, problem, samples):
-    """Carry world points ``q1``, ``q2`` to ``curve`` and run the law; a :data:`TrackStep`.
+def track_step(q, curve, problem, samples, rows):
+    """Carry the world points ``q`` (2, 2) to ``curve`` and run the law.
 
-    ``samples`` is the coarse pass of the nearest-point search.
+    ``samples`` is the coarse pass of the nearest-point search. Fills ``rows``
+    (6, 2) with the final arc lengths, the two points, the two inward normals
+    and the errors ``theta1, theta2`` (a row each) and returns the fields of
+    :data:`TrackStep` as a plain tuple (numba boxes a named tuple through its
+    class on every call).
     """
     curve = Curve(*curve)
     problem = Problem(*problem)
     min_d = problem.min_opening * curve.length / TWO_PI
-    s1, s2 = nearest_pair(q1x, q1y, q2x, q2y, curve, samples)
+    s1, s2 = nearest_pair(q[0, 0], q[0, 1], q[1, 0], q[1, 1], curve, samples)
     # the law records its start -- the carried pair -- in row 0: theta and the
     # violated constraints on arrival without evaluating the pair again
     traj = np.empty((1, TRAJECTORY_COLUMNS))
@@ -60,7 +63,6 @@ def track_step(q1x, q1y, q2x, q2y, curve, problem, samples):
     # on arrival, the carried pair's opening is only known to be below min_d when the
     # law refused it; at the end, the one grasp test on the final pair
     arrived = arrival <= problem.alpha and not carried_collapsed and amask == 0
-    rows = np.empty((6, 2))
     rows[0, 0] = a
     rows[0, 1] = b
     rows[1, 0] = x1
@@ -73,5 +75,5 @@ def track_step(q1x, q1y, q2x, q2y, curve, problem, samples):
     rows[4, 1] = t2x
     rows[5, 0] = abs(phi1)
     rows[5, 1] = abs(phi2)
-    return TrackStep(rows, a, b, status, it, is_grasp(theta, d, mask, problem.alpha, min_d), arrived, mask, amask,
-                     theta, arrival, d, carried_collapsed)
+    return (a, b, status, it, is_grasp(theta, d, mask, problem.alpha, min_d), arrived, mask,
+            amask, theta, arrival, d, carried_collapsed)

@@ -56,7 +56,7 @@ def _finite_or_none(value):
     return None if value is None or not math.isfinite(value) else float(value)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class TrackFrame:
     """The tracked grasp on one frame's contour.
 
@@ -117,6 +117,18 @@ class TrackFrame:
     control_status: str = ""
     reason: str = ""
     violated: tuple = ()
+
+    def __init__(self, index, s, points, normals, theta, quality, force_closure, status,
+                 recovered, elapsed_s, contour, mu=0.0, iterations=0, arrival_quality=math.nan,
+                 control_status="", reason="", violated=()):
+        # all fields in one assignment: the generated frozen __init__ sets them one by one
+        # (17 object.__setattr__ calls), which costs as much as the frame's control step
+        object.__setattr__(self, "__dict__", {
+            "index": index, "s": s, "points": points, "normals": normals, "theta": theta,
+            "quality": quality, "force_closure": force_closure, "status": status,
+            "recovered": recovered, "elapsed_s": elapsed_s, "contour": contour, "mu": mu,
+            "iterations": iterations, "arrival_quality": arrival_quality,
+            "control_status": control_status, "reason": reason, "violated": violated})
 
     @property
     def alpha(self) -> float:
@@ -294,48 +306,47 @@ class Tracker:
             Also appended to :attr:`frames`.
         """
         t0 = time.perf_counter()
-        checks.instance(contour, "contour", Contour)
+        if not isinstance(contour, Contour):
+            checks.instance(contour, "contour", Contour)  # raises, naming the argument
         return self._append(self._step(contour, t0))
 
     def _step(self, contour, t0) -> TrackFrame:
         kp = self._kernel
         if self._per_frame_constraints:
             kp = self._kernel = with_fields(kp, cparam=kernel_arrays(self._hard, contour)[1])
-        q = self._q
-        r = track_step(q[0, 0], q[0, 1], q[1, 0], q[1, 1], contour.curve, kp, self._samples)
-        rows = r.rows
+        rows = np.empty((6, 2))
+        # the fields of TrackStep, unpacked (naming them costs as much as the control step)
+        (s1, s2, law_status, iterations, grasp, arrived, mask, _, theta_max, arrival_theta,
+         opening, _) = track_step(self._q, contour.curve, kp, self._samples, rows)
         rows.setflags(write=False)
         self._q = rows[1:3]
         problem = self._problem
-        arrival_quality = problem.quality(r.arrival_theta)
+        arrival_quality = problem.quality(arrival_theta)
         status = "tracking"
         reason = "force closure kept"
-        if not r.grasp:
-            why = self._why_not(r.mask, r.theta_max, r.opening / contour.scale)
+        if not grasp:
+            why = self._why_not(mask, theta_max, opening / contour.scale)
             if self._recover:
-                grasp = self._resynthesize(contour, (r.s1, r.s2))
+                grasp = self._resynthesize(contour, (s1, s2))
                 if grasp.force_closure:
                     return self._from_grasp(
-                        grasp, "resynthesized", True, t0, iterations=r.iterations,
+                        grasp, "resynthesized", True, t0, iterations=iterations,
                         arrival_quality=arrival_quality,
-                        reason=f"force closure lost ({why}) after {r.iterations} iterations; "
+                        reason=f"force closure lost ({why}) after {iterations} iterations; "
                         f"re-synthesised from {grasp.n_starts} starts: m = {grasp.quality:.3f}")
                 why += (f"; re-synthesis from {grasp.n_starts} starts found no grasp "
                         f"({grasp.status})")
             status = "lost"
-            reason = f"no grasp after {r.iterations} iterations: {why}"
-        elif not r.arrived:
+            reason = f"no grasp after {iterations} iterations: {why}"
+        elif not arrived:
             status = "regained"
             reason = (f"force closure lost on arrival (m = {arrival_quality:.3f}), regained in "
-                      f"{r.iterations} iterations")
-        return TrackFrame(
-            index=self._count, s=rows[0], points=rows[1:3], normals=rows[3:5], theta=rows[5],
-            quality=problem.quality(r.theta_max),
-            force_closure=bool(r.grasp), status=status, recovered=False,
-            elapsed_s=time.perf_counter() - t0, contour=contour, mu=problem.mu,
-            iterations=int(r.iterations), arrival_quality=arrival_quality,
-            control_status=STATUS_NAMES[r.law_status], reason=reason,
-            violated=self._names(r.mask) if r.mask else ())
+                      f"{iterations} iterations")
+        return TrackFrame(self._count, rows[0], rows[1:3], rows[3:5], rows[5],
+                          problem.quality(theta_max), bool(grasp), status, False,
+                          time.perf_counter() - t0, contour, problem.mu, iterations,
+                          arrival_quality, STATUS_NAMES[law_status], reason,
+                          self._names(mask) if mask else ())
 
     def _names(self, mask) -> tuple:
         m = int(mask)
