@@ -8,6 +8,7 @@ import pytest
 from PIL import Image
 
 from fcgrasp import Contour, synthesize
+from fcgrasp.synthesis import DEFAULT_STARTS
 from fcgrasp.evaluation import evaluate_cornell, evaluate_silhouettes
 from fcgrasp.evaluation.datasets import grasp_near_center
 from fcgrasp.shapes import phone_outline
@@ -155,7 +156,8 @@ def _midpoint_offset(grasp, contour):
 
 
 def test_grasp_near_center_keeps_the_midpoint_near_the_centroid(phone):
-    anywhere = synthesize(phone, mu=MU, quality_tolerance=0.05)
+    # the policy's own search: the spread starts (grasp_near_center's docstring)
+    anywhere = synthesize(phone, mu=MU, quality_tolerance=0.05, starts=DEFAULT_STARTS)
     assert _midpoint_offset(anywhere, phone) > 0.5  # the best grasp is off-centre here
     near = grasp_near_center(phone, mu=MU, center=0.5)
     assert near.force_closure
@@ -167,7 +169,8 @@ def test_grasp_near_center_keeps_the_midpoint_near_the_centroid(phone):
 def test_grasp_near_center_falls_back_to_the_best_grasp_anywhere(phone):
     # no grasp within this opening: the near-centre search fails, the fallback answers
     fallback = grasp_near_center(phone, mu=MU, max_opening=0.05 * phone.scale)
-    plain = synthesize(phone, mu=MU, max_opening=0.05 * phone.scale, quality_tolerance=0.05)
+    plain = synthesize(phone, mu=MU, max_opening=0.05 * phone.scale, quality_tolerance=0.05,
+                       starts=DEFAULT_STARTS)
     assert not fallback.force_closure
     assert fallback.status == plain.status
     np.testing.assert_allclose(fallback.fractions, plain.fractions, atol=1e-12)

@@ -28,7 +28,7 @@ def test_duplicates_and_closing_point_are_dropped():
     (ellipse_points(1, 1, 7), "at least 8 distinct points, got 7"),
     (np.tile([[0.0, 0.0], [1.0, 0.0]], (10, 1)), "distinct points, got 2"),
     (np.column_stack([np.arange(10.0), np.arange(10.0)]), "zero area"),
-    ([["a", "b"]] * 9, "numeric"),
+    ([["a", "b"]] * 9, "expected numbers"),
 ])
 def test_bad_outlines(bad, match):
     with pytest.raises(ValueError, match=match):

@@ -238,8 +238,8 @@ def test_bad_input():
 def _documented_params(law, r):
     """The laws' parameters at scale R, written from their docstrings (not from the code)."""
     if isinstance(law, fcgrasp.LevenbergMarquardt):
-        return [law.damping / r**2, 1e-9 / r**2, 1e8 / r**2, law.max_step * r,
-                law.constraint_step * r]
+        # the damping is dimensionless: the kernel solves the normal equations of R J
+        return [law.damping, 1e-9, 1e8, law.max_step * r, law.constraint_step * r]
     if isinstance(law, fcgrasp.GradientLaw):
         lam = r**2 if law.gain is None else law.gain
         return [lam * law.dt, 0.0, 0.0, 0.0, law.constraint_step * r]

@@ -53,8 +53,8 @@ MAX_HALVINGS = 8
 TRAJECTORY_COLUMNS = 5
 
 #: What a control run solves. ``law``: GRADIENT, TANH or LM; ``coef``, ``power``
-#: (5,): the law's parameters are ``coef * R**power`` (LM: damping, its floor and
-#: ceiling, the largest step; gradient: the step ``lambda dt``; tanh: ``lambda dt``
+#: (5,): the law's parameters are ``coef * R**power`` (LM: the dimensionless damping,
+#: its floor and ceiling, the largest step; gradient: the step ``lambda dt``; tanh: ``lambda dt``
 #: and the gradient's scale; all: [4] the constraint step); ``target``, ``good``,
 #: ``alpha`` (radians): stop at ``max theta <= target``, or once ``<= good`` when
 #: a step no longer halves ``V``; ``min_opening``, ``stall`` (times ``R``);
@@ -245,10 +245,12 @@ def fixed_step(st, v, curve, law, target, good, ckind, cparam, cgain, params, mi
 
 
 @numba.njit(cache=True, inline="always")
-def lm_step(st, v, nu, curve, target, good, ckind, cparam, cgain, params, min_d, stall_tol):
+def lm_step(st, v, nu, curve, target, good, ckind, cparam, cgain, params, min_d, stall_tol,
+            scale):
     """One damped Gauss-Newton step on ``e = (phi1, phi2)`` with backtracking.
 
-    ``ds = -(J^T J + nu I)^-1 J^T e``, clipped to ``params[3]``; the trial is
+    ``ds = -R (K^T K + nu I)^-1 K^T e`` with ``K = R J`` (``nu`` dimensionless:
+    the step of damping ``nu / R**2`` on ``J``), clipped to ``params[3]``; the trial is
     accepted only if ``V`` decreases, the contacts stay apart and no hard
     constraint becomes violated (then ``nu`` shrinks to no less than
     ``params[1]``); otherwise it is rejected and ``nu`` grows fourfold, up to
@@ -257,14 +259,19 @@ def lm_step(st, v, nu, curve, target, good, ckind, cparam, cgain, params, min_d,
     Returns ``(state, V, nu, status)``; status ``-1`` to go on, ``-2`` for a
     step too short to take (a critical point of ``V``).
     """
-    g1 = st.j11 * st.phi1 + st.j21 * st.phi2
-    g2 = st.j12 * st.phi1 + st.j22 * st.phi2
-    h11 = st.j11 * st.j11 + st.j21 * st.j21 + nu
-    h12 = st.j11 * st.j12 + st.j21 * st.j22
-    h22 = st.j12 * st.j12 + st.j22 * st.j22 + nu
+    # dimensionless K = R J, nu: no scale of the input under- or overflows det
+    k11 = st.j11 * scale
+    k12 = st.j12 * scale
+    k21 = st.j21 * scale
+    k22 = st.j22 * scale
+    g1 = k11 * st.phi1 + k21 * st.phi2
+    g2 = k12 * st.phi1 + k22 * st.phi2
+    h11 = k11 * k11 + k21 * k21 + nu
+    h12 = k11 * k12 + k21 * k22
+    h22 = k12 * k12 + k22 * k22 + nu
     det = h11 * h22 - h12 * h12
-    d1 = -(h22 * g1 - h12 * g2) / det
-    d2 = -(h11 * g2 - h12 * g1) / det
+    d1 = -scale * (h22 * g1 - h12 * g2) / det
+    d2 = -scale * (h11 * g2 - h12 * g1) / det
     norm = math.sqrt(d1 * d1 + d2 * d2)
     if norm < stall_tol:
         return st, v, nu, _CRITICAL  # a critical point of V (or V at machine precision)
@@ -357,7 +364,7 @@ def run_pair(s1, s2, curve, problem, traj):
                                        params, min_d, stall_tol)
         else:
             st, v, nu, status = lm_step(st, v, nu, curve, target, good, ckind, cparam, cgain,
-                                        params, min_d, stall_tol)
+                                        params, min_d, stall_tol, scale)
             if status == _CRITICAL:
                 it -= 1
                 status = STALLED

@@ -6,10 +6,12 @@ sampled Fourier fits. Conventions: ``docs/conventions.md``.
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
-__all__ = ["orient", "on_segment", "segments_meet", "self_intersects"]
+__all__ = ["orient", "on_segment", "segments_meet", "self_intersects", "self_intersects_pairs"]
 
 
 @numba.njit(cache=True)
@@ -47,7 +49,9 @@ def segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
 
 
 @numba.njit(cache=True)
-def self_intersects(xy):
+def self_intersects_pairs(xy):
+    """Whether a closed polygon crosses or touches itself, testing every pair of edges
+    whose bounding boxes overlap: O(N**2), the reference for :func:`self_intersects`."""
     n = xy.shape[0]
     lo_x = np.empty(n)
     hi_x = np.empty(n)
@@ -70,4 +74,77 @@ def self_intersects(xy):
             if segments_meet(xy[i, 0], xy[i, 1], xy[i1, 0], xy[i1, 1],
                               xy[j, 0], xy[j, 1], xy[j1, 0], xy[j1, 1]):
                 return True
+    return False
+
+
+@numba.njit(cache=True)
+def self_intersects(xy):
+    """Whether a closed polygon ``(N, 2)`` crosses or touches itself.
+
+    The edges are binned into a uniform grid of about ``N`` cells over the
+    polygon's bounding box (each edge into every cell its bounding box
+    covers), and only edges sharing a cell are tested (:func:`segments_meet`):
+    about O(N) for an outline whose edges are of similar length, O(N**2)
+    only when most edges cross most cells. Adjacent edges (which share a
+    vertex) are not tested against each other.
+    """
+    n = xy.shape[0]
+    if n < 4:
+        return False
+    x0 = xy[0, 0]
+    x1 = xy[0, 0]
+    y0 = xy[0, 1]
+    y1 = xy[0, 1]
+    for i in range(n):
+        x0 = min(x0, xy[i, 0])
+        x1 = max(x1, xy[i, 0])
+        y0 = min(y0, xy[i, 1])
+        y1 = max(y1, xy[i, 1])
+    w = max(x1 - x0, y1 - y0)
+    if not w > 0.0:
+        return True  # all vertices at one point
+    side = int(math.sqrt(n)) + 1
+    cell = w / side * (1.0 + 1e-9)
+    # cell ranges of each edge's bounding box
+    ci0 = np.empty(n, dtype=np.int64)
+    ci1 = np.empty(n, dtype=np.int64)
+    cj0 = np.empty(n, dtype=np.int64)
+    cj1 = np.empty(n, dtype=np.int64)
+    total = 0
+    for i in range(n):
+        k = (i + 1) % n
+        ci0[i] = int((min(xy[i, 0], xy[k, 0]) - x0) / cell)
+        ci1[i] = int((max(xy[i, 0], xy[k, 0]) - x0) / cell)
+        cj0[i] = int((min(xy[i, 1], xy[k, 1]) - y0) / cell)
+        cj1[i] = int((max(xy[i, 1], xy[k, 1]) - y0) / cell)
+        total += (ci1[i] - ci0[i] + 1) * (cj1[i] - cj0[i] + 1)
+    # counting sort of (cell, edge) entries by cell
+    cells = side * side
+    start = np.zeros(cells + 1, dtype=np.int64)
+    for i in range(n):
+        for a in range(ci0[i], ci1[i] + 1):
+            for b in range(cj0[i], cj1[i] + 1):
+                start[a * side + b + 1] += 1
+    for c in range(cells):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    edges = np.empty(total, dtype=np.int64)
+    for i in range(n):
+        for a in range(ci0[i], ci1[i] + 1):
+            for b in range(cj0[i], cj1[i] + 1):
+                c = a * side + b
+                edges[fill[c]] = i
+                fill[c] += 1
+    for c in range(cells):
+        for p in range(start[c], start[c + 1]):
+            i = edges[p]
+            i1 = (i + 1) % n
+            for q in range(p + 1, start[c + 1]):
+                j = edges[q]
+                if j == i1 or i == (j + 1) % n:
+                    continue  # adjacent edges share a vertex
+                j1 = (j + 1) % n
+                if segments_meet(xy[i, 0], xy[i, 1], xy[i1, 0], xy[i1, 1],
+                                 xy[j, 0], xy[j, 1], xy[j1, 0], xy[j1, 1]):
+                    return True
     return False

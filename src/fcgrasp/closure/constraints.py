@@ -406,13 +406,21 @@ def build_constraints(*, constraints=None, max_opening=None, opening_goal=None,
     list of Constraint
         Validated by :func:`check_priorities`.
     """
-    out = list(constraints or [])
+    if constraints is None:
+        constraints = []
+    elif isinstance(constraints, Constraint) or not isinstance(constraints, (list, tuple)):
+        raise ValueError(f"constraints: expected a list of constraint objects, got "
+                         f"{type(constraints).__name__}")
+    out = list(constraints)
     if opening_goal is not None and max_opening is None:
         raise ValueError("opening_goal: needs max_opening")
     if max_opening is not None:
         out.append(MaxOpening(max_opening, goal=opening_goal))
     if min_opening is not None:
         out.append(MinOpening(min_opening))
+    if avoid is not None and not isinstance(avoid, (list, tuple)):
+        raise ValueError(f"avoid: expected a list of (start, end) fractions, got "
+                         f"{type(avoid).__name__}")
     for item in avoid or []:
         try:
             f0, f1 = item

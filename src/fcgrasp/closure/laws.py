@@ -21,7 +21,9 @@ of eq. (7). They differ in how far they step along its descent direction:
 
 ``LevenbergMarquardt`` -- the default
     A damped Gauss-Newton step on the residual ``e = (phi1, phi2)``:
-    ``ds = -(J^T J + nu I)^-1 J^T e``, clipped to ``max_step R``. A step is
+    ``ds = -(J^T J + nu I)^-1 J^T e``, clipped to ``max_step R`` (solved as
+    ``-R (K^T K + nu R**2 I)^-1 K^T e`` with the dimensionless ``K = R J``, so
+    that no scale of the input under- or overflows). A step is
     accepted only if ``V`` decreases (then ``nu`` shrinks), otherwise it is
     rejected and ``nu`` grows; so ``V`` decreases at every accepted step and
     is a Lyapunov function of the sampled closed loop. Near a grasp it
@@ -138,10 +140,10 @@ class LevenbergMarquardt:
 
     def kernel_terms(self) -> tuple[int, np.ndarray, np.ndarray]:
         """The kernel's law code and its five parameters as ``coef * R**power``: the
-        damping, its floor and ceiling (1 / length**2), the largest force-closure and
-        constraint steps (length)."""
+        damping, its floor and ceiling (dimensionless: the kernel solves the normal
+        equations of ``R J``), the largest force-closure and constraint steps (length)."""
         return LM, np.array([self.damping, 1e-9, 1e8, self.max_step, self.constraint_step]), \
-            np.array([-2.0, -2.0, -2.0, 1.0, 1.0])
+            np.array([0.0, 0.0, 0.0, 1.0, 1.0])
 
 
 #: Law classes by name.

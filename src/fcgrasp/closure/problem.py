@@ -23,12 +23,14 @@ from .constraints import build_constraints, kernel_arrays
 from .errors import friction_half_angle, quality_of
 from .laws import get_law
 
-__all__ = ["Problem", "MIN_OPENING", "STALL_STEP", "DEFAULT_TARGET_QUALITY"]
+__all__ = ["Problem", "MIN_OPENING", "STALL_STEP", "DEFAULT_TARGET_QUALITY", "MAX_ITER_LIMIT"]
 
 #: Stop a run once its quality ``m`` reaches this value.
 DEFAULT_TARGET_QUALITY = 0.99
 #: Contacts closer than this (times ``R``) have collapsed together.
 MIN_OPENING = 1e-3
+#: The largest iteration cap: a run records its trajectory, 40 bytes an iteration.
+MAX_ITER_LIMIT = 1_000_000
 #: Steps shorter than this (times ``R``) mean no more progress.
 STALL_STEP = {"lm": 1e-12, "gradient": 1e-9, "tanh": 1e-9}
 
@@ -89,6 +91,9 @@ class Problem:
         tq = checks.in_range(target_quality, "target_quality", 0.0, 1.0)
         max_iter = law.default_max_iter if max_iter is None else checks.integer(
             max_iter, "max_iter", low=1)
+        if max_iter > MAX_ITER_LIMIT:
+            raise ValueError(f"max_iter: at most {MAX_ITER_LIMIT} iterations (a run records "
+                             f"every iteration), got {max_iter}")
         target = alpha * (1.0 - tq)
         return cls(mu=float(mu), alpha=alpha, law=law, target_quality=tq, max_iter=max_iter,
                    constraints=tuple(constraints), target=target, good=target)

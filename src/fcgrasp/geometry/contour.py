@@ -28,6 +28,10 @@ NOISE_FACTOR = 1.5
 #: A fit that deviates from its outline by more than this (times R) does not follow it
 #: (the command line says so; grasps are checked on the outline in any case).
 LOOSE_FIT = 0.05
+#: Outlines spanning less than this, or more, are refused: beyond, the kernels' squares and
+#: cubes of lengths (curvature, the LM normal equations) leave the floating-point range.
+MIN_EXTENT = 1e-80
+MAX_EXTENT = 1e80
 #: Outlines are resampled to at least this many points uniform in arc length ...
 RESAMPLE = 1024
 #: ... and at most this many.
@@ -239,6 +243,11 @@ class Contour:
         before it is reported.
         """
         pts = clean_polygon(xy, "xy")
+        extent = float(np.max(np.ptp(pts, axis=0)))
+        if not (MIN_EXTENT <= extent <= MAX_EXTENT):
+            raise ValueError(f"xy: the outline spans {extent:.3g}, outside the range "
+                             f"{MIN_EXTENT:g} to {MAX_EXTENT:g} the computation can represent; "
+                             "rescale it (grasps do not depend on the units)")
         outline = Outline(pts)
         n = pts.shape[0]
         perimeter = outline.length
@@ -258,8 +267,13 @@ class Contour:
             candidates = [harmonics]
         else:
             candidates = [h for h in HARMONICS_LADDER if h <= max_h] or [max_h]
-        residual, h, coef, center = _fit_ladder(even, candidates, tolerance)
-        contour = cls(coef, center, nodes=nodes, fit_residual=residual, n_input_points=n)
+        # fit in units of the outline's extent about its mean: the descriptors' sums of
+        # squares neither overflow nor lose digits, whatever the input's units
+        origin = pts.mean(axis=0)
+        residual, h, coef, center = _fit_ladder((even - origin) / extent, candidates,
+                                                tolerance / extent)
+        contour = cls(coef * extent, center * extent + origin, nodes=nodes,
+                      fit_residual=residual * extent, n_input_points=n)
         contour._outline = outline
         contour._tolerance = float(tolerance)
         return contour

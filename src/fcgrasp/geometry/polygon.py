@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import checks
 from .._kernels import polygon as kern
 
 __all__ = ["as_points", "clean_polygon", "signed_area", "self_intersects",
@@ -35,17 +36,10 @@ def as_points(xy, name: str = "xy") -> np.ndarray:
     Raises
     ------
     ValueError
-        If ``xy`` is not numeric, not of shape (N, 2) or holds NaN/inf.
+        If ``xy`` is not real numbers of shape (N, 2) or holds NaN/inf
+        (:func:`fcgrasp.checks.points`).
     """
-    try:
-        arr = np.asarray(xy, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected numeric points of shape (N, 2)") from None
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"{name}: wrong shape {arr.shape}, expected (N, 2)")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}: contains NaN or infinite values")
-    return arr
+    return checks.points(xy, name)
 
 
 def signed_area(xy: np.ndarray) -> float:
@@ -107,7 +101,9 @@ def clean_polygon(xy, name: str = "xy") -> np.ndarray:
     pts = pts[keep]
     while pts.shape[0] > 1 and np.linalg.norm(pts[-1] - pts[0]) <= tol:
         pts = pts[:-1]  # a repeated closing point
-    n_distinct = len(np.unique(pts, axis=0))
+    # with many points, few distinct ones mean a degenerate outline, which the area and
+    # simplicity checks below refuse anyway: count them only where it is cheap and decides
+    n_distinct = len(np.unique(pts, axis=0)) if pts.shape[0] < 64 * MIN_POINTS else pts.shape[0]
     if n_distinct < MIN_POINTS:
         raise ValueError(
             f"{name}: expected at least {MIN_POINTS} distinct points, got {n_distinct}")
