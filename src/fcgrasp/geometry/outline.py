@@ -9,7 +9,7 @@ module answers the questions that check asks of the input polygon:
 * the same polygon resampled uniformly in arc length (:func:`resample`), so that
   uneven spacing cannot make a Fourier fit ring between far-apart samples;
 * the distance of any point to the polygon and the nearest point on it
-  (:meth:`Outline.nearest`);
+  (:meth:`Outline.nearest`, compiled in :mod:`fcgrasp._kernels.outline`);
 * the polygon's own normal at a place, from a line fitted to its vertices over
   the noise scale (:meth:`Outline.normals`).
 
@@ -21,15 +21,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
+
+from .._kernels.outline import bin_edges, nearest, window_normals
 
 __all__ = ["Outline", "noise_level", "resample", "polygon_length", "NORMAL_TILT"]
 
-#: Candidate vertices per query of the nearest-point search.
-_NEIGHBOURS = 6
-#: Largest segment of the refined polygon the nearest-point search runs on, as a
-#: fraction of the perimeter (the search's error is at most half of it).
-_REFINE = 1.0 / 8192
 #: The local normal fit spans enough of the outline that its noise tilts the fitted
 #: line by at most about this angle (radians): half-width noise / tan(angle) ...
 NORMAL_TILT = np.radians(1.0)
@@ -115,7 +111,7 @@ class Outline:
         self._pts = pts
         self._cum, self._length = polygon_length(pts)
         self._noise = noise_level(pts) if noise is None else float(noise)
-        self._tree = None
+        self._bins = None
 
     @property
     def points(self) -> np.ndarray:
@@ -137,26 +133,14 @@ class Outline:
         """float: the mean distance between consecutive vertices."""
         return self._length / self._pts.shape[0]
 
-    def _refined(self):
-        if self._tree is None:
-            # split long edges so that a query's nearest vertex is on (or next to)
-            # the edge of its nearest point
-            pts = self._pts
-            closed = np.vstack([pts, pts[:1]])
-            seg = np.diff(closed, axis=0)
-            lens = np.linalg.norm(seg, axis=1)
-            parts = np.maximum(1, np.ceil(lens / (_REFINE * self._length)).astype(int))
-            owner = np.repeat(np.arange(pts.shape[0]), parts)
-            frac = np.concatenate([np.arange(k) / k for k in parts]) if parts.max() > 1 \
-                else np.zeros(pts.shape[0])
-            verts = pts[owner] + frac[:, None] * seg[owner]
-            arc = self._cum[owner] + frac * lens[owner]
-            self._verts, self._arc = verts, arc
-            self._tree = cKDTree(verts)
-        return self._verts, self._arc, self._tree
+    def _grid(self):
+        if self._bins is None:
+            side = int(math.sqrt(self._pts.shape[0])) + 1
+            self._bins = (side,) + tuple(bin_edges(self._pts, side))
+        return self._bins
 
     def nearest(self, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Nearest points of the polygon to query points.
+        """Nearest points of the polygon's edges to query points.
 
         Parameters
         ----------
@@ -169,46 +153,24 @@ class Outline:
             The nearest point on the polygon's edges.
         arc : ndarray of shape (M,)
             Its arc length along the polygon from the first vertex.
+
+        Notes
+        -----
+        The edges are binned once into a grid of about ``N`` cells; a query
+        searches rings of cells around it until no unsearched cell can hold a
+        nearer edge (:func:`fcgrasp._kernels.outline.nearest`): exact, and
+        about constant time for an outline whose edges are of similar length.
         """
-        q = np.atleast_2d(np.asarray(q, dtype=float))
-        verts, arc, tree = self._refined()
-        n = verts.shape[0]
-        k = min(_NEIGHBOURS, n)
-        _, idx = tree.query(q, k=k)
-        idx = idx.reshape(q.shape[0], k)
-        # the edges on both sides of each candidate vertex
-        a = np.concatenate([idx, (idx - 1) % n], axis=1)
-        b = (a + 1) % n
-        pa, pb = verts[a], verts[b]
-        ab = pb - pa
-        len2 = np.einsum("mki,mki->mk", ab, ab)
-        t = np.clip(np.einsum("mki,mki->mk", q[:, None, :] - pa, ab) / np.where(len2 > 0, len2, 1),
-                    0.0, 1.0)
-        foot = pa + t[..., None] * ab
-        dist = np.linalg.norm(foot - q[:, None, :], axis=2)
-        j = np.argmin(dist, axis=1)
-        rows = np.arange(q.shape[0])
-        seg_len = np.sqrt(len2[rows, j])
-        s = (arc[a[rows, j]] + t[rows, j] * seg_len) % self._length
-        return dist[rows, j], foot[rows, j], s
+        q = np.ascontiguousarray(np.atleast_2d(np.asarray(q, dtype=float)))
+        side, origin, cell, start, edges = self._grid()
+        out = nearest(q, self._pts, self._cum, origin, cell, side, start, edges)
+        return out[:, 0], out[:, 1:3], out[:, 3]
 
     def window(self, contour_scale: float) -> float:
         """float: half-width (arc length) of the local normal fit, from the noise scale:
         ``noise / tan(NORMAL_TILT)``, at least two sample spacings, at most ``R / 4``."""
         w = max(self._noise / math.tan(NORMAL_TILT), _NORMAL_SPACING * self.spacing)
         return min(w, _NORMAL_MAX * contour_scale)
-
-    def _sums(self):
-        if not hasattr(self, "_prefix"):
-            pts = self._pts
-            n = pts.shape[0]
-            # vertices three times over (arc - L, arc, arc + L), so that a window never wraps
-            arc3 = np.concatenate([self._cum - self._length, self._cum, self._cum + self._length])
-            xy3 = np.vstack([pts, pts, pts])
-            x, y = xy3[:, 0] - pts[0, 0], xy3[:, 1] - pts[0, 1]  # centred: no cancellation
-            cols = np.column_stack([np.ones(3 * n), x, y, x * x, y * y, x * y])
-            self._prefix = (arc3, np.vstack([np.zeros(6), np.cumsum(cols, axis=0)]), xy3)
-        return self._prefix
 
     def normals(self, arc, *, half_width: float) -> np.ndarray:
         """The polygon's own inward unit normals at arc lengths ``arc``.
@@ -227,27 +189,5 @@ class Outline:
         -------
         ndarray of shape (M, 2)
         """
-        arc = np.atleast_1d(np.asarray(arc, dtype=float)) % self._length
-        arc3, prefix, xy3 = self._sums()
-        lo = np.searchsorted(arc3, arc - half_width, side="left")
-        hi = np.searchsorted(arc3, arc + half_width, side="right")
-        w = prefix[hi] - prefix[lo]
-        count = w[:, 0]
-        c = np.maximum(count, 1.0)
-        mx, my = w[:, 1] / c, w[:, 2] / c
-        sxx = w[:, 3] / c - mx * mx
-        syy = w[:, 4] / c - my * my
-        sxy = w[:, 5] / c - mx * my
-        angle = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)  # principal direction of the window
-        tangent = np.column_stack([np.cos(angle), np.sin(angle)])
-        # the edge under each query point: its direction orients the fitted line, and
-        # stands in for it where the window holds fewer than two vertices
-        k = np.searchsorted(arc3, arc, side="right") - 1
-        edge = xy3[k + 1] - xy3[k]
-        span = np.where((count >= 2)[:, None], xy3[np.maximum(hi - 1, lo)] - xy3[lo], edge)
-        flip = np.sum(tangent * span, axis=1) < 0.0
-        tangent[flip] *= -1.0
-        few = count < 2
-        tangent[few] = edge[few]
-        tangent /= np.linalg.norm(tangent, axis=1)[:, None]
-        return np.column_stack([-tangent[:, 1], tangent[:, 0]])
+        arc = np.ascontiguousarray(np.atleast_1d(np.asarray(arc, dtype=float)))
+        return window_normals(arc, float(half_width), self._pts, self._cum, self._length)

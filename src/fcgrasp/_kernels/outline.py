@@ -1,0 +1,209 @@
+"""Queries on an input polygon, compiled: nearest points and the polygon's own normals.
+
+The polygon's edges are binned once into a uniform grid (:func:`bin_edges`);
+:func:`nearest` then searches rings of cells around a query point until no
+unsearched cell can hold a nearer edge. :func:`window_normals` fits a line
+(total least squares) to the vertices within an arc-length window, from prefix
+sums of their moments. Used by :mod:`fcgrasp.geometry.outline`; conventions:
+``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+__all__ = ["bin_edges", "nearest", "window_normals"]
+
+
+@numba.njit(cache=True)
+def bin_edges(xy, side):
+    """Bin the edges of a closed polygon ``(N, 2)`` into a ``side x side`` grid over its
+    bounding box; returns ``(origin (2,), cell, start (side*side + 1,), edges)``: the
+    edges of cell ``c`` are ``edges[start[c]:start[c + 1]]``."""
+    n = xy.shape[0]
+    x0 = xy[0, 0]
+    x1 = xy[0, 0]
+    y0 = xy[0, 1]
+    y1 = xy[0, 1]
+    for i in range(n):
+        x0 = min(x0, xy[i, 0])
+        x1 = max(x1, xy[i, 0])
+        y0 = min(y0, xy[i, 1])
+        y1 = max(y1, xy[i, 1])
+    cell = max(x1 - x0, y1 - y0) / side * (1.0 + 1e-9)
+    origin = np.array([x0, y0])
+    count = np.zeros(side * side + 1, dtype=np.int64)
+    for pass_ in range(2):
+        if pass_ == 1:
+            for c in range(side * side):
+                count[c + 1] += count[c]
+            fill = count[:-1].copy()
+            edges = np.empty(count[-1], dtype=np.int64)
+        for i in range(n):
+            k = (i + 1) % n
+            a0 = int((min(xy[i, 0], xy[k, 0]) - x0) / cell)
+            a1 = int((max(xy[i, 0], xy[k, 0]) - x0) / cell)
+            b0 = int((min(xy[i, 1], xy[k, 1]) - y0) / cell)
+            b1 = int((max(xy[i, 1], xy[k, 1]) - y0) / cell)
+            for a in range(a0, a1 + 1):
+                for b in range(b0, b1 + 1):
+                    if pass_ == 0:
+                        count[a * side + b + 1] += 1
+                    else:
+                        edges[fill[a * side + b]] = i
+                        fill[a * side + b] += 1
+    return origin, cell, count, edges
+
+
+@numba.njit(cache=True, inline="always")
+def _foot(xy, i, qx, qy):
+    n = xy.shape[0]
+    k = (i + 1) % n
+    ax = xy[i, 0]
+    ay = xy[i, 1]
+    ex = xy[k, 0] - ax
+    ey = xy[k, 1] - ay
+    len2 = ex * ex + ey * ey
+    t = ((qx - ax) * ex + (qy - ay) * ey) / len2 if len2 > 0.0 else 0.0
+    t = min(max(t, 0.0), 1.0)
+    fx = ax + t * ex
+    fy = ay + t * ey
+    return (fx - qx) * (fx - qx) + (fy - qy) * (fy - qy), t, fx, fy
+
+
+@numba.njit(cache=True)
+def nearest(q, xy, cum, origin, cell, side, start, edges):
+    """Nearest points of the polygon ``xy`` (cumulative arc length ``cum`` at its vertices)
+    to the points ``q`` (M, 2), by the grid of :func:`bin_edges`.
+
+    Returns ``(M, 4)``: distance, the foot point ``x, y`` and its arc length.
+    """
+    n = xy.shape[0]
+    length = cum[n - 1] + math.sqrt((xy[0, 0] - xy[n - 1, 0]) ** 2 + (xy[0, 1] - xy[n - 1, 1]) ** 2)
+    out = np.empty((q.shape[0], 4))
+    for m in range(q.shape[0]):
+        qx = q[m, 0]
+        qy = q[m, 1]
+        ca = min(max(int((qx - origin[0]) / cell), 0), side - 1)
+        cb = min(max(int((qy - origin[1]) / cell), 0), side - 1)
+        best = np.inf
+        bi = 0
+        bt = 0.0
+        bx = 0.0
+        by = 0.0
+        ring = 0
+        while True:
+            for a in range(ca - ring, ca + ring + 1):
+                if a < 0 or a >= side:
+                    continue
+                for b in range(cb - ring, cb + ring + 1):
+                    if b < 0 or b >= side:
+                        continue
+                    if max(abs(a - ca), abs(b - cb)) != ring:
+                        continue  # inner cells were searched
+                    c = a * side + b
+                    for p in range(start[c], start[c + 1]):
+                        d2, t, fx, fy = _foot(xy, edges[p], qx, qy)
+                        if d2 < best:
+                            best = d2
+                            bi = edges[p]
+                            bt = t
+                            bx = fx
+                            by = fy
+            # every cell outside this ring is at least ``ring`` cells from the query's
+            # cell, so farther than (ring) * cell minus the query's offset inside its cell
+            if best < np.inf and math.sqrt(best) <= ring * cell:
+                break
+            if ring > side:
+                break
+            ring += 1
+        k = (bi + 1) % n
+        seg = math.sqrt((xy[k, 0] - xy[bi, 0]) ** 2 + (xy[k, 1] - xy[bi, 1]) ** 2)
+        s = cum[bi] + bt * seg
+        out[m, 0] = math.sqrt(best)
+        out[m, 1] = bx
+        out[m, 2] = by
+        out[m, 3] = s - length if s >= length else s
+    return out
+
+
+@numba.njit(cache=True)
+def window_normals(arc, half_width, xy, cum, length):
+    """Inward unit normals of the polygon at arc lengths ``arc`` (M,): the normal of the
+    line fitted to the vertices within ``half_width`` of arc length, oriented along the
+    polygon; the edge's own where fewer than two vertices are in the window."""
+    n = xy.shape[0]
+    out = np.empty((arc.shape[0], 2))
+    for m in range(arc.shape[0]):
+        s = arc[m] % length
+        # the edge under s
+        lo = 0
+        hi = n
+        while hi - lo > 1:
+            mid = (lo + hi) >> 1
+            if cum[mid] <= s:
+                lo = mid
+            else:
+                hi = mid
+        k = lo
+        k1 = (k + 1) % n
+        ex = xy[k1, 0] - xy[k, 0]
+        ey = xy[k1, 1] - xy[k, 1]
+        # vertices within the window, walking both ways from the edge (the window is
+        # short against the perimeter: a few noise levels, at most R / 4)
+        sw = 0.0
+        sx = 0.0
+        sy = 0.0
+        sxx = 0.0
+        syy = 0.0
+        sxy = 0.0
+        first = -1
+        last = -1
+        ox = xy[k, 0]
+        oy = xy[k, 1]
+        for direction in range(2):
+            j = k if direction == 0 else k1
+            for _ in range(n):
+                gap = (cum[j] - s + 0.5 * length) % length - 0.5 * length
+                if abs(gap) > half_width:
+                    break
+                x = xy[j, 0] - ox
+                y = xy[j, 1] - oy
+                sw += 1.0
+                sx += x
+                sy += y
+                sxx += x * x
+                syy += y * y
+                sxy += x * y
+                if direction == 0:
+                    first = j
+                    j = (j - 1) % n
+                else:
+                    last = j
+                    j = (j + 1) % n
+                if j == (k1 if direction == 0 else k):
+                    break
+        if sw >= 2.0 and first >= 0 and last >= 0:
+            mx = sx / sw
+            my = sy / sw
+            cxx = sxx / sw - mx * mx
+            cyy = syy / sw - my * my
+            cxy = sxy / sw - mx * my
+            angle = 0.5 * math.atan2(2.0 * cxy, cxx - cyy)
+            tx = math.cos(angle)
+            ty = math.sin(angle)
+            spx = xy[last, 0] - xy[first, 0]
+            spy = xy[last, 1] - xy[first, 1]
+            if tx * spx + ty * spy < 0.0:
+                tx = -tx
+                ty = -ty
+        else:
+            norm = math.sqrt(ex * ex + ey * ey)
+            tx = ex / norm
+            ty = ey / norm
+        out[m, 0] = -ty
+        out[m, 1] = tx
+    return out
