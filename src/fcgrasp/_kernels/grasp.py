@@ -14,10 +14,10 @@ import numpy as np
 
 from .constraints import violation_mask
 from .curve import TWO_PI, Curve, frame_at_s
-from .law import Problem
+from .law import Problem, run_pair
 from .pair import is_grasp, pair_from_frames
 
-__all__ = ["assess", "ASSESS_COLUMNS"]
+__all__ = ["assess", "run_one", "ASSESS_COLUMNS"]
 
 #: Columns of :func:`assess`.
 ASSESS_COLUMNS = ("theta1", "theta2", "opening", "violated_mask", "grasp")
@@ -52,3 +52,35 @@ def assess(s, curve, problem):
         out[b, 4] = 1.0 if is_grasp(max(abs(phi1), abs(phi2)), d, mask, problem.alpha,
                                     min_d) else 0.0
     return out
+
+
+@numba.njit(cache=True)
+def run_one(s1, s2, curve, problem, traj, rows):
+    """One run of the law from ``(s1, s2)`` recording ``traj`` (T, 5), then the grasp test.
+
+    Fills ``rows`` (6, 2) with the final arc lengths, the two points, the two inward
+    normals and ``theta1, theta2`` (a row each); returns ``(status, iterations,
+    violated_mask, grasp)``.
+    """
+    curve = Curve(*curve)
+    problem = Problem(*problem)
+    a, b, status, it = run_pair(s1, s2, curve, problem, traj)
+    x1, y1, t1x, t1y, k1 = frame_at_s(a, curve)
+    x2, y2, t2x, t2y, k2 = frame_at_s(b, curve)
+    phi1, phi2, _, _, _, _, d = pair_from_frames(x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2)
+    mask = violation_mask(problem.ckind, problem.cparam, a, b, x1, y1, t1x, t1y, k1, x2, y2,
+                          t2x, t2y, k2, curve)
+    rows[0, 0] = a
+    rows[0, 1] = b
+    rows[1, 0] = x1
+    rows[1, 1] = y1
+    rows[2, 0] = x2
+    rows[2, 1] = y2
+    rows[3, 0] = -t1y  # inward normal n = (-tau_y, tau_x), eq. (3)
+    rows[3, 1] = t1x
+    rows[4, 0] = -t2y
+    rows[4, 1] = t2x
+    rows[5, 0] = abs(phi1)
+    rows[5, 1] = abs(phi2)
+    min_d = problem.min_opening * curve.length / TWO_PI
+    return status, it, mask, is_grasp(max(abs(phi1), abs(phi2)), d, mask, problem.alpha, min_d)

@@ -12,6 +12,7 @@ Conventions: ``docs/conventions.md``.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -33,6 +34,19 @@ MIN_OPENING = 1e-3
 MAX_ITER_LIMIT = 1_000_000
 #: Steps shorter than this (times ``R``) mean no more progress.
 STALL_STEP = {"lm": 1e-12, "gradient": 1e-9, "tanh": 1e-9}
+
+
+@functools.lru_cache(maxsize=64)
+def _law_terms(law) -> tuple:
+    """A law's kernel terms, built once per law (laws are frozen and hashable)."""
+    code, coef, power = law.kernel_terms()
+    # kept writable (the kernels never write): read-only arrays compile to other kernels
+    return int(code), np.ascontiguousarray(coef, dtype=float), np.ascontiguousarray(power,
+                                                                                    dtype=float)
+
+
+#: The kernel arrays of no hard constraint (never written).
+_NO_CONSTRAINTS = (np.zeros(0, dtype=np.int64), np.zeros((0, 4)), np.zeros(0))
 
 
 @dataclass(frozen=True)
@@ -149,10 +163,10 @@ class Problem:
         max_iter : int, optional
             Override the iteration cap (the tracker's budget per frame).
         """
-        code, coef, power = self.law.kernel_terms()
-        ckind, cparam, cgain = kernel_arrays(self.constraints, contour)
-        return tuple(KernelProblem(int(code), np.ascontiguousarray(coef, dtype=float),
-                             np.ascontiguousarray(power, dtype=float), float(self.target),
+        code, coef, power = _law_terms(self.law)
+        ckind, cparam, cgain = (kernel_arrays(self.constraints, contour) if self.hard
+                                else _NO_CONSTRAINTS)
+        return tuple(KernelProblem(code, coef, power, float(self.target),
                              float(self.good), float(self.alpha), float(MIN_OPENING),
                              float(STALL_STEP[self.law.name]),
                              int(self.max_iter if max_iter is None else max_iter),

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from .._kernels.outline import bin_edges, nearest, window_normals
+from .._kernels.outline import bin_edges, check_pairs, nearest, window_normals
 
 __all__ = ["Outline", "noise_level", "resample", "polygon_length", "NORMAL_TILT"]
 
@@ -163,8 +163,17 @@ class Outline:
         """
         q = np.ascontiguousarray(np.atleast_2d(np.asarray(q, dtype=float)))
         side, origin, cell, start, edges = self._grid()
-        out = nearest(q, self._pts, self._cum, origin, cell, side, start, edges)
+        out = nearest(q, self._pts, self._cum, self._length, origin, cell, side, start, edges)
         return out[:, 0], out[:, 1:3], out[:, 3]
+
+    def check(self, contour, s, half_width: float) -> np.ndarray:
+        """Contact pairs ``s`` (B, 2) of ``contour`` on this polygon: ``(B, 4)`` of
+        ``theta1, theta2`` by the polygon's own normals and the contacts' distances
+        (:func:`fcgrasp._kernels.outline.check_pairs`)."""
+        side, origin, cell, start, edges = self._grid()
+        return check_pairs(np.ascontiguousarray(s, dtype=float), contour.curve, self._pts,
+                           self._cum, self._length, origin, cell, side, start, edges,
+                           float(half_width))
 
     def window(self, contour_scale: float) -> float:
         """float: half-width (arc length) of the local normal fit, from the noise scale:

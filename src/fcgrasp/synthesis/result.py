@@ -121,9 +121,12 @@ class Grasp:
     def __post_init__(self):
         for name in ("s", "points", "normals", "theta", "start", "trajectory",
                      "trajectory_theta"):
-            arr = np.array(getattr(self, name), dtype=float)
-            arr.setflags(write=False)
-            object.__setattr__(self, name, arr)
+            value = getattr(self, name)
+            if not (isinstance(value, np.ndarray) and value.dtype == np.float64
+                    and not value.flags.writeable):  # read-only float arrays are kept as given
+                value = np.array(value, dtype=float)
+                value.setflags(write=False)
+                object.__setattr__(self, name, value)
         active = self.trajectory_active
         if active is None:
             active = np.zeros((self.trajectory.shape[0], len(self.hard_constraints)), dtype=bool)

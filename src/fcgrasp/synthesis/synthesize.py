@@ -17,8 +17,8 @@ import numpy as np
 from .. import checks
 from .._kernels.brute import seed_pairs
 from .._kernels.curve import frames_batch
-from .._kernels.grasp import assess
-from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS, run_batch, run_pair
+from .._kernels.grasp import assess, run_one
+from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS, run_batch
 from ..closure.constraints import build_constraints, constraint_terms
 from ..closure.problem import DEFAULT_TARGET_QUALITY, MIN_OPENING, STALL_STEP, Problem
 from ..geometry.contour import Contour
@@ -161,9 +161,9 @@ class StartsResult:
         return ~self.violations.any(axis=1)
 
 
-def _batch(contour, problem: Problem, s0: np.ndarray) -> StartsResult:
+def _batch(contour, problem: Problem, s0: np.ndarray, kp=None) -> StartsResult:
     curve = contour.curve
-    kp = problem.kernel(contour)
+    kp = problem.kernel(contour) if kp is None else kp
     final, status, iters = run_batch(np.ascontiguousarray(s0, dtype=float), curve, kp)
     state = assess(final, curve, kp)
     return StartsResult(start=s0, s=final, theta=state[:, :2], opening=state[:, 2],
@@ -446,35 +446,44 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         quality_tolerance = checks.in_range(quality_tolerance, "quality_tolerance", 0.0, 1.0,
                                             closed="both")
     run = problem.refined(REFINE_THETA * problem.alpha) if refine else problem
-    batch = _batch(contour, run, fractions * contour.length)
-    pick, on_input = _choose(contour, problem, batch, quality_tolerance)
-
-    # re-run the chosen start, recording its trajectory (deterministic)
     curve = contour.curve
     kp = run.kernel(contour)
+    if fractions.shape[0] == 1:  # one start: its run is the result
+        batch, start_s, on_input = None, fractions[0] * contour.length, None
+    else:
+        batch = _batch(contour, run, fractions * contour.length, kp)
+        pick, on_input = _choose(contour, problem, batch, quality_tolerance)
+        start_s = batch.start[pick]
+
+    # run the chosen start, recording its trajectory (deterministic: as in the batch)
     traj = np.empty((problem.max_iter + 1, TRAJECTORY_COLUMNS))
-    a, b, st, it = run_pair(batch.start[pick, 0], batch.start[pick, 1], curve, kp, traj)
-    s = np.array([a, b])
-    state = assess(s[None, :], curve, kp)[0]
-    theta = state[:2]
-    theta_max = float(theta.max())
+    rows = np.empty((6, 2))
+    st, it, mask, fc = run_one(start_s[0], start_s[1], curve, kp, traj, rows)
+    rows.setflags(write=False)
+    s, theta = rows[0], rows[5]
+    theta_max = float(max(theta[0], theta[1]))
     q = float(problem.quality(theta_max))
-    violated = tuple(n for n, v in zip(problem.hard_names,
-                                       _mask_bits(state[3], len(problem.hard))) if v)
-    fc = bool(state[4] == 1.0)
+    violated = tuple(n for i, n in enumerate(problem.hard_names) if mask >> i & 1)
+    if batch is None and fc:
+        check = check_on_input(contour, s, alpha=problem.alpha, theta=theta[None])
+        on_input = (bool(check.holds[0]), check.theta[0], check.distance[0], check.limit, 1)
     if refine and st != CONVERGED and theta_max <= problem.target and fc:
         st = CONVERGED  # refined as far as it went, past the target
     status_name, reason, violated, input_theta = _explain(
         contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input)
     fc = fc and status_name != "fails_on_input"
-    frame = contour.evaluate(s)
+    trajectory = traj[:it + 1]
+    if traj.shape[0] > 4 * (it + 1):
+        trajectory = trajectory.copy()  # do not keep a long cap's buffer alive
+    trajectory.setflags(write=False)
     return Grasp(
-        contour=contour, mu=problem.mu, s=s, points=frame.points, normals=frame.normals,
-        theta=theta, quality=q, force_closure=fc, status=status_name, reason=reason,
-        violated=violated, iterations=int(it), law=problem.law.name, start=batch.start[pick],
-        trajectory=traj[:it + 1, :2], trajectory_theta=traj[:it + 1, 2:4],
-        trajectory_active=_mask_bits(traj[:it + 1, 4], len(problem.hard)),
+        contour=contour, mu=problem.mu, s=s, points=rows[1:3], normals=rows[3:5],
+        theta=theta, quality=q, force_closure=bool(fc), status=status_name, reason=reason,
+        violated=violated, iterations=int(it), law=problem.law.name, start=start_s,
+        trajectory=trajectory[:, :2], trajectory_theta=trajectory[:, 2:4],
+        trajectory_active=_mask_bits(trajectory[:, 4], len(problem.hard)),
         target_quality=problem.target_quality, n_starts=int(fractions.shape[0]),
-        total_iterations=int(batch.iterations.sum()), elapsed_s=time.perf_counter() - t0,
+        total_iterations=int(it if batch is None else batch.iterations.sum()),
+        elapsed_s=time.perf_counter() - t0,
         constraints=tuple(c.report(contour, s) for c in problem.constraints),
         hard_constraints=problem.hard_names, input_theta=input_theta)

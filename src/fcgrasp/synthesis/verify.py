@@ -50,12 +50,6 @@ class InputCheck:
     limit: float
 
 
-def _angle(u, v):
-    """Angles between unit vectors, rows of ``u`` and ``v`` (atan2: exact near 0)."""
-    cross = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-    return np.arctan2(np.abs(cross), np.sum(u * v, axis=-1))
-
-
 def check_on_input(contour, s, *, alpha: float, theta=None) -> InputCheck:
     """Check contact pairs of ``contour`` on its input outline.
 
@@ -80,17 +74,9 @@ def check_on_input(contour, s, *, alpha: float, theta=None) -> InputCheck:
         th = np.zeros(s.shape) if theta is None else np.asarray(theta, dtype=float)
         return InputCheck(holds=th.max(axis=1) <= alpha, theta=th, distance=np.zeros(s.shape),
                           limit=0.0)
-    points = contour.point(s.ravel())
-    dist, foot, arc = outline.nearest(points)
-    normals = outline.normals(arc, half_width=outline.window(contour.scale))
-    foot = foot.reshape(-1, 2, 2)
-    normals = normals.reshape(-1, 2, 2)
-    chord = foot[:, 1] - foot[:, 0]
-    length = np.linalg.norm(chord, axis=1)
-    ell = chord / np.where(length > 0, length, 1.0)[:, None]
-    th = np.column_stack([_angle(normals[:, 0], ell), _angle(normals[:, 1], -ell)])
-    th[length == 0] = np.pi
-    dist = dist.reshape(-1, 2)
+    out = outline.check(contour, s, outline.window(contour.scale))
+    th = out[:, :2]
+    dist = out[:, 2:]
     limit = CONTACT_DISTANCE * contour.fit_tolerance
     holds = (th.max(axis=1) <= alpha) & (dist.max(axis=1) <= limit)
     return InputCheck(holds=holds, theta=th, distance=dist, limit=float(limit))
