@@ -308,12 +308,19 @@ def _choose(contour, problem, batch, tolerance):
     ranked = _ranked(contour, problem, batch, tolerance)
     if not ranked.size:
         return _pick_failure(contour, problem, batch), None
-    check = check_on_input(contour, batch.s[ranked], alpha=problem.alpha,
-                           theta=batch.theta[ranked])
-    held = np.nonzero(check.holds)[0]
-    k = int(held[0]) if held.size else 0
-    return int(ranked[k]), (bool(check.holds[k]), check.theta[k], check.distance[k],
-                            check.limit, int(ranked.size))
+    # the best first: it usually holds, and the others need no check then
+    n = int(ranked.size)
+    check = check_on_input(contour, batch.s[ranked[:1]], alpha=problem.alpha,
+                           theta=batch.theta[ranked[:1]])
+    if not check.holds[0] and n > 1:
+        rest = check_on_input(contour, batch.s[ranked[1:]], alpha=problem.alpha,
+                              theta=batch.theta[ranked[1:]])
+        held = np.nonzero(rest.holds)[0]
+        if held.size:
+            k = int(held[0])
+            return int(ranked[1 + k]), (True, rest.theta[k], rest.distance[k], rest.limit, n)
+    return int(ranked[0]), (bool(check.holds[0]), check.theta[0], check.distance[0],
+                            check.limit, n)
 
 
 def _explain(contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input):
