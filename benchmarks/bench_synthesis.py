@@ -38,11 +38,42 @@ def problem(c, law, target_quality, constraints=()):
                          constraints=constraints).kernel(c)
 
 
+def polygon(vertices, per_edge):
+    """Points along the edges of a polygon, ``per_edge`` per edge."""
+    v = np.asarray(vertices, dtype=float)
+    t = np.arange(per_edge) / per_edge
+    return np.vstack([v[i] + np.outer(t, v[(i + 1) % len(v)] - v[i]) for i in range(len(v))])
+
+
 def contours():
     pts = phone_outline()
     out = {"ellipse 3x2 (exact)": ellipse(3.0, 2.0)}
     for h in (16, 32, 64):
         out[f"phone EFD H={h}"] = fcgrasp.Contour.from_points(pts, harmonics=h)
+    return out
+
+
+def polygons():
+    k = np.arange(5)
+    return {"triangle, 180 points": fcgrasp.Contour.from_points(
+                polygon([[0, 0], [4, 0], [1, 3]], 60)),
+            "pentagon, 200 points": fcgrasp.Contour.from_points(
+                polygon(np.column_stack([np.cos(2 * np.pi * k / 5), np.sin(2 * np.pi * k / 5)]),
+                        40))}
+
+
+def call_cost(c, repeats):
+    """Microseconds of one in-process ``synthesize`` call (best of ``repeats`` loops)."""
+    out = {}
+    for label, kw in (("single start", {"start": (0.1, 0.6)}), ("multi-start", {})):
+        fcgrasp.synthesize(c, mu=MU, **kw)
+        best = np.inf
+        for _ in range(repeats):
+            t = time.perf_counter()
+            for _ in range(50):
+                fcgrasp.synthesize(c, mu=MU, **kw)
+            best = min(best, (time.perf_counter() - t) / 50 * 1e6)
+        out[label] = best
     return out
 
 
@@ -156,6 +187,32 @@ def main():
         print(f"{'':22s} multi-start at least as good as N=1024 (to 1e-9): {verdict}; "
               f"m difference {ms.quality - bf1024.quality:+.1e}; {t1024 / tms:.0f}x faster")
     print("   target: multi-start m >= brute force N=1024 and >= 10x faster")
+
+    print()
+    print("3b. Polygons (fitted; corners rounded by the fit): multi-start against brute force on "
+          "the same contour, and the grasp checked on the input polygon")
+    print(f"{'contour':22s} {'mu':>5s} {'multi-start m':>14s} {'BF1024 m':>9s} {'status':>16s} "
+          f"{'on input':>9s}")
+    for name, c in polygons().items():
+        for mu in (0.2, 0.364):
+            runs = fcgrasp.synthesis.run_starts(c, mu=mu, starts=fcgrasp.synthesis.DEFAULT_STARTS)
+            g = fcgrasp.synthesize(c, mu=mu)
+            bf = fcgrasp.brute_force(c, mu=mu, samples=1024)
+            best = max(float(runs.quality[runs.force_closure].max(initial=-np.inf)), g.quality)
+            print(f"{name:22s} {mu:5.3f} {best:14.4f} {bf.quality:9.4f} {g.status:>16s} "
+                  f"{'yes' if g.force_closure else 'no':>9s}")
+    print("   multi-start m: the best force-closure quality on the fitted contour (before the "
+          "input check); 'on input': the reported grasp holds on the polygon itself")
+
+    print()
+    print("5. In-process cost of one fcgrasp.synthesize call (us; H = 32 phone fitted to points, "
+          "with the input check)")
+    print(f"{'contour':22s} {'single start':>13s} {'multi-start':>12s}")
+    for name, c in (("phone EFD H=32", shapes["phone EFD H=32"]),
+                    ("ellipse 3x2 (exact)", shapes["ellipse 3x2 (exact)"])):
+        cost = call_cost(c, reps)
+        print(f"{name:22s} {cost['single start']:13.1f} {cost['multi-start']:12.1f}")
+    print("   target: single start <= 15 us, multi-start <= 100 us (H = 32)")
 
     exact_pen = pen(10.0, 1.0)
     pens = {f"exact pen (H={exact_pen.harmonics})": exact_pen,
