@@ -31,8 +31,9 @@ __all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "shape_s
 
 #: Number of spread starts when neither ``start`` nor ``starts`` is given.
 DEFAULT_STARTS = 32
-#: Several starts also run from the shape's own seeds (:func:`shape_seeds`): the best
-#: pairs of this many samples ...
+#: The default search runs this many spread starts and the shape's own seeds
+#: (:func:`shape_seeds`): the best pairs of this many samples ...
+SEEDED_SPREAD = 16
 SEED_SAMPLES = 64
 #: ... at most this many of them ...
 SEED_COUNT = 16
@@ -443,9 +444,10 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
                              prefer_center=prefer_center, prefer_flat=prefer_flat, avoid=avoid)
     problem = Problem.build(mu=mu, law=law, target_quality=target_quality, max_iter=max_iter,
                             constraints=cons)
-    fractions = _start_fractions(start, starts)
-    if start is None and starts is None:
-        fractions = np.vstack([fractions, shape_seeds(contour, problem)])
+    if start is None and starts is None:  # the default search: spread starts and seeds
+        fractions = np.vstack([spread_starts(SEEDED_SPREAD), shape_seeds(contour, problem)])
+    else:
+        fractions = _start_fractions(start, starts)
     refine = fractions.shape[0] > 1 if refine is None else checks.boolean(refine, "refine")
     if quality_tolerance is None:
         quality_tolerance = PREFERENCE_TOLERANCE if problem.soft else QUALITY_TOLERANCE
