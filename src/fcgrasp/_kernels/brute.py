@@ -10,7 +10,20 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["best_pair", "seed_pairs"]
+__all__ = ["best_pair", "seed_pairs", "pair_score"]
+
+
+@numba.njit(cache=True, inline="always")
+def pair_score(frames, i, j):
+    """``(min(cos theta1, cos theta2), opening)`` of samples ``i``, ``j`` of ``frames``."""
+    dx = frames[j, 0] - frames[i, 0]
+    dy = frames[j, 1] - frames[i, 1]
+    d = math.sqrt(dx * dx + dy * dy)
+    if d == 0.0:
+        return -1.0, 0.0
+    c1 = (frames[i, 2] * dy - frames[i, 3] * dx) / d   # n1 . l12 with n1 = (-tau_y, tau_x)
+    c2 = (frames[j, 3] * dx - frames[j, 2] * dy) / d   # -(n2 . l12)
+    return min(c1, c2), d
 
 
 @numba.njit(cache=True)
@@ -25,23 +38,10 @@ def best_pair(frames, min_d, max_d):
     bi = 0
     bj = 1
     for i in range(n):
-        x1 = frames[i, 0]
-        y1 = frames[i, 1]
-        n1x = -frames[i, 3]
-        n1y = frames[i, 2]
         for j in range(i + 1, n):
-            dx = frames[j, 0] - x1
-            dy = frames[j, 1] - y1
-            d = math.sqrt(dx * dx + dy * dy)
+            c, d = pair_score(frames, i, j)
             if d < min_d or d >= max_d:
                 continue
-            lx = dx / d
-            ly = dy / d
-            n2x = -frames[j, 3]
-            n2y = frames[j, 2]
-            c1 = n1x * lx + n1y * ly
-            c2 = -(n2x * lx + n2y * ly)
-            c = min(c1, c2)
             if c > best or (c == best and d < best_d):
                 best = c
                 best_d = d
@@ -62,19 +62,10 @@ def seed_pairs(frames, min_d, max_d, k, gap):
     n = frames.shape[0]
     score = np.full((n, n), -np.inf)
     for i in range(n):
-        x1 = frames[i, 0]
-        y1 = frames[i, 1]
-        n1x = -frames[i, 3]
-        n1y = frames[i, 2]
         for j in range(i + 1, n):
-            dx = frames[j, 0] - x1
-            dy = frames[j, 1] - y1
-            d = math.sqrt(dx * dx + dy * dy)
-            if d < min_d or d >= max_d:
-                continue
-            c1 = (n1x * dx + n1y * dy) / d
-            c2 = (frames[j, 3] * dx - frames[j, 2] * dy) / d  # -(n2 . l12)
-            score[i, j] = min(c1, c2)
+            c, d = pair_score(frames, i, j)
+            if min_d <= d < max_d:
+                score[i, j] = c
     out = np.empty((k, 2), dtype=np.int64)
     m = 0
     while m < k:

@@ -15,7 +15,7 @@ import numpy as np
 from .constraints import violation_mask
 from .curve import TWO_PI, Curve, frame_at_s
 from .law import Problem, run_pair
-from .pair import is_grasp, pair_from_frames
+from .pair import fill_rows, is_grasp, pair_from_frames
 
 __all__ = ["assess", "run_one", "ASSESS_COLUMNS"]
 
@@ -70,17 +70,6 @@ def run_one(s1, s2, curve, problem, traj, rows):
     phi1, phi2, _, _, _, _, d = pair_from_frames(x1, y1, t1x, t1y, k1, x2, y2, t2x, t2y, k2)
     mask = violation_mask(problem.ckind, problem.cparam, a, b, x1, y1, t1x, t1y, k1, x2, y2,
                           t2x, t2y, k2, curve)
-    rows[0, 0] = a
-    rows[0, 1] = b
-    rows[1, 0] = x1
-    rows[1, 1] = y1
-    rows[2, 0] = x2
-    rows[2, 1] = y2
-    rows[3, 0] = -t1y  # inward normal n = (-tau_y, tau_x), eq. (3)
-    rows[3, 1] = t1x
-    rows[4, 0] = -t2y
-    rows[4, 1] = t2x
-    rows[5, 0] = abs(phi1)
-    rows[5, 1] = abs(phi2)
+    fill_rows(rows, a, b, x1, y1, t1x, t1y, x2, y2, t2x, t2y, phi1, phi2)
     min_d = problem.min_opening * curve.length / TWO_PI
     return status, it, mask, is_grasp(max(abs(phi1), abs(phi2)), d, mask, problem.alpha, min_d)

@@ -1,6 +1,7 @@
 """Queries on an input polygon, compiled: nearest points and the polygon's own normals.
 
-The polygon's edges are binned once into a uniform grid (:func:`bin_edges`);
+The polygon's edges are binned once into a uniform grid
+(:func:`fcgrasp._kernels.polygon.bin_edges`);
 :func:`nearest` then searches rings of cells around a query point until no
 unsearched cell can hold a nearer edge. :func:`window_normals` fits a line
 (total least squares) to the vertices within an arc-length window, from prefix
@@ -16,48 +17,9 @@ import numba
 import numpy as np
 
 from .curve import Curve, frame_at_s
+from .polygon import bin_edges
 
-__all__ = ["bin_edges", "nearest", "window_normals", "check_pairs"]
-
-
-@numba.njit(cache=True)
-def bin_edges(xy, side):
-    """Bin the edges of a closed polygon ``(N, 2)`` into a ``side x side`` grid over its
-    bounding box; returns ``(origin (2,), cell, start (side*side + 1,), edges)``: the
-    edges of cell ``c`` are ``edges[start[c]:start[c + 1]]``."""
-    n = xy.shape[0]
-    x0 = xy[0, 0]
-    x1 = xy[0, 0]
-    y0 = xy[0, 1]
-    y1 = xy[0, 1]
-    for i in range(n):
-        x0 = min(x0, xy[i, 0])
-        x1 = max(x1, xy[i, 0])
-        y0 = min(y0, xy[i, 1])
-        y1 = max(y1, xy[i, 1])
-    cell = max(x1 - x0, y1 - y0) / side * (1.0 + 1e-9)
-    origin = np.array([x0, y0])
-    count = np.zeros(side * side + 1, dtype=np.int64)
-    for pass_ in range(2):
-        if pass_ == 1:
-            for c in range(side * side):
-                count[c + 1] += count[c]
-            fill = count[:-1].copy()
-            edges = np.empty(count[-1], dtype=np.int64)
-        for i in range(n):
-            k = (i + 1) % n
-            a0 = int((min(xy[i, 0], xy[k, 0]) - x0) / cell)
-            a1 = int((max(xy[i, 0], xy[k, 0]) - x0) / cell)
-            b0 = int((min(xy[i, 1], xy[k, 1]) - y0) / cell)
-            b1 = int((max(xy[i, 1], xy[k, 1]) - y0) / cell)
-            for a in range(a0, a1 + 1):
-                for b in range(b0, b1 + 1):
-                    if pass_ == 0:
-                        count[a * side + b + 1] += 1
-                    else:
-                        edges[fill[a * side + b]] = i
-                        fill[a * side + b] += 1
-    return origin, cell, count, edges
+__all__ = ["nearest", "window_normals", "check_pairs"]
 
 
 @numba.njit(cache=True, inline="always")

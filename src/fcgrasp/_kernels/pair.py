@@ -22,7 +22,7 @@ import numpy as np
 
 from .curve import Curve, frame_at_s
 
-__all__ = ["pair_from_frames", "pair_state", "pair_states", "is_grasp", "collapsed"]
+__all__ = ["pair_from_frames", "pair_state", "pair_states", "is_grasp", "collapsed", "fill_rows"]
 
 
 @numba.njit(cache=True, inline="always")
@@ -81,3 +81,21 @@ def is_grasp(theta_max, d, violated_mask, alpha, min_d):
     """Whether a pair is a grasp: force closure (``max theta <= alpha``), every hard
     constraint satisfied (no bit of ``violated_mask`` set) and not collapsed."""
     return theta_max <= alpha and not collapsed(d, min_d) and violated_mask == 0
+
+
+@numba.njit(cache=True, inline="always")
+def fill_rows(rows, a, b, x1, y1, t1x, t1y, x2, y2, t2x, t2y, phi1, phi2):
+    """Write a pair's arc lengths, points, inward normals ``(-tau_y, tau_x)`` (eq. (3)) and
+    ``theta1, theta2`` into the rows of ``rows`` (6, 2), in that order."""
+    rows[0, 0] = a
+    rows[0, 1] = b
+    rows[1, 0] = x1
+    rows[1, 1] = y1
+    rows[2, 0] = x2
+    rows[2, 1] = y2
+    rows[3, 0] = -t1y
+    rows[3, 1] = t1x
+    rows[4, 0] = -t2y
+    rows[4, 1] = t2x
+    rows[5, 0] = abs(phi1)
+    rows[5, 1] = abs(phi2)

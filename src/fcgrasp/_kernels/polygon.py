@@ -11,7 +11,8 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["orient", "on_segment", "segments_meet", "self_intersects", "self_intersects_pairs"]
+__all__ = ["orient", "on_segment", "segments_meet", "self_intersects", "self_intersects_pairs",
+           "bin_edges"]
 
 
 @numba.njit(cache=True)
@@ -78,19 +79,11 @@ def self_intersects_pairs(xy):
 
 
 @numba.njit(cache=True)
-def self_intersects(xy):
-    """Whether a closed polygon ``(N, 2)`` crosses or touches itself.
-
-    The edges are binned into a uniform grid of about ``N`` cells over the
-    polygon's bounding box (each edge into every cell its bounding box
-    covers), and only edges sharing a cell are tested (:func:`segments_meet`):
-    about O(N) for an outline whose edges are of similar length, O(N**2)
-    only when most edges cross most cells. Adjacent edges (which share a
-    vertex) are not tested against each other.
-    """
+def bin_edges(xy, side):
+    """Bin the edges of a closed polygon ``(N, 2)`` into a ``side x side`` grid over its
+    bounding box; returns ``(origin (2,), cell, start (side*side + 1,), edges)``: the
+    edges of cell ``c`` are ``edges[start[c]:start[c + 1]]``."""
     n = xy.shape[0]
-    if n < 4:
-        return False
     x0 = xy[0, 0]
     x1 = xy[0, 0]
     y0 = xy[0, 1]
@@ -100,41 +93,50 @@ def self_intersects(xy):
         x1 = max(x1, xy[i, 0])
         y0 = min(y0, xy[i, 1])
         y1 = max(y1, xy[i, 1])
-    w = max(x1 - x0, y1 - y0)
-    if not w > 0.0:
-        return True  # all vertices at one point
+    cell = max(x1 - x0, y1 - y0, 1e-300) / side * (1.0 + 1e-9)  # > 0 even for one point
+    origin = np.array([x0, y0])
+    count = np.zeros(side * side + 1, dtype=np.int64)
+    for pass_ in range(2):
+        if pass_ == 1:
+            for c in range(side * side):
+                count[c + 1] += count[c]
+            fill = count[:-1].copy()
+            edges = np.empty(count[-1], dtype=np.int64)
+        for i in range(n):
+            k = (i + 1) % n
+            a0 = int((min(xy[i, 0], xy[k, 0]) - x0) / cell)
+            a1 = int((max(xy[i, 0], xy[k, 0]) - x0) / cell)
+            b0 = int((min(xy[i, 1], xy[k, 1]) - y0) / cell)
+            b1 = int((max(xy[i, 1], xy[k, 1]) - y0) / cell)
+            for a in range(a0, a1 + 1):
+                for b in range(b0, b1 + 1):
+                    if pass_ == 0:
+                        count[a * side + b + 1] += 1
+                    else:
+                        edges[fill[a * side + b]] = i
+                        fill[a * side + b] += 1
+    return origin, cell, count, edges
+
+
+@numba.njit(cache=True)
+def self_intersects(xy):
+    """Whether a closed polygon ``(N, 2)`` crosses or touches itself.
+
+    The edges are binned into a uniform grid of about ``N`` cells over the
+    polygon's bounding box (:func:`bin_edges`: each edge into every cell its
+    bounding box covers), and only edges sharing a cell are tested
+    (:func:`segments_meet`): about O(N) for an outline whose edges are of
+    similar length. Adjacent edges (which share a vertex) are not tested
+    against each other.
+    """
+    n = xy.shape[0]
+    if n < 4:
+        return False
     side = int(math.sqrt(n)) + 1
-    cell = w / side * (1.0 + 1e-9)
-    # cell ranges of each edge's bounding box
-    ci0 = np.empty(n, dtype=np.int64)
-    ci1 = np.empty(n, dtype=np.int64)
-    cj0 = np.empty(n, dtype=np.int64)
-    cj1 = np.empty(n, dtype=np.int64)
-    total = 0
-    for i in range(n):
-        k = (i + 1) % n
-        ci0[i] = int((min(xy[i, 0], xy[k, 0]) - x0) / cell)
-        ci1[i] = int((max(xy[i, 0], xy[k, 0]) - x0) / cell)
-        cj0[i] = int((min(xy[i, 1], xy[k, 1]) - y0) / cell)
-        cj1[i] = int((max(xy[i, 1], xy[k, 1]) - y0) / cell)
-        total += (ci1[i] - ci0[i] + 1) * (cj1[i] - cj0[i] + 1)
-    # counting sort of (cell, edge) entries by cell
+    _, cell, start, edges = bin_edges(xy, side)
+    if cell * side < 1e-290:
+        return True  # all vertices at one point
     cells = side * side
-    start = np.zeros(cells + 1, dtype=np.int64)
-    for i in range(n):
-        for a in range(ci0[i], ci1[i] + 1):
-            for b in range(cj0[i], cj1[i] + 1):
-                start[a * side + b + 1] += 1
-    for c in range(cells):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    edges = np.empty(total, dtype=np.int64)
-    for i in range(n):
-        for a in range(ci0[i], ci1[i] + 1):
-            for b in range(cj0[i], cj1[i] + 1):
-                c = a * side + b
-                edges[fill[c]] = i
-                fill[c] += 1
     for c in range(cells):
         for p in range(start[c], start[c + 1]):
             i = edges[p]

@@ -19,7 +19,7 @@ from .constraints import violation_mask
 from .curve import TWO_PI, Curve, frame
 from .law import COLLAPSED, TRAJECTORY_COLUMNS, Problem, run_pair
 from .nearest import nearest_pair
-from .pair import is_grasp, pair_from_frames
+from .pair import fill_rows, is_grasp, pair_from_frames
 
 __all__ = ["TrackStep", "track_step"]
 
@@ -63,17 +63,6 @@ def track_step(q, curve, problem, samples, rows):
     # on arrival, the carried pair's opening is only known to be below min_d when the
     # law refused it; at the end, the one grasp test on the final pair
     arrived = arrival <= problem.alpha and not carried_collapsed and amask == 0
-    rows[0, 0] = a
-    rows[0, 1] = b
-    rows[1, 0] = x1
-    rows[1, 1] = y1
-    rows[2, 0] = x2
-    rows[2, 1] = y2
-    rows[3, 0] = -t1y  # inward normal n = (-tau_y, tau_x), eq. (3)
-    rows[3, 1] = t1x
-    rows[4, 0] = -t2y
-    rows[4, 1] = t2x
-    rows[5, 0] = abs(phi1)
-    rows[5, 1] = abs(phi2)
+    fill_rows(rows, a, b, x1, y1, t1x, t1y, x2, y2, t2x, t2y, phi1, phi2)
     return (a, b, status, it, is_grasp(theta, d, mask, problem.alpha, min_d), arrived, mask,
             amask, theta, arrival, d, carried_collapsed)

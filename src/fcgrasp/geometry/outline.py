@@ -22,7 +22,8 @@ import math
 
 import numpy as np
 
-from .._kernels.outline import bin_edges, check_pairs, nearest, window_normals
+from .._kernels.outline import check_pairs, nearest, window_normals
+from .._kernels.polygon import bin_edges
 
 __all__ = ["Outline", "noise_level", "resample", "polygon_length", "NORMAL_TILT"]
 

@@ -2,31 +2,11 @@
 
 Arc length is invariant to translation and scaling but not to rotation, and an
 outline traced from a new frame starts at an arbitrary point, so a contact's
-old ``s`` means nothing on the next contour. A contact is carried instead to
-the point of the new contour nearest to where it was:
-
-1. a coarse pass over ``n`` samples uniform in the Fourier parameter ``u``
-   (points only, with no trigonometric call: each harmonic is an entry of a
-   table of ``cos, sin(2 pi j / 256)``, or, with many harmonics, all samples
-   come from one FFT of size ``n``) picks the nearest sample;
-2. safeguarded Newton steps in arc length on the slope of half the squared
-   distance,
-
-       f(s) = (p(s) - q) . tau(s) = 0,    f'(s) = 1 + kappa(s) (p(s) - q) . n(s)
-
-   (``d tau / ds = kappa n``), polish it to machine precision inside the arc
-   of the sample's two neighbours;
-3. every other local minimum of the sampled distance that could hide a nearer
-   point (closer than the polished distance plus ``0.75`` of its longer chord:
-   a point of an arc is within half the arc's length of one of its ends) is
-   polished too, and the nearest result kept. For a contact that moved little
-   that happens only where the contour folds back within a sample spacing of
-   it, so the usual cost is the coarse pass and a few Newton steps.
-
-The result is the true nearest point unless the distance has several minima
-between two samples (a feature of the contour finer than the sampling, and a
-point farther from the contour than that feature): carried contacts are close
-to the new contour, the case this is for.
+old ``s`` means nothing on the next contour: a contact is carried instead to
+the point of the new contour nearest to where it was -- a coarse pass over
+samples, then safeguarded Newton steps, and every other local minimum that
+could hide a nearer point (the algorithm and its guarantee:
+:mod:`fcgrasp._kernels.nearest`).
 
 Both contacts share the coarse pass. The compiled search is
 :mod:`fcgrasp._kernels.nearest`. Conventions: ``docs/conventions.md``.
