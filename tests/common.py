@@ -215,9 +215,10 @@ def angle_to_cone(u, a, b) -> float:
     return min(ua, ub)
 
 
-def polygon_admissible_angle(poly, q, u, dist_tol):
+def polygon_admissible_angle(poly, q, u, dist_tol, vertex_tol=None):
     """Smallest angle between ``u`` and an admissible inward normal of the polygon at contact ``q``
-    (module rule above), and the contact's distance to the polygon."""
+    (module rule above), and the contact's distance to the polygon. ``vertex_tol`` (default
+    ``dist_tol``) widens the corners alone: the cone of every vertex within it is admissible."""
     p = _as_polygon(poly)
     dist, _, t = segment_distances(p, q)
     normals = polygon_edge_normals(p)
@@ -227,7 +228,8 @@ def polygon_admissible_angle(poly, q, u, dist_tol):
         near = np.array([k0])
     best = min(angle_between(u, normals[k]) for k in near)
     n = p.shape[0]
-    for v in np.nonzero(np.linalg.norm(p - q, axis=1) <= max(dist_tol, dist[k0]))[0]:
+    vtol = dist_tol if vertex_tol is None else vertex_tol
+    for v in np.nonzero(np.linalg.norm(p - q, axis=1) <= max(vtol, dist[k0]))[0]:
         best = min(best, angle_to_cone(u, normals[(v - 1) % n], normals[v]))
     return best, float(dist[k0])
 
@@ -250,8 +252,9 @@ class OnInput:
                 f"distance {self.distance} (limit {self.dist_tol:.3g})")
 
 
-def polygon_grasp_holds(poly, points, mu, *, dist_tol) -> OnInput:
-    """Whether contacts ``points`` (2, 2) with friction ``mu`` hold on the polygon ``poly``."""
+def polygon_grasp_holds(poly, points, mu, *, dist_tol, vertex_tol=None) -> OnInput:
+    """Whether contacts ``points`` (2, 2) with friction ``mu`` hold on the polygon ``poly``
+    (``vertex_tol``: see :func:`polygon_admissible_angle`)."""
     points = np.asarray(points, dtype=float)
     alpha = math.atan(mu)
     chord = points[1] - points[0]
@@ -259,8 +262,8 @@ def polygon_grasp_holds(poly, points, mu, *, dist_tol) -> OnInput:
     if length == 0.0:
         return OnInput(False, np.array([np.pi, np.pi]), np.zeros(2), alpha, alpha, dist_tol)
     u = chord / length
-    th1, d1 = polygon_admissible_angle(poly, points[0], u, dist_tol)
-    th2, d2 = polygon_admissible_angle(poly, points[1], -u, dist_tol)
+    th1, d1 = polygon_admissible_angle(poly, points[0], u, dist_tol, vertex_tol)
+    th2, d2 = polygon_admissible_angle(poly, points[1], -u, dist_tol, vertex_tol)
     limit = alpha + (d1 + d2) / length + 1e-9
     theta, dist = np.array([th1, th2]), np.array([d1, d2])
     holds = bool(theta.max() <= limit and dist.max() <= dist_tol)
@@ -538,13 +541,14 @@ class FuzzCase:
     def scale(self) -> float:
         return self.curve.scale if self.curve is not None else polygon_scale(self.polygon)
 
-    def check(self, points) -> OnInput:
-        """The independent check of contacts ``points`` (2, 2) on this input."""
+    def check(self, points, *, vertex_tol=None) -> OnInput:
+        """The independent check of contacts ``points`` (2, 2) on this input (``vertex_tol``
+        widens a polygon's corners: :func:`polygon_admissible_angle`)."""
         if self.curve is not None:
             return curve_grasp_holds(self.curve, self.points, self.phi, points, self.mu,
                                      noise=self.noise)
         return polygon_grasp_holds(self.points, points, self.mu,
-                                   dist_tol=input_distance_tol(self.scale))
+                                   dist_tol=input_distance_tol(self.scale), vertex_tol=vertex_tol)
 
 
 def smooth_case(rng, *, n, ratio=1.0, noise_r=0.0, mu=0.364, size=None, reverse=False,
