@@ -172,7 +172,8 @@ def polygon_orientation(poly) -> float:
 
 
 def polygon_edge_normals(poly) -> np.ndarray:
-    """Inward unit normals of the edges ``(p_k, p_{k+1})`` of a closed polygon, either orientation."""
+    """Inward unit normals of the edges ``(p_k, p_{k+1})`` of a closed polygon (either
+    orientation)."""
     p = _as_polygon(poly)
     e = np.roll(p, -1, axis=0) - p
     t = e / np.linalg.norm(e, axis=1)[:, None]
@@ -207,7 +208,8 @@ def angle_between(u, v) -> float:
 
 
 def angle_to_cone(u, a, b) -> float:
-    """Angle from direction ``u`` to the cone between unit vectors ``a`` and ``b`` (the smaller arc)."""
+    """Angle from direction ``u`` to the cone between unit vectors ``a`` and ``b`` (the
+    smaller arc)."""
     ab = angle_between(a, b)
     ua, ub = angle_between(u, a), angle_between(u, b)
     if ua + ub <= ab + 1e-12:

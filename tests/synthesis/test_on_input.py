@@ -15,10 +15,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fcgrasp import Contour, synthesize
-from common import (FuzzCase, RadialCurve, brute_self_intersects, edge_sampled, fuzz_case,
-                    polygon_case,
-                    random_triangle, regular_polygon, smooth_case, star_polygon)
+from fcgrasp import Contour, brute_force, synthesize
+from common import (FUZZ_KINDS, FuzzCase, RadialCurve, brute_self_intersects, edge_sampled,
+                    fuzz_case, polygon_case, random_triangle, regular_polygon, smooth_case,
+                    star_polygon)
 
 # A failing @given test makes hypothesis's pytest plugin import libcst (to print a patch),
 # whose import warns (DeprecationWarning, mypy_extensions.TypedDict): under
@@ -258,3 +258,31 @@ def test_independent_check_accepts_a_known_grasp_and_refuses_known_failures():
     c = FuzzCase("smooth", circle.sample(phi), 0.2, curve=circle, phi=phi)
     assert c.check(circle.point(np.array([0.3, 0.3 + math.pi]))).holds
     assert not c.check(circle.point(np.array([0.3, 0.3 + math.pi - 0.5]))).holds
+
+
+# ------------------------------------------------------------------ found by bench_fuzz
+
+def _bench_case(i, seed=20240611):
+    """Outline ``i`` of ``benchmarks/bench_fuzz.py`` (its default seed)."""
+    return fuzz_case(np.random.default_rng([seed, i]), FUZZ_KINDS[i % len(FUZZ_KINDS)])
+
+
+@pytest.mark.xfail(strict=True, reason="noise_level reads the curvature between 56 clean "
+                   "samples as noise (3.9e-3 R): the fit stops at H = 8 (tolerance 1.5x that) "
+                   "and the input check lets a contact lie 4.5x that from the outline (0.018 R); "
+                   "contact 2 is 0.012 R from the polygon and 0.014 R from the exact curve")
+def test_few_clean_samples_contacts_stay_on_the_input():
+    case = _bench_case(9072)
+    assert case.kind == "smooth" and case.noise == 0.0 and case.points.shape[0] == 56
+    _assert_holds_or_says_why(case, _synth(case))
+
+
+@pytest.mark.xfail(strict=True, reason="the refined multi-start stops once an LM step fails to "
+                   "halve V past the default target (Problem.refined keeps good at it): m = "
+                   "0.99981 where brute force N = 1024 on the same fit gives 0.99997")
+def test_multi_start_is_at_least_brute_force_on_a_smooth_outline():
+    case = _bench_case(24)
+    contour = Contour.from_points(case.points)
+    g = synthesize(contour, mu=case.mu)
+    b = brute_force(contour, mu=case.mu, samples=1024)
+    assert g.force_closure and g.quality >= b.quality - 1e-6
