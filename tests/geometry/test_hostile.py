@@ -27,6 +27,19 @@ def test_grid_self_intersection_agrees_with_all_pairs():
         assert self_intersects(xy) == self_intersects_pairs(xy), xy.tolist()
 
 
+def test_grid_self_intersection_agrees_on_fuzzed_polygons():
+    """Polygons sampled along their edges (near-collinear runs): the grid must prune by
+    bounding boxes as the all-pairs test does, or rounding reports collinear edges as
+    crossing (found by the fuzz benchmark)."""
+    from common import brute_self_intersects, fuzz_case
+
+    rng = np.random.default_rng(0)
+    for k in range(400):
+        pts = np.ascontiguousarray(fuzz_case(rng, ("jagged", "star_jitter", "triangle",
+                                                   "pentagon")[k % 4]).points, dtype=float)
+        assert self_intersects(pts) == self_intersects_pairs(pts) == brute_self_intersects(pts)
+
+
 def test_a_large_outline_is_fitted_not_hung():
     n = 200_000  # the all-pairs test took minutes here; the grid takes well under a second
     t = 2 * np.pi * np.arange(n) / n

@@ -135,19 +135,18 @@ def test_normals_on_an_edge_interior_are_the_edge_normal(seed):
     outline = Outline(edge_sampled(v, 30))
     r = outline.length / (2 * math.pi)
     w = outline.window(r)
-    pts, arcs, normals = _edge_queries(v, 30, 1.01 * w)
+    # queries off the corners by the window (a clean polygon has none: then just off them)
+    pts, arcs, normals = _edge_queries(v, 30, 1.01 * w + 1e-6 * outline.length)
     got = outline.normals(arcs, half_width=w)
     np.testing.assert_allclose(got, normals, atol=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="Outline.normals fits one line to the vertices within "
-                   "half_width (>= 2 mean spacings) of the query, across a corner: a point of "
-                   "a flat edge near a corner gets a blend of both edges' normals")
 def test_normals_near_a_corner_are_the_edge_normal():
     v = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])
-    outline = Outline(edge_sampled(v, 20))  # spacing 0.1, window 0.2
+    outline = Outline(edge_sampled(v, 20))  # spacing 0.1; clean: no window
     w = outline.window(outline.length / (2 * math.pi))
-    arcs = np.array([0.4 * w, 2.0 - 0.4 * w])  # on the bottom edge, near its corners
+    # on the bottom edge, half a sample spacing from its corners (inside the old window)
+    arcs = np.array([0.05, 2.0 - 0.05])
     got = outline.normals(arcs, half_width=w)
     np.testing.assert_allclose(got, [[0.0, 1.0], [0.0, 1.0]], atol=1e-6)
 

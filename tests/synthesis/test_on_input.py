@@ -125,7 +125,6 @@ def test_polygon_outlines_failures_say_why(case):
         _assert_holds_or_says_why(case, g)
 
 
-@pytest.mark.xfail(strict=True, reason=CORNER_BUG)
 def test_polygon_outlines_every_grasp_holds_on_the_polygon():
     # a fixed-seed sweep rather than @given: a known failure is not worth shrinking
     rng = np.random.default_rng(11)
@@ -186,9 +185,7 @@ def _jagged_case(seed, mu=0.364):
 
 @pytest.mark.parametrize("seed", [
     5,
-    pytest.param(3, marks=pytest.mark.xfail(strict=True, reason=CORNER_BUG + ": contact 2 is "
-                 "0.0086 R from a reflex corner, on an edge 26.7 deg from the chord (alpha = "
-                 "20 deg); the library's input_theta there is 0.5 deg")),
+    3,
 ])
 def test_jagged_polygon_holds_or_says_why(seed):
     case = _jagged_case(seed)
@@ -227,9 +224,6 @@ def test_pentagon_at_mu_0364_holds_or_says_why():
     _assert_holds_or_says_why(case, _synth(case))
 
 
-@pytest.mark.xfail(strict=True, reason=CORNER_BUG + ": the regular pentagon of 180 points at "
-                   "mu = 0.2 reports contacts 0.012 R from two corners, on edges whose normals "
-                   "are 18 deg from the chord (alpha = 11.3 deg)")
 def test_pentagon_at_mu_02_holds_or_says_why():
     case = _pentagon_case(0.2)
     _assert_holds_or_says_why(case, _synth(case))
@@ -267,10 +261,6 @@ def _bench_case(i, seed=20240611):
     return fuzz_case(np.random.default_rng([seed, i]), FUZZ_KINDS[i % len(FUZZ_KINDS)])
 
 
-@pytest.mark.xfail(strict=True, reason="noise_level reads the curvature between 56 clean "
-                   "samples as noise (3.9e-3 R): the fit stops at H = 8 (tolerance 1.5x that) "
-                   "and the input check lets a contact lie 4.5x that from the outline (0.018 R); "
-                   "contact 2 is 0.012 R from the polygon and 0.014 R from the exact curve")
 def test_few_clean_samples_contacts_stay_on_the_input():
     case = _bench_case(9072)
     assert case.kind == "smooth" and case.noise == 0.0 and case.points.shape[0] == 56

@@ -146,6 +146,11 @@ def self_intersects(xy):
                 if j == i1 or i == (j + 1) % n:
                     continue  # adjacent edges share a vertex
                 j1 = (j + 1) % n
+                if (max(xy[i, 0], xy[i1, 0]) < min(xy[j, 0], xy[j1, 0])
+                        or max(xy[j, 0], xy[j1, 0]) < min(xy[i, 0], xy[i1, 0])
+                        or max(xy[i, 1], xy[i1, 1]) < min(xy[j, 1], xy[j1, 1])
+                        or max(xy[j, 1], xy[j1, 1]) < min(xy[i, 1], xy[i1, 1])):
+                    continue  # boxes apart (as the all-pairs test: no rounding near collinear)
                 if segments_meet(xy[i, 0], xy[i, 1], xy[i1, 0], xy[i1, 1],
                                  xy[j, 0], xy[j, 1], xy[j1, 0], xy[j1, 1]):
                     return True

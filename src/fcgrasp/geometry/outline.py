@@ -32,6 +32,9 @@ __all__ = ["Outline", "noise_level", "resample", "polygon_length", "NORMAL_TILT"
 NORMAL_TILT = np.radians(1.0)
 #: ... at least this many mean sample spacings ...
 _NORMAL_SPACING = 2.0
+#: ... unless the noise is below this fraction of a spacing: a clean polygon, whose
+#: edges' own normals are its normals.
+_CLEAN = 0.01
 #: ... and at most this fraction of R (the curve's own bend).
 _NORMAL_MAX = 0.25
 
@@ -69,9 +72,11 @@ def noise_level(pts: np.ndarray) -> float:
     neighbours. On a smooth curve ``e_i`` varies slowly (it is about
     ``kappa h**2 / 2``), so its first differences ``e_{i+1} - e_i`` are noise:
     with independent normal noise of deviation ``sigma`` they have variance
-    ``5 sigma**2``. The median absolute difference makes the estimate robust
-    to corners and to a few outliers (a difference-based variance estimator,
-    as in nonparametric regression).
+    ``5 sigma**2`` (second differences: ``17.5 sigma**2``; the smaller of the
+    two estimates is taken, the less biased by the curve's own variation
+    between sparse samples). The median absolute difference makes the
+    estimate robust to corners and to a few outliers (a difference-based
+    variance estimator, as in nonparametric regression).
 
     Parameters
     ----------
@@ -91,7 +96,13 @@ def noise_level(pts: np.ndarray) -> float:
     norm = np.where(norm > 0.0, norm, 1.0)
     e = (chord[:, 0] * (pts[:, 1] - prev[:, 1]) - chord[:, 1] * (pts[:, 0] - prev[:, 0])) / norm
     d = np.diff(np.concatenate([e, e[:1]]))
-    return float(1.4826 * np.median(np.abs(d)) / math.sqrt(5.0))
+    d2 = np.diff(np.concatenate([d, d[:1]]))
+    # first and second differences of e: white noise gives them variances 5 and 17.5
+    # sigma**2; the curve's own variation adds to both, less to the second where samples
+    # are sparse on a curved outline -- the smaller estimate is the less biased one
+    first = 1.4826 * np.median(np.abs(d)) / math.sqrt(5.0)
+    second = 1.4826 * np.median(np.abs(d2)) / math.sqrt(17.5)
+    return float(min(first, second))
 
 
 class Outline:
@@ -178,9 +189,13 @@ class Outline:
 
     def window(self, contour_scale: float) -> float:
         """float: half-width (arc length) of the local normal fit, from the noise scale:
-        ``noise / tan(NORMAL_TILT)``, at least two sample spacings, at most ``R / 4``."""
-        w = max(self._noise / math.tan(NORMAL_TILT), _NORMAL_SPACING * self.spacing)
-        return min(w, _NORMAL_MAX * contour_scale)
+        ``noise / tan(NORMAL_TILT)``, at most ``R / 4``. A clean outline (noise far below
+        a sample spacing) gets no window: each contact is judged by its own edge's normal,
+        exact for the polygon, and never blended across a corner."""
+        w = self._noise / math.tan(NORMAL_TILT)
+        if w < _NORMAL_SPACING * self.spacing and self._noise < _CLEAN * self.spacing:
+            return 0.0
+        return min(max(w, _NORMAL_SPACING * self.spacing), _NORMAL_MAX * contour_scale)
 
     def normals(self, arc, *, half_width: float) -> np.ndarray:
         """The polygon's own inward unit normals at arc lengths ``arc``.
