@@ -267,9 +267,6 @@ def test_few_clean_samples_contacts_stay_on_the_input():
     _assert_holds_or_says_why(case, _synth(case))
 
 
-@pytest.mark.xfail(strict=True, reason="the refined multi-start stops once an LM step fails to "
-                   "halve V past the default target (Problem.refined keeps good at it): m = "
-                   "0.99981 where brute force N = 1024 on the same fit gives 0.99997")
 def test_multi_start_is_at_least_brute_force_on_a_smooth_outline():
     case = _bench_case(24)
     contour = Contour.from_points(case.points)

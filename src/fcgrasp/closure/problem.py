@@ -139,9 +139,9 @@ class Problem:
         return replace(self, constraints=())
 
     def refined(self, theta: float) -> "Problem":
-        """The same problem run on to ``max theta <= theta`` (radians), with ``good``
-        kept at the target: a run past the target stops once it only creeps."""
-        return replace(self, target=float(theta))
+        """The same problem run on to ``max theta <= theta`` (radians): every run ends at the
+        best grasp of its basin (or where the law stalls), so that qualities compare."""
+        return replace(self, target=float(theta), good=float(theta))
 
     def min_distance(self, contour) -> float:
         """float: the opening below which contacts on ``contour`` have collapsed."""
