@@ -1,11 +1,29 @@
-"""Files in and out: contour files, images and frames in; whole files, videos and progress out."""
+"""Files in and out: contour files, images and frames in; whole files, videos and progress out.
 
-from .atomic import atomic_path, atomic_write_bytes, atomic_write_text
-from .frames import VIDEO_SUFFIXES, FrameSource, open_frames
-from .inputs import CONTOUR_SUFFIXES, load_contour, read_points
-from .progress import Progress
-from .video import OUTPUT_VIDEO_SUFFIXES, VideoWriter
+The names are loaded on first use (PEP 562): whole-file writes do not load the
+image or video readers.
+"""
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_path", "CONTOUR_SUFFIXES",
            "load_contour", "read_points", "VIDEO_SUFFIXES", "FrameSource", "open_frames",
            "Progress", "OUTPUT_VIDEO_SUFFIXES", "VideoWriter"]
+
+#: Public name -> the module of this package that defines it.
+_LAZY = {"atomic_write_bytes": "atomic", "atomic_write_text": "atomic", "atomic_path": "atomic",
+         "CONTOUR_SUFFIXES": "inputs", "load_contour": "inputs", "read_points": "inputs",
+         "VIDEO_SUFFIXES": "frames", "FrameSource": "frames", "open_frames": "frames",
+         "Progress": "progress", "OUTPUT_VIDEO_SUFFIXES": "video", "VideoWriter": "video"}
+
+
+def __getattr__(name):
+    import importlib
+
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -1,4 +1,8 @@
-"""Reading outlines: contour files (``.csv``, ``.npy``) and images."""
+"""Reading outlines: contour files (``.csv``, ``.npy``) and images.
+
+The image pipeline (:mod:`fcgrasp.images.pipeline`, scikit-image) loads only
+when an image is read.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +12,6 @@ import numpy as np
 
 from ..geometry.contour import Contour
 from .images import IMAGE_SUFFIXES
-from ..images.pipeline import contour_from_image
 
 __all__ = ["CONTOUR_SUFFIXES", "read_points", "load_contour", "load_input"]
 
@@ -90,6 +93,8 @@ def load_contour(path, *, harmonics: int | None = None) -> Contour:
     if suffix in IMAGE_SUFFIXES:
         if not os.path.isfile(path):
             raise ValueError(f"input: no such file {path!r}")
+        from ..images.pipeline import contour_from_image
+
         return contour_from_image(path, harmonics=harmonics).contour
     points = read_points(path)
     try:
@@ -127,6 +132,8 @@ def load_input(path, *, harmonics: int | None = None, depth=None, roi=None,
             raise ValueError(f"input: no such file {path!r}")
         if depth is not None and not os.path.isfile(os.fspath(depth)):
             raise ValueError(f"depth: no such file {os.fspath(depth)!r}")
+        from ..images.pipeline import contour_from_image
+
         thresholds = {k: v for k, v in (("height_threshold", height_threshold),
                                         ("colour_threshold", colour_threshold)) if v is not None}
         traced = contour_from_image(path, depth=depth, roi=roi, harmonics=harmonics,
