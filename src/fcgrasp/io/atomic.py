@@ -20,7 +20,11 @@ def _file_mode() -> int:
 def atomic_path(path, suffix: str = ""):
     """Yield a temporary path beside ``path``; rename it onto ``path`` on success.
 
-    On an exception the temporary file is removed and ``path`` is untouched.
+    On any exception -- ``KeyboardInterrupt`` and the command line's SIGTERM
+    included -- the temporary file is removed and ``path`` is untouched; an
+    ``OSError`` about the temporary file names ``path`` instead (the user never
+    chose the hidden name). A ``path`` that is a symbolic link is written
+    through: the file it points to is replaced, the link stays.
 
     Parameters
     ----------
@@ -29,16 +33,26 @@ def atomic_path(path, suffix: str = ""):
         Suffix of the temporary file (some writers pick the format from it).
     """
     path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".fcgrasp-", suffix=suffix, dir=folder)
-    os.close(fd)
+    target = os.path.realpath(path) if os.path.islink(path) else path
+    folder = os.path.dirname(os.path.abspath(target))
+    tmp = None
     try:
+        fd, tmp = tempfile.mkstemp(prefix=".fcgrasp-", suffix=suffix, dir=folder)
+        os.close(fd)
         yield tmp
         os.chmod(tmp, _file_mode())  # mkstemp makes it private (0o600)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.remove(tmp)
+        os.replace(tmp, target)
+    except BaseException as exc:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.remove(tmp)
+        if isinstance(exc, OSError):
+            if tmp is None:  # mkstemp failed: it names the hidden file it tried
+                exc.filename = path
+            elif exc.filename == tmp:
+                exc.filename = path
+            if tmp is not None and exc.filename2 == tmp:
+                exc.filename2 = path
         raise
 
 
