@@ -42,6 +42,24 @@ ROBOT_SUFFIXES = (".json", ".toml")
 
 _NAMES = {"joint_limits": "joint_limits_deg", "initial_posture": "initial_posture_deg",
           "max_joint_speed": "max_joint_speed_deg_s"}
+#: The deepest nesting a robot field may have (``joint_limits_deg``: a list of pairs).
+_MAX_DEPTH = 2
+
+
+def _depth(value) -> int:
+    """How deeply ``value`` nests lists (0 for a number); iterative, so that no nesting can
+    exhaust the stack. Stops counting past :data:`_MAX_DEPTH`."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        v, d = stack.pop()
+        deepest = max(deepest, d)
+        if d > _MAX_DEPTH:
+            break
+        if isinstance(v, (list, tuple)):
+            stack.extend((x, d + 1) for x in v)
+        elif isinstance(v, dict):
+            stack.extend((x, d + 1) for x in v.values())
+    return deepest
 
 
 def _numeric(value, name):
@@ -91,6 +109,10 @@ def robot_from_dict(doc, *, source: str = "robot") -> ArmHand:
     if unknown:
         raise ValueError(f"{unknown[0]}: unknown robot field; expected "
                          f"{', '.join(ROBOT_KEYS)}")
+    for key in ROBOT_KEYS:
+        if key in doc and _depth(doc[key]) > _MAX_DEPTH:
+            raise ValueError(f"{key}: nested too deeply; expected a number, a list of numbers "
+                             "or a list of [low, high] pairs")
     for key in ROBOT_KEYS:
         if key in doc:
             _numeric(doc[key], key)
@@ -161,6 +183,8 @@ def load_robot(path) -> ArmHand:
         except json.JSONDecodeError as exc:
             raise ValueError(f"robot: {path!r} is not valid JSON (line {exc.lineno}: "
                              f"{exc.msg})") from None
+        except RecursionError:  # the parsers recurse per level of nesting
+            raise ValueError(f"robot: {path!r} is nested too deeply to be a robot file") from None
     else:
         import tomllib
 
@@ -168,6 +192,8 @@ def load_robot(path) -> ArmHand:
             doc = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"robot: {path!r} is not valid TOML ({exc})") from None
+        except RecursionError:
+            raise ValueError(f"robot: {path!r} is nested too deeply to be a robot file") from None
     try:
         return robot_from_dict(doc, source=f"robot {path!r}")
     except ValueError as exc:
