@@ -9,12 +9,14 @@ set is shipped: point them at a folder (see ``../shared/data/README.md``).
 from __future__ import annotations
 
 import glob
+import math
 import os
 import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .. import checks
 from ..closure.constraints import NearCenter
 from ..io.images import read_color_image
 from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, check_thresholds
@@ -25,6 +27,17 @@ from .rectangles import grasp_rectangle, read_rectangles, rectangle_match
 
 __all__ = ["ImageResult", "CornellReport", "SilhouetteReport", "evaluate_cornell",
            "evaluate_silhouettes", "grasp_near_center"]
+
+
+def _json_ready(value):
+    """NaN and infinities -> ``None`` (JSON ``null``: JSON has no token for them)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    return value
 
 
 @dataclass(frozen=True)
@@ -77,9 +90,11 @@ class CornellReport:
     settings: dict
 
     def to_dict(self) -> dict:
-        return {"success_rate": self.success_rate, "force_closure_rate": self.force_closure_rate,
-                "median_ms": self.median_ms, "max_ms": self.max_ms, "settings": self.settings,
-                "images": [asdict(r) for r in self.images]}
+        """JSON-ready: a value that is not there (NaN) is ``None``."""
+        return _json_ready({
+            "success_rate": self.success_rate, "force_closure_rate": self.force_closure_rate,
+            "median_ms": self.median_ms, "max_ms": self.max_ms, "settings": self.settings,
+            "images": [asdict(r) for r in self.images]})
 
 
 @dataclass(frozen=True)
@@ -93,9 +108,11 @@ class SilhouetteReport:
     settings: dict
 
     def to_dict(self) -> dict:
-        return {"force_closure_rate": self.force_closure_rate, "median_ms": self.median_ms,
-                "max_ms": self.max_ms, "settings": self.settings,
-                "images": [asdict(r) for r in self.images]}
+        """JSON-ready: a value that is not there (NaN) is ``None``."""
+        return _json_ready({
+            "force_closure_rate": self.force_closure_rate, "median_ms": self.median_ms,
+            "max_ms": self.max_ms, "settings": self.settings,
+            "images": [asdict(r) for r in self.images]})
 
 
 def grasp_near_center(contour, *, mu: float, max_opening=None, center: float = 0.5,
@@ -179,6 +196,11 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
         direction, width = opening, jaw size = the labels' median) is within
         30 degrees and IoU > 0.25 of a positive label.
     """
+    checks.positive(mu, "mu")
+    if max_opening is not None:
+        checks.positive(max_opening, "max_opening")
+    checks.non_negative(center, "center")
+    checks.boolean(use_depth, "use_depth")
     check_thresholds(height_threshold=height_threshold, colour_threshold=colour_threshold)
     files = _check_folder(folder, "pcd*r.png", "Cornell photos")
     if figures is not None:
@@ -238,6 +260,7 @@ def evaluate_silhouettes(folder, *, mu: float = 0.364, figures=None,
         Per image: force closure, status, harmonics chosen, time, or the
         reason it failed.
     """
+    checks.positive(mu, "mu")
     files = [f for f in _check_folder(folder, "*", "silhouettes")
              if os.path.splitext(f)[1].lower() in (".gif", ".png", ".bmp", ".tif", ".tiff")]
     if not files:
