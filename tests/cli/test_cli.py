@@ -123,7 +123,7 @@ def test_no_force_closure_exits_1_and_still_writes_json(tmp_path, capsys):
     (["synth", "{bad}", "--start", "0.3,0.3"], "must differ"),
     (["synth", "{bad}", "--start", "0.3,1.2"], "[0, 1)"),
     (["synth", "{bad}", "--start", "0.3"], "expected F1,F2"),
-    (["synth", "{bad}", "--starts", "0"], "positive integer"),
+    (["synth", "{bad}", "--starts", "0"], "expected an integer from 1 to"),
     (["synth", "{bad}", "--law", "fast"], "invalid choice"),
     (["synth", "{bad}", "--json", "/nonexistent/dir/g.json"], "does not exist"),
     (["synth", "{few}"], "at least 8 distinct points"),

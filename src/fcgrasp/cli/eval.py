@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import math
 
-from .common import UsageError, add_segmentation_options, check_output, number, write_json
+import os
 
-__all__ = ["register", "run"]
+from .common import (UsageError, add_segmentation_options, check_folder_output, check_outputs,
+                     number, write_json)
+
+__all__ = ["COMMANDS", "register", "run"]
+
+COMMANDS = {"eval": "evaluate the pipeline on a folder of real images"}
 
 
-def register(sub, _options=None) -> None:
-    ev = sub.add_parser("eval", help="evaluate the pipeline on a folder of real images")
+def register(ev, _name: str = "eval") -> None:
     ev.add_argument("dataset", choices=["cornell", "silhouettes"],
                     help="cornell: photos scored against labelled grasp rectangles; "
                     "silhouettes: the fraction with a force-closure grasp")
@@ -27,17 +31,45 @@ def register(sub, _options=None) -> None:
     add_segmentation_options(ev, prefix="cornell: ")
     ev.add_argument("--figures", metavar="DIR", help="write an overlay per image here")
     ev.add_argument("--json", metavar="PATH", help="write the report as JSON ('-': stdout)")
-    ev.set_defaults(handler=run)
+    ev.set_defaults(handler=run, command_parser=ev)
 
 
 def _fmt(v, spec):
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
 
 
-def run(args) -> int:
-    from ..evaluation import evaluate_cornell, evaluate_silhouettes
+def _folder_files(folder: str) -> list:
+    try:
+        return [os.path.join(folder, f) for f in os.listdir(folder)]
+    except OSError:
+        return []
 
-    check_output(args.json, "--json")
+
+def _warm_up(args) -> float:
+    """Compile the kernels on a small ellipse, so that no image's time holds the compilation;
+    returns milliseconds."""
+    import time
+
+    from ..evaluation.datasets import grasp_near_center
+    from ..geometry.contour import Contour
+    from ..geometry.shapes import ellipse
+    from ..synthesis import synthesize
+
+    t0 = time.perf_counter()
+    contour = Contour.from_points(ellipse(3.0, 2.0).sample(64))
+    if args.dataset == "cornell":
+        grasp_near_center(contour, mu=args.mu, max_opening=4.0, center=args.center)
+    else:
+        synthesize(contour, mu=args.mu)
+    return 1e3 * (time.perf_counter() - t0)
+
+
+def run(args) -> int:
+    from ..checks import positive
+    from ..evaluation import evaluate_cornell, evaluate_silhouettes
+    from .compiling import compile_notice
+
+    positive(args.mu, "mu")
     if args.max_opening is not None and args.max_opening <= 0:
         raise UsageError(f"--max-opening: expected a positive number, got {args.max_opening:g}")
     if args.center < 0:
@@ -48,6 +80,11 @@ def run(args) -> int:
             if value is not None:
                 raise UsageError(f"{flag}: applies to eval cornell only (silhouettes are "
                                  "binary images)")
+    if not os.path.isdir(args.folder):
+        raise UsageError(f"DIR: no such folder {args.folder!r}")
+    check_outputs([("--json", args.json, {})], inputs=_folder_files(args.folder))
+    check_folder_output(args.figures, "--figures", inputs=[args.folder])
+    compile_ms = _warm_up(args) if compile_notice("eval") else 0.0
     if args.dataset == "cornell":
         thresholds = {k: v for k, v in (("height_threshold", args.height_threshold),
                                         ("colour_threshold", args.colour_threshold))
@@ -58,7 +95,7 @@ def run(args) -> int:
     else:
         rep = evaluate_silhouettes(args.folder, mu=args.mu, figures=args.figures)
     if args.json:
-        write_json(args.json, rep.to_dict())
+        write_json(args.json, {**rep.to_dict(), "compile_ms": compile_ms})
     if args.json == "-":
         return 0
     lines = []
@@ -88,5 +125,8 @@ def run(args) -> int:
         lines.append(f"force closure: {rep.force_closure_rate:.1%} of {len(rep.images)} "
                      f"silhouettes (mu = {args.mu:g}); {len(fails)} failed; time per image "
                      f"median {rep.median_ms:.1f} ms, max {rep.max_ms:.1f} ms")
+    if compile_ms:
+        lines.append(f"(compiled the kernels first, once: {compile_ms / 1e3:.1f} s; not in the "
+                     "times above)")
     print("\n".join(lines))
     return 0

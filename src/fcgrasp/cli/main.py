@@ -3,31 +3,57 @@
 Exit codes: 0 success (a force-closure grasp was found); 1 the run was fine but
 found none (the JSON is still written, the reason in ``status`` and
 ``reason``); 2 bad input or usage, with a one-line message and no traceback.
+An interrupted run removes its unfinished outputs and exits 130 (Ctrl-C) or
+143 (SIGTERM) with one line; a closed standard output (``fcgrasp ... | head``)
+ends the run quietly with 141, the code of a process killed by SIGPIPE.
 Each subcommand is a module of this package (see :mod:`fcgrasp.cli.common`).
+
+Only the chosen command's options are built, so that ``fcgrasp --help`` and a
+command that needs neither images nor figures never import them.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
-import importlib.util
+import os
+import signal
 import sys
+import threading
 
 from .common import EXIT_USAGE, UsageError
 
-__all__ = ["main", "build_parser", "cli_message", "COMMANDS"]
+__all__ = ["main", "build_parser", "cli_message", "COMMANDS", "EXIT_INTERRUPTED",
+           "EXIT_TERMINATED", "EXIT_BROKEN_PIPE"]
 
-#: Subcommand modules, in the order of ``fcgrasp --help``.
+#: Subcommand modules, in the order of ``fcgrasp --help``; each lists its commands and their
+#: one-line help in ``COMMANDS`` and fills a command's parser with ``register(parser, name)``.
 COMMANDS = ("synth", "eval", "track", "reach")
 
+#: Ctrl-C (128 + SIGINT), SIGTERM (128 + SIGTERM), a closed standard output (128 + SIGPIPE).
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+EXIT_BROKEN_PIPE = 141
 
 #: Library argument names that stand for a command's positional input.
 _INPUT_NAMES = ("input", "path", "source", "xy", "image", "points")
 
 
 class _Parser(argparse.ArgumentParser):
+    """No prefix matching (``--json`` is never ``--jsonl``) and one-line errors."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs["allow_abbrev"] = False
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, no usage dump
         raise UsageError(message)
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that unfinished outputs are removed on the way out
+    (a ``BaseException``, like ``KeyboardInterrupt``: no ``except Exception`` swallows it)."""
 
 
 def _flags(parser: argparse.ArgumentParser) -> dict:
@@ -58,24 +84,77 @@ def cli_message(message: str, parser: argparse.ArgumentParser | None) -> str:
     return f"{flag}:{rest}" if flag else message
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``fcgrasp``."""
+def _command_modules() -> dict:
+    """Command name -> (its module, its one-line help), in the order of ``--help``."""
+    out = {}
+    for module in COMMANDS:
+        mod = importlib.import_module(f"{__package__}.{module}")
+        out.update({name: (mod, help) for name, help in mod.COMMANDS.items()})
+    return out
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser of ``fcgrasp``.
+
+    Parameters
+    ----------
+    command : str, optional
+        Build the options of this command only (the others keep their name and
+        help); default all of them.
+    """
     from ..version import __version__
 
     parser = _Parser(prog="fcgrasp", description="Two-finger force-closure grasps on "
                      "planar objects, found and tracked by control.")
     parser.add_argument("--version", action="version", version=f"fcgrasp {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS:
-        if importlib.util.find_spec(f"{__package__}.{name}") is not None:
-            importlib.import_module(f"{__package__}.{name}").register(sub)
+    for name, (mod, help) in _command_modules().items():
+        p = sub.add_parser(name, help=help)
+        if command is None or command == name:
+            mod.register(p, name)
     parser.commands = dict(sub.choices)  # command name -> its parser (for error messages)
     return parser
 
 
-def main(argv=None) -> int:
-    """Run ``fcgrasp``; returns the exit code."""
-    parser = build_parser()
+def _chosen(argv) -> str | None:
+    """The command word of ``argv`` (the first argument that is not an option: the top
+    level has only ``--help`` and ``--version``, which take no value)."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
+@contextlib.contextmanager
+def _signals():
+    """SIGTERM raises :class:`Terminated` while the command runs (main thread only), so that
+    the atomic outputs' clean-up runs; the previous handler is restored after."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def terminate(signum, frame):
+        raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _quiet_stdout() -> None:
+    """After a broken pipe: point standard output at /dev/null, so that the interpreter's
+    last flush does not complain (the recipe of Python's ``signal`` documentation)."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):
+        return  # not a real file (a test's capture): nothing is flushed at exit
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
+
+
+def _run(argv) -> int:
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    parser = build_parser(_chosen(argv) or "")
     command = None
     try:
         args = parser.parse_args(argv)
@@ -90,10 +169,28 @@ def main(argv=None) -> int:
     except ValueError as exc:
         print(f"fcgrasp: error: {cli_message(str(exc), command)}", file=sys.stderr)
         return EXIT_USAGE
+    except BrokenPipeError:
+        raise
     except OSError as exc:
         print(f"fcgrasp: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "),
               file=sys.stderr)
         return EXIT_USAGE
+
+
+def main(argv=None) -> int:
+    """Run ``fcgrasp``; returns the exit code."""
+    try:
+        with _signals():
+            return _run(argv)
+    except KeyboardInterrupt:
+        print("fcgrasp: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Terminated:
+        print("fcgrasp: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_BROKEN_PIPE
 
 
 if __name__ == "__main__":  # pragma: no cover

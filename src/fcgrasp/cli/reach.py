@@ -13,11 +13,21 @@ from __future__ import annotations
 import math
 import os
 
-from .common import (EXIT_GRASP, EXIT_NO_GRASP, UsageError, add_law_options, check_output,
-                     fractions, number, positive_int, write_json)
-from .synth import add_constraint_options, constraints_from_args, summary
+from .common import (EXIT_GRASP, EXIT_NO_GRASP, MAX_STARTS, PLOT_SUFFIXES, UsageError,
+                     add_law_options, check_outputs, fractions, integer_in, number, positive_int,
+                     write_json)
+from .synth import add_constraint_options, check_synthesis_options, constraints_from_args, summary
 
-__all__ = ["register", "run", "reach_summary"]
+__all__ = ["COMMANDS", "register", "run", "reach_summary", "MAX_STEPS", "MAX_FPS"]
+
+COMMANDS = {"reach": "reach a grasp with an arm-hand while it is synthesised"}
+
+#: The most simulated steps of a run after the synthesis (``--max-time / --dt``), and the
+#: most synthesis iterations (each is an arm step too): a step costs about 0.4 ms in Python
+#: and there are two runs (synchronised, sequential), so a run stays under a minute or so.
+MAX_STEPS = 100_000
+#: The largest ``--fps`` of an animation.
+MAX_FPS = 1000
 
 
 def _pair(text: str):
@@ -32,14 +42,13 @@ def _pair(text: str):
         raise argparse.ArgumentTypeError(f"expected two numbers VX,VY, got {text!r}") from None
 
 
-def register(sub, _options=None) -> None:
+def register(p, _name: str = "reach") -> None:
     from ..manipulator.reaching import METRICS
     from ..manipulator.simulation import DEFAULT_DT, DEFAULT_LAW, DEFAULT_MAX_TIME, PAIRINGS
 
-    p = sub.add_parser("reach", help="reach a grasp with an arm-hand while it is synthesised",
-                       description="Simulate an arm-hand pursuing the contact points while the "
-                       "synthesis moves them (the paper's Section VII), against the sequential "
-                       "baseline (synthesise, then reach).")
+    p.description = ("Simulate an arm-hand pursuing the contact points while the synthesis moves "
+                     "them (the paper's Section VII), against the sequential baseline "
+                     "(synthesise, then reach).")
     p.add_argument("input", metavar="INPUT",
                    help="contour file (.csv x,y rows or .npy (N, 2)) or image")
     p.add_argument("--robot", metavar="FILE",
@@ -47,7 +56,7 @@ def register(sub, _options=None) -> None:
                    "fingers sized and placed for the object")
     p.add_argument("--start", type=fractions, metavar="F1,F2",
                    help="one synthesis start pair, fractions of the perimeter in [0, 1)")
-    p.add_argument("--starts", type=positive_int, metavar="N",
+    p.add_argument("--starts", type=integer_in(1, MAX_STARTS), metavar="N",
                    help="number of spread starts (default 32); the best run is played back")
     p.add_argument("--harmonics", type=positive_int, metavar="H",
                    help="EFD harmonics (default: chosen from the fit)")
@@ -60,7 +69,7 @@ def register(sub, _options=None) -> None:
                    help="write an animation of the synchronised reach (.gif or .mp4)")
     r.add_argument("--dt", type=number, default=DEFAULT_DT, metavar="S",
                    help=f"sampling time in seconds: one synthesis iteration and one arm step "
-                   f"(default {DEFAULT_DT})")
+                   f"(default {DEFAULT_DT}; --max-time / --dt at most {MAX_STEPS} steps)")
     r.add_argument("--tolerance", type=number, metavar="D",
                    help="reach tolerance in object units (default 0.01 R, R = perimeter / 2 pi)")
     r.add_argument("--max-time", type=number, default=None, metavar="S",
@@ -76,14 +85,14 @@ def register(sub, _options=None) -> None:
                    help="pair the fingers with the final grasp (default) or the start contacts")
     r.add_argument("--no-sequential", action="store_true",
                    help="skip the sequential baseline")
-    r.add_argument("--fps", type=positive_int, default=25, metavar="N",
-                   help="animation frames per simulated second (default 25)")
+    r.add_argument("--fps", type=integer_in(1, MAX_FPS), default=25, metavar="N",
+                   help=f"animation frames per simulated second (default 25, at most {MAX_FPS})")
     m = p.add_argument_group("moving object (tracking, Section VI)")
     m.add_argument("--object-velocity", type=_pair, metavar="VX,VY",
                    help="translate the object at this velocity (units/s) while reaching")
     m.add_argument("--object-spin", type=number, metavar="DEG_S",
                    help="rotate the object about its centroid (deg/s) while reaching")
-    p.set_defaults(handler=run)
+    p.set_defaults(handler=run, command_parser=p)
 
 
 def reach_summary(result, title: str) -> str:
@@ -115,17 +124,37 @@ def reach_summary(result, title: str) -> str:
     return "\n".join(lines)
 
 
+def _check_steps(args) -> None:
+    """Bound the simulated steps before any work: ``--max-time / --dt`` of them."""
+    from ..checks import positive
+    from ..manipulator.simulation import DEFAULT_MAX_TIME
+
+    dt = positive(args.dt, "dt")
+    max_time = DEFAULT_MAX_TIME if args.max_time is None else positive(args.max_time, "max_time")
+    steps = math.ceil(max_time / dt)
+    if steps > MAX_STEPS:
+        raise UsageError(f"--dt: {max_time:g} s at --dt {dt:g} s is {steps:.3g} steps, at most "
+                         f"{MAX_STEPS}; raise --dt or lower --max-time")
+    if args.max_iter is not None and args.max_iter > MAX_STEPS:
+        raise UsageError(f"--max-iter: at most {MAX_STEPS} for reach (every synthesis iteration "
+                         f"is an arm step), got {args.max_iter}")
+
+
 def run(args) -> int:
     from ..io.inputs import load_contour
+    from ..io.video import OUTPUT_VIDEO_SUFFIXES
     from ..manipulator import ReachingLaw, default_robot, load_robot, reach
-    from ..plots.manipulator import ANIMATION_SUFFIXES
+    from .compiling import compile_notice
 
-    check_output(args.json, "--json")
-    check_output(args.plot, "--plot")
-    check_output(args.animation, "--animation")
+    inputs = [args.input] + ([args.robot] if args.robot else [])
+    check_outputs([("--json", args.json, {}),
+                   ("--plot", args.plot, {"stdout": False, "suffixes": PLOT_SUFFIXES}),
+                   ("--animation", args.animation,
+                    {"stdout": False, "suffixes": OUTPUT_VIDEO_SUFFIXES})], inputs=inputs)
     if args.animation is not None and \
-            os.path.splitext(args.animation)[1].lower() not in ANIMATION_SUFFIXES:
+            os.path.splitext(args.animation)[1].lower() not in OUTPUT_VIDEO_SUFFIXES:
         raise UsageError(f"--animation: expected a .gif or .mp4 file, got {args.animation!r}")
+    _check_steps(args)
     if args.start is not None and args.starts is not None:
         raise UsageError("--start: give either --start or --starts, not both")
     moving = args.object_velocity is not None or args.object_spin is not None
@@ -133,8 +162,10 @@ def run(args) -> int:
         raise UsageError("--object-velocity/--object-spin: --starts and --pairing apply to a "
                          "static object only")
     constraints = constraints_from_args(args)
+    check_synthesis_options(args, constraints)
     controller = ReachingLaw(gain=args.reach_gain, metric=args.metric)
     robot = load_robot(args.robot) if args.robot else None
+    compile_notice("reach" if moving else "synth")
     contour = load_contour(args.input, harmonics=args.harmonics)
     if robot is None:
         robot = default_robot(contour)

@@ -14,42 +14,44 @@ an unreadable video, frames of changing size, no object in any frame).
 from __future__ import annotations
 
 import contextlib
-import json
+import glob
 import math
 import os
 import sys
 import time
 
-from .common import (EXIT_GRASP, EXIT_NO_GRASP, UsageError, check_output, non_negative_int, number,
-                     positive_int)
+from .common import (EXIT_GRASP, EXIT_NO_GRASP, MAX_ITER, MAX_STARTS, PLOT_SUFFIXES, UsageError,
+                     check_outputs, integer_in, json_text, jsonl_output, number, positive_int)
 
-__all__ = ["register", "run"]
+__all__ = ["COMMANDS", "register", "run"]
+
+COMMANDS = {"track": "track a force-closure grasp through a video or frames"}
 
 #: Inputs at least this long (frames) get a progress line on a terminal.
 LONG_INPUT = 30
 
 
-def register(sub, _options=None) -> None:
+def register(p, _name: str = "track") -> None:
     from ..closure.laws import LAWS
     from ..synthesis.synthesize import DEFAULT_STARTS, DEFAULT_TARGET_QUALITY
     from .synth import add_constraint_options
 
-    p = sub.add_parser("track", help="track a force-closure grasp through a video or frames",
-                       description="Track a two-finger force-closure grasp through a video "
-                       "file, a folder of frames or a glob of images (Section VI).")
+    p.description = ("Track a two-finger force-closure grasp through a video file, a folder of "
+                     "frames or a glob of images (Section VI).")
     p.add_argument("input", metavar="INPUT",
                    help="video file (.mp4, .avi, .mov, .mkv, .webm, .gif, ...), folder of "
                    "frames, or a glob such as 'frames/*.png' (quote it)")
     p.add_argument("--mu", type=number, default=0.364,
                    help="friction coefficient (default 0.364, alpha = 20 deg)")
-    p.add_argument("--iterations-per-frame", type=non_negative_int, default=1, metavar="K",
-                   help="control iterations per frame (default 1)")
+    p.add_argument("--iterations-per-frame", type=integer_in(0, MAX_ITER), default=1,
+                   metavar="K", help=f"control iterations per frame (default 1, at most "
+                   f"{MAX_ITER})")
     p.add_argument("--law", choices=sorted(LAWS), default="lm",
                    help="control law (default lm: damped Gauss-Newton)")
     p.add_argument("--target-quality", type=number, default=DEFAULT_TARGET_QUALITY,
                    metavar="Q", help="a frame's control stops at quality m >= Q "
                    f"(default {DEFAULT_TARGET_QUALITY})")
-    p.add_argument("--starts", type=positive_int, default=DEFAULT_STARTS, metavar="N",
+    p.add_argument("--starts", type=integer_in(1, MAX_STARTS), default=DEFAULT_STARTS, metavar="N",
                    help=f"spread starts of the first synthesis and of a re-synthesis "
                    f"(default {DEFAULT_STARTS})")
     p.add_argument("--no-recover", action="store_true",
@@ -71,30 +73,13 @@ def register(sub, _options=None) -> None:
                    help="progress line on standard error (auto: on a terminal, for inputs "
                    f"of {LONG_INPUT} frames or more)")
     add_constraint_options(p)
-    p.set_defaults(handler=run)
+    p.set_defaults(handler=run, command_parser=p)
 
 
 def _show_progress(mode: str, count) -> bool:
     if mode != "auto":
         return mode == "always"
     return sys.stderr.isatty() and (count is None or count >= LONG_INPUT)
-
-
-@contextlib.contextmanager
-def _jsonl(path):
-    from ..io.atomic import atomic_path
-
-    if path is None:
-        yield None
-    elif path == "-":
-        yield sys.stdout
-        sys.stdout.flush()
-    else:
-        with atomic_path(path, suffix=".jsonl") as tmp:
-            with open(tmp, "w", encoding="utf-8") as fh:
-                yield fh
-                fh.flush()
-                os.fsync(fh.fileno())
 
 
 class _Stats:
@@ -151,32 +136,65 @@ def _input_error(exc: ValueError) -> UsageError:
     return UsageError("INPUT: " + msg[len("source: "):] if msg.startswith("source: ") else msg)
 
 
-def run(args) -> int:
-    from ..tracking.frames import track_frames
-    from ..io.frames import open_frames
-    from ..io.progress import Progress
-    from ..io.video import OUTPUT_VIDEO_SUFFIXES, VideoWriter
-    from ..plots.raster import draw_overlay
-    from .synth import constraints_from_args
+def _input_files(source: str) -> list:
+    """The files a track input reads: the file, a folder's files, a glob's matches."""
+    if os.path.isdir(source):
+        return [os.path.join(source, f) for f in os.listdir(source)]
+    if os.path.exists(source):
+        return [source]
+    return glob.glob(source)
 
-    check_output(args.jsonl, "--jsonl")
-    check_output(args.video, "--video")
-    check_output(args.plot, "--plot")
+
+def _warm_up(args) -> float:
+    """Compile the kernels on a small deforming ellipse before the first frame, so that no
+    frame's time holds the compilation; returns milliseconds."""
+    from ..tracking import fig7_motion, track
+
+    t0 = time.perf_counter()
+    motion = fig7_motion()
+    track(motion, times=motion.times(3), mu=args.mu, law=args.law)
+    return 1e3 * (time.perf_counter() - t0)
+
+
+def run(args) -> int:
+    from ..io.video import OUTPUT_VIDEO_SUFFIXES
+    from .compiling import compile_notice
+    from .synth import check_synthesis_options, constraints_from_args
+
+    check_outputs([("--jsonl", args.jsonl, {}),
+                   ("--video", args.video, {"stdout": False, "suffixes": OUTPUT_VIDEO_SUFFIXES}),
+                   ("--plot", args.plot, {"stdout": False, "suffixes": PLOT_SUFFIXES})],
+                  inputs=_input_files(args.input))
     if args.video is not None and os.path.splitext(args.video)[1].lower() \
             not in OUTPUT_VIDEO_SUFFIXES:
         raise UsageError(f"--video: expected a file ending in "
                          f"{' or '.join(OUTPUT_VIDEO_SUFFIXES)}, got {args.video!r}")
     if args.fps is not None and args.fps <= 0:
         raise UsageError(f"--fps: expected a positive number, got {args.fps:g}")
+    constraints = constraints_from_args(args)
+    args.max_iter = args.start = None  # what track does not take (for the shared checks)
+    check_synthesis_options(args, constraints)
     options = {"iterations_per_frame": args.iterations_per_frame, "law": args.law,
                "target_quality": args.target_quality, "starts": args.starts,
-               "recover": not args.no_recover, "constraints": constraints_from_args(args)}
+               "recover": not args.no_recover, "constraints": constraints}
     if args.plot:
         options["history"] = None
+    from ..io.frames import open_frames
+
     try:
         source = open_frames(args.input)
     except ValueError as exc:
         raise _input_error(exc) from None
+    compile_ms = _warm_up(args) if compile_notice("track") else 0.0
+    return _track(args, source, options, compile_ms)
+
+
+def _track(args, source, options, compile_ms: float) -> int:
+    from ..io.progress import Progress
+    from ..io.video import VideoWriter
+    from ..plots.raster import draw_overlay
+    from ..tracking.frames import track_frames
+
     fps = args.fps or source.fps or 10.0
     stats = _Stats()
     frames = []
@@ -184,14 +202,14 @@ def run(args) -> int:
                         label="track", unit="frames")
     t0 = time.perf_counter()
     with contextlib.ExitStack() as stack:
-        out = stack.enter_context(_jsonl(args.jsonl))
+        out = stack.enter_context(jsonl_output(args.jsonl))
         writer = stack.enter_context(VideoWriter(args.video, fps=fps)) if args.video else None
         try:
             for result in track_frames(source, mu=args.mu, harmonics=args.harmonics,
                                        workers=args.workers, **options):
                 stats.add(result)
                 if out is not None:
-                    out.write(json.dumps(result.to_dict()) + "\n")
+                    out.write(json_text(result.to_dict()) + "\n")
                     if args.jsonl == "-":
                         out.flush()  # a line per frame as it is tracked
                 if writer is not None:
@@ -214,6 +232,9 @@ def run(args) -> int:
         save_figure(plot_track(frames, y_down=True), args.plot)
     if args.jsonl != "-":
         print(stats.summary(os.path.basename(os.path.normpath(args.input)), wall))
+        if compile_ms:
+            print(f"  compiled the kernels first, once: {compile_ms / 1e3:.1f} s (not in the "
+                  "times above)")
         for label, path in (("jsonl", args.jsonl), ("video", args.video), ("figure", args.plot)):
             if path:
                 print(f"  {label}: {path}")
