@@ -77,3 +77,41 @@ def test_a_missing_folder_raises_and_creates_nothing(tmp_path):
     with pytest.raises(FileNotFoundError):
         atomic_write_text(tmp_path / "no" / "such" / "out.txt", "x")
     assert list(tmp_path.iterdir()) == []
+
+
+class _Terminated(BaseException):
+    """Like the command line's SIGTERM: a BaseException that is not an Exception."""
+
+
+def test_any_base_exception_removes_the_temporary(tmp_path):
+    with pytest.raises(_Terminated):
+        with atomic_path(tmp_path / "out.json") as tmp:
+            with open(tmp, "w") as fh:
+                fh.write("{")
+            raise _Terminated()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_errors_name_the_users_path_never_the_temporary(tmp_path):
+    target = tmp_path / "fig.png"
+    with pytest.raises(OSError) as info:
+        with atomic_path(target, suffix=".png") as tmp:
+            raise OSError(28, "No space left on device", tmp)
+    assert info.value.filename == str(target)
+    assert ".fcgrasp-" not in str(info.value)
+    with pytest.raises(FileNotFoundError) as info:  # mkstemp itself fails
+        with atomic_path(tmp_path / "no" / "out.txt"):
+            pass
+    assert info.value.filename == str(tmp_path / "no" / "out.txt")
+    assert _leftovers(tmp_path) == []
+
+
+def test_a_symbolic_link_is_written_through(tmp_path):
+    real = tmp_path / "data" / "result.json"
+    real.parent.mkdir()
+    real.write_text("old")
+    link = tmp_path / "link.json"
+    link.symlink_to(real)
+    atomic_write_text(link, "new")
+    assert link.is_symlink() and real.read_text() == "new"
+    assert _leftovers(tmp_path) == [] and _leftovers(real.parent) == []

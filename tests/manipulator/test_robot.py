@@ -175,3 +175,27 @@ def test_unreadable_robot_files(tmp_path):
     bad.write_text("arm_lengths = [1, 2\n")
     with pytest.raises(ValueError, match="not valid TOML"):
         load_robot(bad)
+
+
+@pytest.mark.parametrize("suffix, text", [
+    (".json", "[" * 100_000 + "]" * 100_000),
+    (".json", '{"arm_lengths": ' + "[" * 100_000 + "]" * 100_000 + "}"),
+    (".toml", "arm_lengths = " + "[" * 100_000 + "]" * 100_000 + "\n"),
+], ids=["json-list", "json-field", "toml-field"])
+def test_a_deeply_nested_file_is_a_value_error(tmp_path, suffix, text):
+    path = tmp_path / f"robot{suffix}"
+    path.write_text(text)
+    with pytest.raises(ValueError, match="nested too deeply to be a robot file"):
+        load_robot(path)
+
+
+@pytest.mark.parametrize("depth", [3, 50, 5000])
+def test_a_nested_field_names_the_key(depth):
+    from fcgrasp.manipulator import robot_from_dict
+
+    value = 1.0
+    for _ in range(depth):
+        value = [value]
+    with pytest.raises(ValueError, match="^joint_limits_deg: nested too deeply"):
+        robot_from_dict({"arm_lengths": [3, 1, 2], "finger_lengths": [1, 1],
+                         "joint_limits_deg": value})

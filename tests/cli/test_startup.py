@@ -1,0 +1,238 @@
+"""Cheap start-up: a command loads only what it runs; the kernels' first compilation is told.
+
+The start-up times themselves are measured in ``benchmarks/bench_startup.py``
+(timing never in unit tests); here, which modules a command imports (one real
+process) and how the compile notice and ``compile_ms`` behave.
+"""
+
+import dataclasses
+import hashlib
+import importlib
+import json
+import os
+import pickle
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from common import call_cli
+
+#: What a contour-file command must never import (the image, video and figure stacks).
+HEAVY = ("skimage", "imageio", "imageio_ffmpeg", "PIL", "matplotlib", "scipy.ndimage")
+
+_PROBE = textwrap.dedent("""
+    import contextlib, io, json, sys
+    from fcgrasp.cli.main import main
+
+    def run(*argv):
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            try:
+                code = main(list(argv))
+            except SystemExit as exc:  # --help
+                code = exc.code
+        return code, out.getvalue(), sorted(sys.modules)
+
+    report = {}
+    for name, argv in (("help", ["--help"]), ("synth_help", ["synth", "--help"]),
+                       ("synth", ["synth", sys.argv[1], "--json", "-"])):
+        code, text, modules = run(*argv)
+        report[name] = {"code": code, "text": text, "modules": modules}
+    print(json.dumps(report))
+""")
+
+
+def test_help_and_a_contour_file_never_import_the_image_stack(blob_csv):
+    """One process, three commands in turn (each later one may only add modules)."""
+    r = subprocess.run([sys.executable, "-c", _PROBE, str(blob_csv)], capture_output=True,
+                       text=True, env=dict(os.environ, MPLBACKEND="Agg"), timeout=300)
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    top = report["help"]
+    assert top["code"] == 0 and "synth" in top["text"] and "reach" in top["text"]
+    assert not [m for m in top["modules"] if m.split(".")[0] in ("numpy", "numba")], \
+        "fcgrasp --help loads no library"
+    assert report["synth_help"]["code"] == 0 and "--depth-pattern" in report["synth_help"]["text"]
+    synth = report["synth"]
+    assert synth["code"] == 0
+    assert json.loads(synth["text"])["force_closure"] is True
+    for case in ("help", "synth_help", "synth"):
+        loaded = set(report[case]["modules"])
+        bad = [m for m in HEAVY if m in loaded or any(x.startswith(m + ".") for x in loaded)]
+        assert not bad, f"{case} imported {bad}"
+
+
+def test_namespaces_keep_every_public_name():
+    import fcgrasp
+    import fcgrasp.images
+    import fcgrasp.io
+
+    for package in (fcgrasp, fcgrasp.io, fcgrasp.images):
+        for name in package.__all__:
+            assert getattr(package, name) is not None, f"{package.__name__}.{name}"
+            assert name in dir(package)
+        with pytest.raises(AttributeError, match="no attribute 'nope'"):
+            getattr(package, "nope")
+    ns = {}
+    exec("from fcgrasp import *; from fcgrasp.io import *; from fcgrasp.images import *", ns)
+    assert callable(ns["synthesize"]) and callable(ns["contour_from_image"])
+    assert callable(fcgrasp.synthesize) and fcgrasp.shapes.ellipse is not None
+    from fcgrasp.images.pipeline import contour_from_image
+    from fcgrasp.synthesis.synthesize import synthesize
+
+    assert fcgrasp.synthesize is synthesize and fcgrasp.contour_from_image is contour_from_image
+
+
+def test_help_defaults_match_the_library():
+    from fcgrasp.cli.common import PLOT_SUFFIXES, SEGMENTATION_DEFAULTS
+    from fcgrasp.images import photo
+
+    assert SEGMENTATION_DEFAULTS == {"height_threshold": photo.HEIGHT_THRESHOLD,
+                                     "colour_threshold": photo.COLOUR_THRESHOLD}
+    from matplotlib.figure import Figure
+
+    supported = {f".{k}" for k in Figure().canvas.get_supported_filetypes()}
+    assert set(PLOT_SUFFIXES) <= supported
+
+
+# --- the compile notice ---------------------------------------------------------------------
+
+_FAKE = """
+__version__ = "9.9"
+
+
+class Dispatcher:
+    def __init__(self, func, folder):
+        self.py_func = func
+        self.stats = type("Stats", (), {"cache_path": folder})()
+
+
+def kernel(x):
+    return x
+
+
+kernel = Dispatcher(kernel, FOLDER)
+"""
+
+
+@pytest.fixture
+def fake_kernels(tmp_path, monkeypatch):
+    """A module with one duck-typed compiled kernel whose cache folder is ``tmp_path/cache``."""
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    src = tmp_path / "fakekern.py"
+    src.write_text(_FAKE.replace("FOLDER", repr(str(cache))))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = importlib.import_module("fakekern")
+    yield module, src, cache
+    sys.modules.pop("fakekern", None)
+
+
+def _index(module, cache, version, stamp):
+    k = module.kernel.py_func
+    tag = f"py{sys.version_info[0]}{sys.version_info[1]}{sys.abiflags}"
+    path = cache / f"fakekern.{k.__qualname__}-{k.__code__.co_firstlineno}.{tag}.nbi"
+    path.write_bytes(pickle.dumps(version) + pickle.dumps((stamp, {})))
+    return path
+
+
+def test_a_kernel_is_cached_only_with_a_fresh_index(fake_kernels):
+    from fcgrasp.cli.compiling import _module_cached
+
+    module, src, cache = fake_kernels
+    assert not _module_cached(module)  # no index
+    digest = hashlib.sha256(src.read_bytes()).digest()
+    index = _index(module, cache, "9.9", digest)
+    assert _module_cached(module)
+    _index(module, cache, "9.8", digest)  # another compiler version
+    assert not _module_cached(module)
+    _index(module, cache, "9.9", b"\x00" * 32)  # another source
+    assert not _module_cached(module)
+    st = os.stat(src)
+    _index(module, cache, "9.9", (st.st_mtime, st.st_size))  # the older index format
+    assert _module_cached(module)
+    index.write_bytes(b"garbage")
+    assert not _module_cached(module)
+
+
+def test_the_real_kernels_are_cached_after_a_run():
+    from fcgrasp.cli.compiling import KERNELS, cold_kernels
+    from fcgrasp.shapes import ellipse
+    from fcgrasp.synthesis import synthesize
+
+    synthesize(ellipse(3.0, 2.0), mu=0.364, starts=4)
+    assert cold_kernels("synth") == ()
+    assert set(KERNELS) == {"synth", "demo", "eval", "track", "reach"}
+    for modules in KERNELS.values():
+        for name in modules:
+            importlib.import_module(f"fcgrasp._kernels.{name}")
+
+
+def _timed_synthesize(monkeypatch, slow_first: float):
+    """Count the synthesis calls; the first one takes ``slow_first`` s longer (a compilation)."""
+    import time
+
+    import fcgrasp.synthesis
+
+    real, calls = fcgrasp.synthesis.synthesize, []
+
+    def synthesize(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 1:
+            time.sleep(slow_first)
+            return dataclasses.replace(real(*args, **kwargs), elapsed_s=slow_first)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(fcgrasp.synthesis, "synthesize", synthesize)
+    return calls
+
+
+@pytest.mark.parametrize("command", ["synth", "demo"])
+def test_cold_kernels_a_notice_and_the_grasp_time_apart(capsys, monkeypatch, blob_csv, tmp_path,
+                                                        command):
+    import fcgrasp.cli.compiling as compiling
+
+    monkeypatch.setattr(compiling, "cold_kernels", lambda command: ("law",))
+    calls = _timed_synthesize(monkeypatch, 0.4)
+    out = tmp_path / "g.json"
+    args = [command, blob_csv] if command == "synth" else [command, "--plot", tmp_path / "d.png"]
+    code, stdout, err = call_cli(capsys, *args, "--json", out)
+    assert code == 0, err
+    assert len(calls) == 2  # again on the compiled kernels
+    notice, = err.strip().splitlines()
+    assert notice.startswith("fcgrasp: compiling the kernels")
+    doc = json.loads(out.read_text())
+    assert doc["compile_ms"] >= 350 and doc["elapsed_ms"] < 350
+    calls.clear()  # the summary, with the first synthesis slow again
+    code, stdout, err = call_cli(capsys, *args)
+    assert "time = 400" not in stdout and "s compiling the kernels, once)" in stdout
+
+
+def test_warm_kernels_no_notice_one_synthesis(capsys, monkeypatch, blob_csv, tmp_path):
+    import fcgrasp.cli.compiling as compiling
+
+    monkeypatch.setattr(compiling, "cold_kernels", lambda command: ())
+    calls = _timed_synthesize(monkeypatch, 0.0)
+    code, stdout, err = call_cli(capsys, "synth", blob_csv, blob_csv.with_name("x.csv"),
+                                 "--jsonl", "-")
+    assert err == "" and len(calls) == 1
+    assert json.loads(stdout.splitlines()[0])["compile_ms"] == 0.0
+
+
+def test_a_batch_measures_its_first_input_twice_when_cold(capsys, monkeypatch, tmp_path,
+                                                          write_csv):
+    import fcgrasp.cli.compiling as compiling
+    from fcgrasp.shapes import ellipse
+
+    monkeypatch.setattr(compiling, "cold_kernels", lambda command: ("law",))
+    calls = _timed_synthesize(monkeypatch, 0.3)
+    paths = [write_csv(tmp_path / f"e{k}.csv", ellipse(3.0 + k, 2.0).sample(100))
+             for k in range(3)]
+    code, stdout, err = call_cli(capsys, "synth", *paths, "--jsonl", "-")
+    assert code == 0, err
+    lines = [json.loads(x) for x in stdout.splitlines()]
+    assert len(calls) == 4
+    assert lines[0]["compile_ms"] >= 250 and lines[0]["elapsed_ms"] < 250
+    assert [x["compile_ms"] for x in lines[1:]] == [0.0, 0.0]
