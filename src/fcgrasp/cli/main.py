@@ -177,16 +177,25 @@ def _run(argv) -> int:
         return EXIT_USAGE
 
 
+def _interrupted(argv, message: str) -> None:
+    print(f"fcgrasp: {message}", file=sys.stderr)
+    if argv is None:
+        # a real command line, about to exit: objects the interrupt left half-built (a
+        # reader stopped inside its __init__) may complain from __del__ at exit; the one
+        # line above already says why the run ended
+        sys.unraisablehook = lambda unraisable: None
+
+
 def main(argv=None) -> int:
-    """Run ``fcgrasp``; returns the exit code."""
+    """Run ``fcgrasp`` (``argv``: default the command line); returns the exit code."""
     try:
         with _signals():
             return _run(argv)
     except KeyboardInterrupt:
-        print("fcgrasp: interrupted", file=sys.stderr)
+        _interrupted(argv, "interrupted")
         return EXIT_INTERRUPTED
     except Terminated:
-        print("fcgrasp: terminated", file=sys.stderr)
+        _interrupted(argv, "terminated")
         return EXIT_TERMINATED
     except BrokenPipeError:
         _quiet_stdout()

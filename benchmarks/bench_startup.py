@@ -1,0 +1,132 @@
+"""Start-up of the ``fcgrasp`` command: wall time per command, warm and cold.
+
+Run:  python3 benchmarks/bench_startup.py [--runs N] [--cold-runs M] [--no-cold]
+
+Each command runs in a fresh process (``python3 -m fcgrasp ...``) on a small
+input, so that its time is mostly start-up: Python, the imports, loading (warm)
+or compiling (cold) the numba kernels, then a little work. Warm: the kernels'
+cache is present (one unmeasured run first fills it); cold: ``NUMBA_CACHE_DIR``
+points at a new empty folder for every run, so every kernel compiles and the
+repository's own cache is untouched. Medians of the runs; the last column says
+whether the command printed its one-line compile notice. The first rows are
+the floor every command pays: Python, numpy, numba.
+
+The target (issue 11): ``synth contour.csv`` <= 0.5 s warm.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import pathlib
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+CORNELL = ROOT.parent / "shared" / "data" / "cornell" / "pcd0100r.png"
+TARGET_S = 0.5
+
+
+def _inputs(folder: pathlib.Path) -> dict:
+    """The commands' small inputs, written into ``folder``."""
+    from PIL import Image
+
+    from fcgrasp.shapes import phone_outline
+
+    csv = folder / "contour.csv"
+    np.savetxt(csv, phone_outline(), delimiter=",")
+    if CORNELL.is_file():
+        photo = CORNELL
+    else:  # a drawn photo: a dark ellipse on light paper
+        rng = np.random.default_rng(0)
+        yy, xx = np.mgrid[:240, :320]
+        img = np.full((240, 320, 3), 220.0) + rng.normal(0, 2, (240, 320, 3))
+        img[((xx - 160) / 60.0) ** 2 + ((yy - 120) / 25.0) ** 2 <= 1] = (40, 40, 45)
+        photo = folder / "photo.png"
+        Image.fromarray(np.clip(img, 0, 255).astype(np.uint8)).save(photo)
+    frames = folder / "frames"
+    frames.mkdir()
+    yy, xx = np.mgrid[:120, :160]
+    for k in range(30):  # a silhouette moving right
+        img = np.zeros((120, 160), np.uint8)
+        img[((xx - 60 - k) / 40.0) ** 2 + ((yy - 60) / 20.0) ** 2 <= 1] = 255
+        Image.fromarray(img).save(frames / f"f{k:02d}.png")
+    return {"csv": csv, "photo": photo, "frames": frames}
+
+
+def _commands(files: dict) -> list:
+    """(label, argv after ``python3``, runs numba) rows of the table."""
+    fc = [sys.executable, "-m", "fcgrasp"]
+    return [
+        ("python3 -c pass", ["-c", "pass"], False),
+        ("python3 -c 'import numpy'", ["-c", "import numpy"], False),
+        ("python3 -c 'import numba'", ["-c", "import numba"], False),
+        ("fcgrasp --help", fc[1:] + ["--help"], False),
+        ("fcgrasp synth --help", fc[1:] + ["synth", "--help"], False),
+        ("fcgrasp synth contour.csv", fc[1:] + ["synth", str(files["csv"])], True),
+        (f"fcgrasp synth {files['photo'].name}", fc[1:] + ["synth", str(files["photo"])], True),
+        ("fcgrasp demo", fc[1:] + ["demo", "--plot", "demo.png"], True),
+        ("fcgrasp track frames/ (30)", fc[1:] + ["track", str(files["frames"])], True),
+        ("fcgrasp reach contour.csv", fc[1:] + ["reach", str(files["csv"]), "--no-sequential"],
+         True),
+    ]
+
+
+def _run(argv, cwd, cache=None) -> tuple:
+    env = dict(os.environ, MPLBACKEND="Agg")
+    if cache is not None:
+        env["NUMBA_CACHE_DIR"] = cache
+    t0 = time.perf_counter()
+    r = subprocess.run([sys.executable, *argv], cwd=cwd, env=env, capture_output=True,
+                       text=True, timeout=900)
+    wall = time.perf_counter() - t0
+    if r.returncode not in (0, 1):
+        raise RuntimeError(f"{' '.join(argv)} exited {r.returncode}: {r.stderr.strip()}")
+    return wall, "compiling the kernels" in r.stderr
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
+    ap.add_argument("--runs", type=int, default=5, help="warm runs per command (default 5)")
+    ap.add_argument("--cold-runs", type=int, default=1,
+                    help="cold runs per command (default 1: each compiles for ~20 s or more)")
+    ap.add_argument("--no-cold", action="store_true", help="skip the cold runs")
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory(prefix="fcgrasp-startup-") as tmp:
+        folder = pathlib.Path(tmp)
+        rows = []
+        for label, argv, compiled in _commands(_inputs(folder)):
+            _run(argv, folder)  # fills the kernels' cache, and the OS's file cache
+            warm = statistics.median(_run(argv, folder)[0] for _ in range(args.runs))
+            cold, notice = None, None
+            if compiled and not args.no_cold:
+                times, notices = [], []
+                for k in range(args.cold_runs):
+                    cache = tempfile.mkdtemp(prefix="numba-cold-", dir=tmp)
+                    t, n = _run(argv, folder, cache)
+                    times.append(t)
+                    notices.append(n)
+                cold, notice = statistics.median(times), all(notices)
+            rows.append((label, warm, cold, notice))
+            print(f"  {label}: warm {warm:.2f} s" + ("" if cold is None else
+                                                     f", cold {cold:.1f} s"), file=sys.stderr)
+    print(f"\nStart-up per command (wall time of a whole run on a small input; medians of "
+          f"{args.runs} warm / {args.cold_runs} cold runs; {os.cpu_count()} CPUs)\n")
+    print(f"| {'command':32s} | {'warm':>7s} | {'cold':>8s} | notice when cold |")
+    print(f"|{'-' * 34}|{'-' * 9}|{'-' * 10}|------------------|")
+    for label, warm, cold, notice in rows:
+        c = "" if cold is None else f"{cold:.1f} s"
+        n = "" if notice is None else ("yes" if notice else "NO")
+        print(f"| {label:32s} | {warm:5.2f} s | {c:>8s} | {n:16s} |")
+    synth = next(w for label, w, _, _ in rows if label == "fcgrasp synth contour.csv")
+    print(f"\ntarget: fcgrasp synth contour.csv <= {TARGET_S} s warm: measured {synth:.2f} s "
+          f"({'met' if synth <= TARGET_S else 'not met'})")
+
+
+if __name__ == "__main__":
+    main()
