@@ -147,7 +147,14 @@ def _release(st):
                  st.violated, 0.0, 0.0, 0.0)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
+def evaluated(s1, s2, mask, curve, law, ckind, cparam, cgain, cstep):
+    """:func:`evaluate`, compiled once: the constraint phase calls it at several sites, and
+    every site of an inlined kernel costs compilation time (the phase is rarely hot)."""
+    return evaluate(s1, s2, mask, curve, law, ckind, cparam, cgain, cstep)
+
+
+@numba.njit(cache=True)
 def constraint_step(st, curve, law, ckind, cparam, cgain, params, stall_tol):
     """One step of the constraint phase of eq. (19)-(21), for any law.
 
@@ -173,7 +180,7 @@ def constraint_step(st, curve, law, ckind, cparam, cgain, params, stall_tol):
         for k in range(4):
             e1 = params[4] if k < 2 else -params[4]
             e2 = params[4] if k % 2 == 0 else -params[4]
-            trial = evaluate(wrap(st.s1 + e1, length), wrap(st.s2 + e2, length), st.mask, curve,
+            trial = evaluated(wrap(st.s1 + e1, length), wrap(st.s2 + e2, length), st.mask, curve,
                              law, ckind, cparam, cgain, params[4])
             if trial.vc < best.vc:
                 best = trial
@@ -186,7 +193,7 @@ def constraint_step(st, curve, law, ckind, cparam, cgain, params, stall_tol):
             d1 *= params[4] / norm
             d2 *= params[4] / norm
         for _ in range(MAX_HALVINGS):
-            trial = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve,
+            trial = evaluated(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve,
                              law, ckind, cparam, cgain, params[4])
             if trial.vc < st.vc:
                 return trial, _GO_ON
@@ -195,7 +202,7 @@ def constraint_step(st, curve, law, ckind, cparam, cgain, params, stall_tol):
         if st.violated:
             return st, STALLED
         return _release(st), _GO_ON
-    trial = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve, law,
+    trial = evaluated(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve, law,
                      ckind, cparam, cgain, params[4])
     if trial.mask != 0 and trial.vc >= st.vc and not trial.violated:
         return _release(trial), _GO_ON  # the minimum of V_c, inside the constraints
