@@ -7,9 +7,12 @@ input, so that its time is mostly start-up: Python, the imports, loading (warm)
 or compiling (cold) the numba kernels, then a little work. Warm: the kernels'
 cache is present (one unmeasured run first fills it); cold: ``NUMBA_CACHE_DIR``
 points at a new empty folder for every run, so every kernel compiles and the
-repository's own cache is untouched. Medians of the runs; the last column says
-whether the command printed its one-line compile notice. The first rows are
-the floor every command pays: Python, numpy, numba.
+repository's own cache is untouched. Python caches bytecode as for an installed
+package (``PYTHONDONTWRITEBYTECODE`` is unset for the runs). Medians of the runs;
+the last column says whether the command printed its one-line compile notice.
+The first rows are the floor every command that computes pays: Python, numpy,
+numba, and numba's first call of a cached kernel (a one-line kernel: numba loads
+its typing and lowering registries on the first call of a process).
 
 The target (issue 11): ``synth contour.csv`` <= 0.5 s warm.
 """
@@ -49,6 +52,8 @@ def _inputs(folder: pathlib.Path) -> dict:
         img[((xx - 160) / 60.0) ** 2 + ((yy - 120) / 25.0) ** 2 <= 1] = (40, 40, 45)
         photo = folder / "photo.png"
         Image.fromarray(np.clip(img, 0, 255).astype(np.uint8)).save(photo)
+    (folder / "tiny_kernel.py").write_text(
+        "import numba\n\n\n@numba.njit(cache=True)\ndef f(x):\n    return x + 1\n")
     frames = folder / "frames"
     frames.mkdir()
     yy, xx = np.mgrid[:120, :160]
@@ -66,6 +71,8 @@ def _commands(files: dict) -> list:
         ("python3 -c pass", ["-c", "pass"], False),
         ("python3 -c 'import numpy'", ["-c", "import numpy"], False),
         ("python3 -c 'import numba'", ["-c", "import numba"], False),
+        ("numba + one cached kernel's call", ["-c", "import tiny_kernel; tiny_kernel.f(1)"],
+         False),
         ("fcgrasp --help", fc[1:] + ["--help"], False),
         ("fcgrasp synth --help", fc[1:] + ["synth", "--help"], False),
         ("fcgrasp synth contour.csv", fc[1:] + ["synth", str(files["csv"])], True),
@@ -79,6 +86,7 @@ def _commands(files: dict) -> list:
 
 def _run(argv, cwd, cache=None) -> tuple:
     env = dict(os.environ, MPLBACKEND="Agg")
+    env.pop("PYTHONDONTWRITEBYTECODE", None)  # as installed: bytecode cached
     if cache is not None:
         env["NUMBA_CACHE_DIR"] = cache
     t0 = time.perf_counter()

@@ -287,3 +287,60 @@ def test_a_closed_stdout_ends_quietly_with_141(blob_csv):
         proc.wait(timeout=120)
     assert proc.returncode == 141, err
     assert [ln for ln in err.splitlines() if "compiling the kernels" not in ln] == [], err
+
+
+def test_an_earlier_output_beside_the_inputs_is_not_an_input(capsys, silhouettes, tmp_path,
+                                                              ellipse_png):
+    """Rerunning into the data folder: a report or a .jsonl there is not an image the run reads."""
+    report = silhouettes / "report.json"
+    report.write_text("{}")
+    code, _, err = call_cli(capsys, "eval", "silhouettes", silhouettes, "--json", report)
+    assert code == 0, err
+    assert json.loads(report.read_text())["images"]
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    ellipse_png.rename(frames / "f0.png")
+    out = frames / "track.jsonl"
+    out.write_text("")
+    code, _, err = call_cli(capsys, "track", frames, "--jsonl", out)
+    assert code == 0, err
+    assert json.loads(out.read_text().splitlines()[0])["frame"] == 0
+
+
+def test_an_output_onto_a_depth_image_the_pattern_names_is_refused(capsys, tmp_path,
+                                                                   ellipse_png, no_work):
+    depth = tmp_path / "ellipse_depth.png"
+    depth.write_bytes(b"depth")
+    code, out, err = call_cli(capsys, "synth", ellipse_png, "--depth-pattern",
+                              "{stem}_depth.png", "--plot", depth)
+    _one_line(code, out, err, "--plot", "is an input")
+    assert depth.read_bytes() == b"depth"
+
+
+def test_an_interrupted_eval_leaves_no_figure(capsys, silhouettes, tmp_path, monkeypatch,
+                                              leftovers):
+    import shutil
+
+    import fcgrasp.evaluation.datasets as ds
+
+    shutil.copy(silhouettes / "ellipse.png", silhouettes / "ellipse2.png")
+    real, calls = ds.synthesize, []
+
+    def synthesize(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(ds, "synthesize", synthesize)
+    figures = tmp_path / "figs"
+    code, out, err = call_cli(capsys, "eval", "silhouettes", silhouettes, "--figures", figures,
+                              "--json", tmp_path / "r.json")
+    _one_line(code, out, err, "interrupted", exit_code=130)
+    assert not figures.exists() and not (tmp_path / "r.json").exists()
+    assert leftovers(tmp_path) == []
+    monkeypatch.setattr(ds, "synthesize", real)
+    code, _, err = call_cli(capsys, "eval", "silhouettes", silhouettes, "--figures", figures)
+    assert code == 0, err
+    assert sorted(p.name for p in figures.iterdir()) == ["ellipse.png", "ellipse2.png"]
+    assert leftovers(tmp_path) == []

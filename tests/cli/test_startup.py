@@ -40,6 +40,11 @@ _PROBE = textwrap.dedent("""
                        ("synth", ["synth", sys.argv[1], "--json", "-"])):
         code, text, modules = run(*argv)
         report[name] = {"code": code, "text": text, "modules": modules}
+    # the kernel modules whose compiled kernels the synthesis ran
+    report["kernels"] = sorted(
+        name.rpartition(".")[2] for name, mod in list(sys.modules.items())
+        if name.startswith("fcgrasp._kernels.")
+        and any(getattr(v, "overloads", None) for v in vars(mod).values() if hasattr(v, "py_func")))
     print(json.dumps(report))
 """)
 
@@ -62,6 +67,10 @@ def test_help_and_a_contour_file_never_import_the_image_stack(blob_csv):
         loaded = set(report[case]["modules"])
         bad = [m for m in HEAVY if m in loaded or any(x.startswith(m + ".") for x in loaded)]
         assert not bad, f"{case} imported {bad}"
+    from fcgrasp.cli.compiling import KERNELS
+
+    # the compile notice checks the cache of exactly the kernels synth runs
+    assert sorted(KERNELS["synth"]) == report["kernels"]
 
 
 def test_namespaces_keep_every_public_name():

@@ -26,10 +26,11 @@ import sys
 
 __all__ = ["KERNELS", "cold_kernels", "compile_notice"]
 
-#: Kernel modules (of :mod:`fcgrasp._kernels`) each command runs.
+#: Kernel modules (of :mod:`fcgrasp._kernels`) each command runs (for ``synth``, a test runs
+#: it on a contour file and compares).
 KERNELS = {
-    "synth": ("curve", "grasp", "law", "brute"),
-    "track": ("curve", "grasp", "law", "brute", "track", "nearest"),
+    "synth": ("brute", "curve", "grasp", "law", "polygon"),
+    "track": ("brute", "curve", "grasp", "law", "polygon", "track", "nearest"),
 }
 KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"], reach=KERNELS["track"])
 

@@ -1,10 +1,16 @@
-"""``fcgrasp eval cornell DIR`` and ``fcgrasp eval silhouettes DIR``."""
+"""``fcgrasp eval cornell DIR`` and ``fcgrasp eval silhouettes DIR``.
+
+``--json`` and ``--figures`` are written whole: the figures go to a hidden folder
+beside ``--figures`` and move into it only when the whole run succeeded.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import math
-
 import os
+import shutil
+import tempfile
 
 from .common import (UsageError, add_segmentation_options, check_folder_output, check_outputs,
                      number, write_json)
@@ -39,10 +45,36 @@ def _fmt(v, spec):
 
 
 def _folder_files(folder: str) -> list:
+    """The files of ``folder`` an evaluation may read: images and Cornell's label files."""
+    from ..io.images import IMAGE_SUFFIXES
+
     try:
-        return [os.path.join(folder, f) for f in os.listdir(folder)]
+        names = os.listdir(folder)
     except OSError:
         return []
+    return [os.path.join(folder, f) for f in names
+            if os.path.splitext(f)[1].lower() in IMAGE_SUFFIXES + (".txt",)]
+
+
+@contextlib.contextmanager
+def _staged(folder):
+    """A hidden folder beside ``folder`` for the figures; on success they move into ``folder``
+    (created if need be), on any error or interrupt they are removed: a failed run leaves
+    no figure."""
+    if folder is None:
+        yield None
+        return
+    parent = os.path.dirname(os.path.abspath(folder))
+    staged = tempfile.mkdtemp(prefix=".fcgrasp-", dir=parent)
+    try:
+        yield staged
+        os.makedirs(folder, exist_ok=True)
+        for name in sorted(os.listdir(staged)):
+            os.replace(os.path.join(staged, name), os.path.join(folder, name))
+        os.rmdir(staged)
+    except BaseException:
+        shutil.rmtree(staged, ignore_errors=True)
+        raise
 
 
 def _warm_up(args) -> float:
@@ -85,17 +117,18 @@ def run(args) -> int:
     check_outputs([("--json", args.json, {})], inputs=_folder_files(args.folder))
     check_folder_output(args.figures, "--figures", inputs=[args.folder])
     compile_ms = _warm_up(args) if compile_notice("eval") else 0.0
-    if args.dataset == "cornell":
-        thresholds = {k: v for k, v in (("height_threshold", args.height_threshold),
-                                        ("colour_threshold", args.colour_threshold))
-                      if v is not None}
-        rep = evaluate_cornell(args.folder, mu=args.mu, max_opening=args.max_opening,
-                               center=args.center, use_depth=not args.no_depth,
-                               figures=args.figures, **thresholds)
-    else:
-        rep = evaluate_silhouettes(args.folder, mu=args.mu, figures=args.figures)
-    if args.json:
-        write_json(args.json, {**rep.to_dict(), "compile_ms": compile_ms})
+    with _staged(args.figures) as figures:
+        if args.dataset == "cornell":
+            thresholds = {k: v for k, v in (("height_threshold", args.height_threshold),
+                                            ("colour_threshold", args.colour_threshold))
+                          if v is not None}
+            rep = evaluate_cornell(args.folder, mu=args.mu, max_opening=args.max_opening,
+                                   center=args.center, use_depth=not args.no_depth,
+                                   figures=figures, **thresholds)
+        else:
+            rep = evaluate_silhouettes(args.folder, mu=args.mu, figures=figures)
+        if args.json:
+            write_json(args.json, {**rep.to_dict(), "compile_ms": compile_ms})
     if args.json == "-":
         return 0
     lines = []

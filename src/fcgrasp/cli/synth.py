@@ -317,6 +317,12 @@ def run_synth(args) -> int:
     if args.scale is not None and args.scale <= 0:
         raise UsageError(f"--scale: expected a positive number of mm per pixel, got {args.scale:g}")
     sources = list(inputs) + ([args.depth] if args.depth else [])
+    if args.depth_pattern is not None:  # the depth files the pattern names are inputs too
+        for path in inputs:
+            try:
+                sources.append(depth_for(path, args.depth_pattern))
+            except ValueError:
+                pass  # that input's error, later
     check_outputs([("--json", args.json, {}),
                    ("--plot", args.plot, {"stdout": False, "suffixes": PLOT_SUFFIXES}),
                    ("--jsonl", args.jsonl, {})], inputs=sources)

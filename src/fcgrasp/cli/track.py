@@ -137,9 +137,12 @@ def _input_error(exc: ValueError) -> UsageError:
 
 
 def _input_files(source: str) -> list:
-    """The files a track input reads: the file, a folder's files, a glob's matches."""
+    """The files a track input reads: the file, a folder's images, a glob's matches."""
+    from ..io.images import IMAGE_SUFFIXES
+
     if os.path.isdir(source):
-        return [os.path.join(source, f) for f in os.listdir(source)]
+        return [os.path.join(source, f) for f in os.listdir(source)
+                if os.path.splitext(f)[1].lower() in IMAGE_SUFFIXES]
     if os.path.exists(source):
         return [source]
     return glob.glob(source)
