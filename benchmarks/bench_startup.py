@@ -1,6 +1,7 @@
 """Start-up of the ``fcgrasp`` command: wall time per command, warm and cold.
 
 Run:  python3 benchmarks/bench_startup.py [--runs N] [--cold-runs M] [--no-cold]
+                                           [--against OTHER/src]
 
 Each command runs in a fresh process (``python3 -m fcgrasp ...``) on a small
 input, so that its time is mostly start-up: Python, the imports, loading (warm)
@@ -84,11 +85,14 @@ def _commands(files: dict) -> list:
     ]
 
 
-def _run(argv, cwd, cache=None) -> tuple:
+def _run(argv, cwd, cache=None, src=None) -> tuple:
     env = dict(os.environ, MPLBACKEND="Agg")
     env.pop("PYTHONDONTWRITEBYTECODE", None)  # as installed: bytecode cached
     if cache is not None:
         env["NUMBA_CACHE_DIR"] = cache
+    if src is not None:  # another tree's fcgrasp (--against)
+        env["PYTHONPATH"] = os.pathsep.join([src] + [p for p in [os.environ.get("PYTHONPATH")]
+                                                     if p])
     t0 = time.perf_counter()
     r = subprocess.run([sys.executable, *argv], cwd=cwd, env=env, capture_output=True,
                        text=True, timeout=900)
@@ -98,40 +102,64 @@ def _run(argv, cwd, cache=None) -> tuple:
     return wall, "compiling the kernels" in r.stderr
 
 
+def _warm(argv, folder, runs, against):
+    """Median warm times of this tree and of ``against`` (runs interleaved, so that the
+    machine's load changes hit both alike)."""
+    _run(argv, folder)  # fills the kernels' cache, and the OS's file cache
+    if against:
+        _run(argv, folder, src=against)
+    ours, theirs = [], []
+    for _ in range(runs):
+        ours.append(_run(argv, folder)[0])
+        if against:
+            theirs.append(_run(argv, folder, src=against)[0])
+    return statistics.median(ours), statistics.median(theirs) if against else None
+
+
+def _cold(argv, folder, runs):
+    times, notices = [], []
+    for _ in range(runs):
+        cache = tempfile.mkdtemp(prefix="numba-cold-", dir=folder)
+        t, n = _run(argv, folder, cache)
+        times.append(t)
+        notices.append(n)
+    return statistics.median(times), all(notices)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     ap.add_argument("--runs", type=int, default=5, help="warm runs per command (default 5)")
     ap.add_argument("--cold-runs", type=int, default=1,
                     help="cold runs per command (default 1: each compiles for ~20 s or more)")
     ap.add_argument("--no-cold", action="store_true", help="skip the cold runs")
+    ap.add_argument("--against", metavar="SRC",
+                    help="also time another tree's fcgrasp (its src folder), warm, interleaved")
     args = ap.parse_args()
+    against = os.path.abspath(args.against) if args.against else None
     with tempfile.TemporaryDirectory(prefix="fcgrasp-startup-") as tmp:
         folder = pathlib.Path(tmp)
         rows = []
         for label, argv, compiled in _commands(_inputs(folder)):
-            _run(argv, folder)  # fills the kernels' cache, and the OS's file cache
-            warm = statistics.median(_run(argv, folder)[0] for _ in range(args.runs))
-            cold, notice = None, None
+            warm, other = _warm(argv, folder, args.runs, against)
+            cold, notice = (None, None)
             if compiled and not args.no_cold:
-                times, notices = [], []
-                for k in range(args.cold_runs):
-                    cache = tempfile.mkdtemp(prefix="numba-cold-", dir=tmp)
-                    t, n = _run(argv, folder, cache)
-                    times.append(t)
-                    notices.append(n)
-                cold, notice = statistics.median(times), all(notices)
-            rows.append((label, warm, cold, notice))
+                cold, notice = _cold(argv, folder, args.cold_runs)
+            rows.append((label, warm, other, cold, notice))
             print(f"  {label}: warm {warm:.2f} s" + ("" if cold is None else
                                                      f", cold {cold:.1f} s"), file=sys.stderr)
     print(f"\nStart-up per command (wall time of a whole run on a small input; medians of "
           f"{args.runs} warm / {args.cold_runs} cold runs; {os.cpu_count()} CPUs)\n")
-    print(f"| {'command':32s} | {'warm':>7s} | {'cold':>8s} | notice when cold |")
-    print(f"|{'-' * 34}|{'-' * 9}|{'-' * 10}|------------------|")
-    for label, warm, cold, notice in rows:
+    extra = f" {'warm, ' + os.path.basename(os.path.dirname(against)) + '/src':>16s} |" \
+        if against else ""
+    print(f"| {'command':32s} | {'warm':>7s} |{extra} {'cold':>8s} | notice when cold |")
+    print(f"|{'-' * 34}|{'-' * 9}|{'-' * 18 + '|' if against else ''}{'-' * 10}|"
+          "------------------|")
+    for label, warm, other, cold, notice in rows:
         c = "" if cold is None else f"{cold:.1f} s"
         n = "" if notice is None else ("yes" if notice else "NO")
-        print(f"| {label:32s} | {warm:5.2f} s | {c:>8s} | {n:16s} |")
-    synth = next(w for label, w, _, _ in rows if label == "fcgrasp synth contour.csv")
+        o = f" {other:14.2f} s |" if against else ""
+        print(f"| {label:32s} | {warm:5.2f} s |{o} {c:>8s} | {n:16s} |")
+    synth = next(r[1] for r in rows if r[0] == "fcgrasp synth contour.csv")
     print(f"\ntarget: fcgrasp synth contour.csv <= {TARGET_S} s warm: measured {synth:.2f} s "
           f"({'met' if synth <= TARGET_S else 'not met'})")
 
