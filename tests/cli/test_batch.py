@@ -103,6 +103,7 @@ def test_single_input_outputs_are_refused_with_several(capsys, tmp_path, folder,
     (["{folder}/e0.csv", "{folder}/e1.csv", "--target-quality", "2", "--jsonl", "-"],
      "--target-quality"),
     (["{folder}/e0.csv", "{folder}/e1.csv", "--jsonl", "{folder}/e1.csv"], "is an input"),
+    (["{folder}/e0.csv", "--jsonl", "-", "--json", "-"], "--json: give either --json or --jsonl"),
 ])
 def test_usage_errors_of_a_batch_come_before_any_input(capsys, folder, no_work, args, words):
     args = [a.format(folder=folder) for a in args]

@@ -27,10 +27,11 @@ import sys
 __all__ = ["KERNELS", "cold_kernels", "compile_notice"]
 
 #: Kernel modules (of :mod:`fcgrasp._kernels`) each command runs (for ``synth``, a test runs
-#: it on a contour file and compares).
+#: it on a contour file and compares); a module that does not exist is skipped (``outline``:
+#: the compiled outline queries, being added).
 KERNELS = {
-    "synth": ("brute", "curve", "grasp", "law", "polygon"),
-    "track": ("brute", "curve", "grasp", "law", "polygon", "track", "nearest"),
+    "synth": ("brute", "curve", "grasp", "law", "outline", "polygon"),
+    "track": ("brute", "curve", "grasp", "law", "outline", "polygon", "track", "nearest"),
 }
 KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"], reach=KERNELS["track"])
 
@@ -122,6 +123,6 @@ def compile_notice(command: str, stream=None) -> bool:
     cold = cold_kernels(command)
     if cold:
         stream = sys.stderr if stream is None else stream
-        print("fcgrasp: compiling the kernels for their first run (about 20 s, once; later runs "
-              "load them from the cache)", file=stream, flush=True)
+        print("fcgrasp: compiling the kernels for their first run (20 s to a few minutes, once; "
+              "later runs load them from the cache)", file=stream, flush=True)
     return bool(cold)

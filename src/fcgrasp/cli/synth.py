@@ -301,13 +301,14 @@ def run_synth(args) -> int:
 
     inputs = expand_inputs(args.input)
     batch = args.jsonl is not None or len(inputs) > 1
-    if batch:
-        for flag, value in (("--json", args.json), ("--plot", args.plot), ("--depth", args.depth)):
-            if value is not None:
-                what = f"{len(inputs)} inputs" if len(inputs) > 1 else "--jsonl"
-                raise UsageError(f"{flag}: applies to one input without --jsonl; with {what} "
-                                 + ("use --depth-pattern" if flag == "--depth" else
-                                    "write --jsonl (one line per input)"))
+    for flag, value in (("--json", args.json), ("--plot", args.plot), ("--depth", args.depth)):
+        if value is None or not batch:
+            continue
+        if len(inputs) == 1:  # one input and --jsonl
+            raise UsageError(f"{flag}: give either {flag} or --jsonl, not both")
+        raise UsageError(f"{flag}: is for one input; with {len(inputs)} inputs use "
+                         + ("--depth-pattern" if flag == "--depth" else
+                            "--jsonl (one line per input)"))
     if args.depth is not None and args.depth_pattern is not None:
         raise UsageError("--depth-pattern: give either --depth or --depth-pattern, not both")
     if args.depth_pattern is not None:
