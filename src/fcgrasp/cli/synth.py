@@ -301,13 +301,14 @@ def run_synth(args) -> int:
 
     inputs = expand_inputs(args.input)
     batch = args.jsonl is not None or len(inputs) > 1
-    if batch:
-        for flag, value in (("--json", args.json), ("--plot", args.plot), ("--depth", args.depth)):
-            if value is not None:
-                what = f"{len(inputs)} inputs" if len(inputs) > 1 else "--jsonl"
-                raise UsageError(f"{flag}: applies to one input without --jsonl; with {what} "
-                                 + ("use --depth-pattern" if flag == "--depth" else
-                                    "write --jsonl (one line per input)"))
+    for flag, value in (("--json", args.json), ("--plot", args.plot), ("--depth", args.depth)):
+        if value is None or not batch:
+            continue
+        if len(inputs) == 1:  # one input and --jsonl
+            raise UsageError(f"{flag}: give either {flag} or --jsonl, not both")
+        raise UsageError(f"{flag}: is for one input; with {len(inputs)} inputs use "
+                         + ("--depth-pattern" if flag == "--depth" else
+                            "--jsonl (one line per input)"))
     if args.depth is not None and args.depth_pattern is not None:
         raise UsageError("--depth-pattern: give either --depth or --depth-pattern, not both")
     if args.depth_pattern is not None:
@@ -317,6 +318,12 @@ def run_synth(args) -> int:
     if args.scale is not None and args.scale <= 0:
         raise UsageError(f"--scale: expected a positive number of mm per pixel, got {args.scale:g}")
     sources = list(inputs) + ([args.depth] if args.depth else [])
+    if args.depth_pattern is not None:  # the depth files the pattern names are inputs too
+        for path in inputs:
+            try:
+                sources.append(depth_for(path, args.depth_pattern))
+            except ValueError:
+                pass  # that input's error, later
     check_outputs([("--json", args.json, {}),
                    ("--plot", args.plot, {"stdout": False, "suffixes": PLOT_SUFFIXES}),
                    ("--jsonl", args.jsonl, {})], inputs=sources)
