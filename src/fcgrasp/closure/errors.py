@@ -35,7 +35,6 @@ from .. import checks
 from .._kernels.pair import pair_states
 
 __all__ = ["friction_half_angle", "contact_errors", "signed_errors", "quality", "quality_of",
-           "pair_state",
            "is_force_closure", "error_jacobian", "appendix_jacobians",
            "lyapunov_gradient"]
 
@@ -58,23 +57,6 @@ def _as_pairs(s) -> tuple[np.ndarray, tuple]:
     if not np.isfinite(arr).all():
         raise ValueError("s: contains NaN or infinite values")
     return np.ascontiguousarray(arr.reshape(-1, 2)), arr.shape[:-1]
-
-
-def pair_state(contour, s) -> np.ndarray:
-    """Signed errors, Jacobian and opening of contact pairs, as the kernels compute them.
-
-    Parameters
-    ----------
-    contour : Contour
-    s : array_like of shape (..., 2)
-
-    Returns
-    -------
-    ndarray of shape (..., 7)
-        ``phi1, phi2, J11, J12, J21, J22, d`` (see the module docstring).
-    """
-    pairs, shape = _as_pairs(s)
-    return pair_states(pairs, contour.curve).reshape(shape + (7,))
 
 
 def _states(contour, s):
