@@ -157,7 +157,7 @@ def test_rooms_are_small(module):
 
 def test_compiled_kernels_live_in_one_layer():
     outside = [m for m, (path, _) in MODULES.items()
-               if not m.startswith("fcgrasp._kernels") and "numba" in path.read_text()]
+               if not m.startswith("fcgrasp._kernels") and "numba" in path.read_text().lower()]
     assert not outside, f"numba used outside fcgrasp._kernels: {outside}"
 
 

@@ -75,7 +75,7 @@ def _existing(command):
     """The kernel modules of ``command`` that exist (``KERNELS`` may name one being added)."""
     import importlib.util
 
-    from fcgrasp.cli.compiling import KERNELS
+    from fcgrasp._kernels.cache import KERNELS
 
     return [m for m in KERNELS[command]
             if importlib.util.find_spec(f"fcgrasp._kernels.{m}") is not None]
@@ -156,7 +156,7 @@ def _index(module, cache, version, stamp):
 
 
 def test_a_kernel_is_cached_only_with_a_fresh_index(fake_kernels):
-    from fcgrasp.cli.compiling import _module_cached
+    from fcgrasp._kernels.cache import module_cached as _module_cached
 
     module, src, cache = fake_kernels
     assert not _module_cached(module)  # no index
@@ -175,7 +175,7 @@ def test_a_kernel_is_cached_only_with_a_fresh_index(fake_kernels):
 
 
 def test_the_real_kernels_are_cached_after_a_run():
-    from fcgrasp.cli.compiling import KERNELS, cold_kernels
+    from fcgrasp._kernels.cache import KERNELS, cold_kernels
     from fcgrasp.shapes import ellipse
     from fcgrasp.synthesis import synthesize
 

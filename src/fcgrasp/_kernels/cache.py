@@ -1,0 +1,112 @@
+"""Whether the kernels come from numba's cache or will compile: the query behind the notice.
+
+Numba compiles :mod:`fcgrasp._kernels` on first use (about 20 s after an install)
+and caches the machine code: beside the sources (``_kernels/__pycache__``), or
+under ``NUMBA_CACHE_DIR``, or in the user's cache folder, as the dispatcher's
+``stats.cache_path`` says. A kernel comes from the cache when that folder holds
+its index file ``<module>.<name>-<line>.py<XY>.nbi`` written by the same Numba
+version for the same source: the index starts with the version and holds the
+source file's SHA-256 (older Numba versions: its modification time and size).
+
+:func:`cold_kernels` makes that check (a directory listing and a few small reads,
+well under a millisecond) for the kernel modules a command runs, so that the
+command prints one line on standard error before it compiles
+(:func:`fcgrasp.cli.compiling.compile_notice`). It reads numba's own cache
+files, which is why it lives with the kernels. Conventions:
+``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import os
+import pickle
+import sys
+
+__all__ = ["KERNELS", "cold_kernels", "module_cached"]
+
+#: Kernel modules (of :mod:`fcgrasp._kernels`) each command runs (for ``synth``, a test runs
+#: it on a contour file and compares); a module that does not exist is skipped (``outline``:
+#: the compiled outline queries, being added).
+KERNELS = {
+    "synth": ("brute", "curve", "grasp", "law", "outline", "polygon"),
+    "track": ("brute", "curve", "grasp", "law", "outline", "polygon", "track", "nearest"),
+}
+KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"], reach=KERNELS["track"])
+
+
+def _dispatchers(module):
+    """The compiled kernels defined in ``module`` (duck-typed: a ``py_func`` and ``stats``)."""
+    return [v for v in vars(module).values()
+            if hasattr(v, "py_func") and hasattr(v, "stats")
+            and getattr(v.py_func, "__module__", None) == module.__name__]
+
+
+def _source_stamps(path: str) -> tuple:
+    """What an index may hold for an up-to-date source: its SHA-256, or (mtime, size)."""
+    with open(path, "rb") as fh:
+        digest = hashlib.sha256(fh.read()).digest()
+    st = os.stat(path)
+    return digest, (st.st_mtime, st.st_size)
+
+
+def _fresh(index: str, version: str, stamps: tuple) -> bool:
+    try:
+        with open(index, "rb") as fh:
+            if pickle.load(fh) != version:  # the first record: the compiler's version
+                return False
+            data = fh.read()
+    except (OSError, pickle.UnpicklingError, EOFError, ValueError):
+        return False
+    if stamps[0] in data:
+        return True
+    try:  # an older index format: (mtime, size) first in the record
+        stamp = pickle.loads(data)[0]
+    except Exception:  # any unpickling failure means: not usable
+        return False
+    return stamp == stamps[1]
+
+
+def module_cached(module) -> bool:
+    """Whether some kernel of ``module`` has a fresh cache index (see the module docstring)."""
+    kernels = _dispatchers(module)
+    if not kernels:
+        return True
+    compiler = sys.modules.get(type(kernels[0]).__module__.partition(".")[0])
+    version = getattr(compiler, "__version__", None)
+    stamps = _source_stamps(module.__file__)
+    tag = f".py{sys.version_info[0]}{sys.version_info[1]}{getattr(sys, 'abiflags', '')}.nbi"
+    folders = {}
+    for k in kernels:
+        folder = k.stats.cache_path
+        if folder not in folders:
+            try:
+                folders[folder] = set(os.listdir(folder))
+            except OSError:
+                folders[folder] = set()
+        short = module.__name__.rpartition(".")[2]
+        name = f"{short}.{k.py_func.__qualname__}-{k.py_func.__code__.co_firstlineno}{tag}"
+        name = name.replace("<", "").replace(">", "")
+        if name in folders[folder] and _fresh(os.path.join(folder, name), version, stamps):
+            return True
+    return False
+
+
+def cold_kernels(command: str) -> tuple:
+    """The kernel modules of ``command`` (see :data:`KERNELS`) that will compile on first use.
+
+    Returns
+    -------
+    tuple of str
+        Empty when every module has a fresh cache.
+    """
+    out = []
+    for name in KERNELS.get(command, ()):
+        try:
+            module = importlib.import_module(f"{__package__}.{name}")
+        except ImportError:  # a module renamed: nothing to say about it
+            continue
+        if not module_cached(module):
+            out.append(name)
+    return tuple(out)
