@@ -18,6 +18,8 @@ import os
 import sys
 import tempfile
 
+from ..io.jsonsafe import finite_json
+
 __all__ = ["UsageError", "EXIT_GRASP", "EXIT_NO_GRASP", "EXIT_USAGE", "fractions", "positive_int",
            "non_negative_int", "integer_at_least", "integer_in", "number", "arc", "gain", "roi",
            "write_json", "json_text", "finite_json", "jsonl_output", "check_output",
@@ -143,18 +145,6 @@ def gain(text: str):
         return name.strip(), float(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number after {name}=, got {value!r}") from None
-
-
-def finite_json(value):
-    """``value`` with every NaN and infinity replaced by ``None`` (JSON has no token for them;
-    ``null`` means "no value"), through dicts, lists and tuples."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: finite_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [finite_json(v) for v in value]
-    return value
 
 
 def json_text(payload, *, indent=None) -> str:

@@ -21,23 +21,13 @@ from ..closure.constraints import NearCenter
 from ..io.images import read_color_image
 from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, check_thresholds
 from ..images.pipeline import contour_from_image
+from ..io.jsonsafe import finite_json
 from ..io.progress import Progress
 from ..synthesis import DEFAULT_STARTS, synthesize
 from .rectangles import grasp_rectangle, read_rectangles, rectangle_match
 
 __all__ = ["ImageResult", "CornellReport", "SilhouetteReport", "evaluate_cornell",
            "evaluate_silhouettes", "grasp_near_center"]
-
-
-def _json_ready(value):
-    """NaN and infinities -> ``None`` (JSON ``null``: JSON has no token for them)."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _json_ready(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_ready(v) for v in value]
-    return value
 
 
 @dataclass(frozen=True)
@@ -91,7 +81,7 @@ class CornellReport:
 
     def to_dict(self) -> dict:
         """JSON-ready: a value that is not there (NaN) is ``None``."""
-        return _json_ready({
+        return finite_json({
             "success_rate": self.success_rate, "force_closure_rate": self.force_closure_rate,
             "median_ms": self.median_ms, "max_ms": self.max_ms, "settings": self.settings,
             "images": [asdict(r) for r in self.images]})
@@ -109,7 +99,7 @@ class SilhouetteReport:
 
     def to_dict(self) -> dict:
         """JSON-ready: a value that is not there (NaN) is ``None``."""
-        return _json_ready({
+        return finite_json({
             "force_closure_rate": self.force_closure_rate, "median_ms": self.median_ms,
             "max_ms": self.max_ms, "settings": self.settings,
             "images": [asdict(r) for r in self.images]})
