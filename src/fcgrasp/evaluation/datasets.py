@@ -9,7 +9,6 @@ set is shipped: point them at a folder (see ``../shared/data/README.md``).
 from __future__ import annotations
 
 import glob
-import math
 import os
 import time
 from dataclasses import asdict, dataclass, field
