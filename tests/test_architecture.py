@@ -24,6 +24,7 @@ LAYERS = {
     "fcgrasp.plots": 2,         # drawing plain values (results delegate .plot() here)
     "fcgrasp.geometry": 3,
     "fcgrasp.closure": 4,
+    "fcgrasp.gripper": 4,       # the hand a grasp must fit, and what it can execute
     "fcgrasp.images": 4,
     "fcgrasp.synthesis": 5,
     "fcgrasp.io.inputs": 5,     # an input file or image to a contour

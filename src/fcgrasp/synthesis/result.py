@@ -91,6 +91,9 @@ class Grasp:
         final pair.
     hard_constraints : tuple of str
         Names of the hard constraints, the columns of ``trajectory_active``.
+    execution : Execution or None
+        How the gripper executes the grasp, for a grasp chosen for a gripper
+        (:func:`fcgrasp.synthesis.choice.grasp_for_gripper`).
     """
 
     contour: object = field(repr=False)
@@ -117,6 +120,7 @@ class Grasp:
     hard_constraints: tuple = ()
     violated: tuple = ()
     input_theta: np.ndarray | None = field(default=None, repr=False)
+    execution: object = field(default=None, repr=False)
 
     def __post_init__(self):
         for name in ("s", "points", "normals", "theta", "start", "trajectory",
@@ -181,4 +185,5 @@ class Grasp:
             "contour": contour_report(self.contour),
             "contacts": self.contacts.to_json(),
             "constraints": [dict(c) for c in self.constraints],
+            **({} if self.execution is None else {"gripper": self.execution.to_json()}),
         }
