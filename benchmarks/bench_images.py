@@ -7,7 +7,7 @@ MPEG-7 silhouettes; not shipped with fcgrasp). Prints median and p90 per stage:
 read (the photo and, for Cornell, its depth image), segmentation (colour and
 depth cues, as ``fcgrasp eval cornell`` does), tracing, EFD fit (harmonics
 chosen against the noise), synthesis (the evaluation's policy with
-d_max = 100 px for the photos). Target: under 100 ms per image.
+the cornell gripper for the photos). Target: under 100 ms per image.
 """
 
 from __future__ import annotations
@@ -20,7 +20,8 @@ import time
 import numpy as np
 
 import fcgrasp
-from fcgrasp.evaluation.datasets import grasp_near_center
+from fcgrasp.gripper import Gripper
+from fcgrasp.synthesis.choice import grasp_for_gripper
 from fcgrasp.images.photo import read_depth, segment_photo
 from fcgrasp.io.images import read_color_image
 from fcgrasp.images.pipeline import noise_tolerance
@@ -46,7 +47,7 @@ def run(files, photo: bool):
                                               tolerance=noise_tolerance(outline.points))
         t.append(time.perf_counter())
         if photo:
-            grasp_near_center(contour, mu=0.364, max_opening=100.0)
+            grasp_for_gripper(contour, mu=0.364, gripper=Gripper.named("cornell"))
         else:
             fcgrasp.synthesize(contour, mu=0.364)
         t.append(time.perf_counter())

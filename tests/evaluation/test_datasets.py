@@ -7,17 +7,17 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from fcgrasp import Contour, synthesize
-from fcgrasp.synthesis import DEFAULT_STARTS
 from fcgrasp.evaluation import evaluate_cornell, evaluate_silhouettes
-from fcgrasp.evaluation.datasets import grasp_near_center
-from fcgrasp.shapes import phone_outline
+from fcgrasp.evaluation.datasets import bootstrap_interval
+from fcgrasp.gripper import Gripper
 from common import MU
 
 ROWS, COLS = 120, 160
 CENTER = np.array([80.0, 60.0])
 A, B = 40.0, 14.0  # the drawn ellipse's semi-axes: the grasp closes across 2 B
 LABEL_WIDTH, LABEL_JAW = 36.0, 20.0
+#: A gripper for the drawn photos: its rectangle across the ellipse is 2 B + 2 * 4 = 36 long.
+GRIPPER = Gripper.parallel_jaw(max_opening=60.0, jaw=LABEL_JAW, clearance=4.0)
 
 
 def _ellipse(angle, shape=(ROWS, COLS), center=CENTER, a=A, b=B):
@@ -66,40 +66,48 @@ def test_cornell_scores_each_photo_by_the_rectangle_metric(tmp_path):
         (0.5, [nan_label]),                     # its only rectangle has a NaN: none left
     ])
     (folder / "notes.txt").write_text("not a photo")
-    rep = evaluate_cornell(folder, mu=MU, max_opening=60.0, progress=False)
+    rep = evaluate_cornell(folder, mu=MU, gripper=GRIPPER, progress=False)
     names = [r.name for r in rep.images]
     assert names == ["pcd0000", "pcd0001", "pcd0002", "pcd0003"]
     good, off, missing, empty = rep.images
     assert good.correct and good.force_closure and good.error is None
     assert good.angle_deg < 5.0
-    # aligned, concentric rectangles of equal jaw: IoU = shorter width / longer width
+    # aligned, concentric rectangles of equal jaw: IoU = shorter length / longer length,
+    # the grasp's rectangle as long as the gripper's pre-grasp opening
     assert good.opening == pytest.approx(2 * B, abs=1.5)
-    assert good.iou == pytest.approx(min(good.opening, LABEL_WIDTH) /
-                                     max(good.opening, LABEL_WIDTH), abs=0.03)
+    pre = good.opening + 2 * GRIPPER.clearance
+    assert good.iou == pytest.approx(min(pre, LABEL_WIDTH) / max(pre, LABEL_WIDTH), abs=0.03)
+    assert good.executable and good.lift_force == pytest.approx(1 / (2 * MU), rel=0.1)
+    # the baseline across the short side of the mask's rectangle, at its centroid: right too
+    assert good.baseline_correct and not off.baseline_correct
     assert off.force_closure and off.correct is False
     assert off.angle_deg > 80.0 and off.iou == 0.0
     assert missing.status == "error" and not missing.correct and "pcd0002cpos.txt" in missing.error
     assert empty.status == "error" and "no positive rectangle" in empty.error
     assert rep.success_rate == 0.25 and rep.force_closure_rate == 0.5
+    assert rep.baseline_rate == 0.25
+    assert rep.success_interval[0] <= 0.25 <= rep.success_interval[1]
+    assert rep.difference_interval == (0.0, 0.0)  # the same photo right for both
     assert 0 < rep.median_ms <= rep.max_ms
     doc = json.loads(json.dumps(rep.to_dict()))
-    assert doc["settings"]["mu"] == MU and doc["settings"]["max_opening"] == 60.0
+    assert doc["settings"]["mu"] == MU and doc["settings"]["gripper"]["max_opening"] == 60.0
+    assert doc["settings"]["rank"] == "lift" and doc["baseline_rate"] == 0.25
     assert [im["correct"] for im in doc["images"]] == [True, False, False, False]
 
 
 def test_cornell_reads_the_depth_image_only_with_use_depth(tmp_path):
     folder = _cornell(tmp_path / "cornell", [(0.3, [_label(0.3)])])
     (folder / "pcd0000d.tiff").write_bytes(b"not a tiff")
-    with_depth = evaluate_cornell(folder, max_opening=60.0, progress=False)
+    with_depth = evaluate_cornell(folder, gripper=GRIPPER, progress=False)
     assert with_depth.images[0].status == "error" and "depth" in with_depth.images[0].error
-    without = evaluate_cornell(folder, max_opening=60.0, use_depth=False, progress=False)
+    without = evaluate_cornell(folder, gripper=GRIPPER, use_depth=False, progress=False)
     assert without.images[0].correct and without.settings["use_depth"] is False
 
 
 def test_cornell_writes_a_figure_per_photo_it_could_process(tmp_path):
     folder = _cornell(tmp_path / "cornell", [(0.3, [_label(0.3)]), (0.0, None)])
     figures = tmp_path / "figures" / "new"
-    evaluate_cornell(folder, max_opening=60.0, figures=figures, progress=False)
+    evaluate_cornell(folder, gripper=GRIPPER, figures=figures, progress=False)
     assert sorted(p.name for p in figures.iterdir()) == ["pcd0000.png"]
     assert (figures / "pcd0000.png").read_bytes()[:4] == b"\x89PNG"
 
@@ -145,33 +153,16 @@ def test_silhouette_folder_errors(tmp_path):
         evaluate_silhouettes(tmp_path)
 
 
-@pytest.fixture(scope="module")
-def phone():
-    return Contour.from_points(phone_outline(), harmonics=32)
-
-
-def _midpoint_offset(grasp, contour):
-    """Distance of the contacts' midpoint from the area centroid, in units of R."""
-    return np.linalg.norm(grasp.points.mean(axis=0) - contour.centroid) / contour.scale
-
-
-def test_grasp_near_center_keeps_the_midpoint_near_the_centroid(phone):
-    # the policy's own search: the spread starts (grasp_near_center's docstring)
-    anywhere = synthesize(phone, mu=MU, quality_tolerance=0.05, starts=DEFAULT_STARTS)
-    assert _midpoint_offset(anywhere, phone) > 0.5  # the best grasp is off-centre here
-    near = grasp_near_center(phone, mu=MU, center=0.5)
-    assert near.force_closure
-    assert _midpoint_offset(near, phone) <= 0.5 + 1e-9
-    plain = grasp_near_center(phone, mu=MU, center=0.0)  # no preference: the best anywhere
-    np.testing.assert_allclose(plain.fractions, anywhere.fractions, atol=1e-12)
-
-
-def test_grasp_near_center_falls_back_to_the_best_grasp_anywhere(phone):
-    # no grasp within this opening: the near-centre search fails, the fallback answers
-    fallback = grasp_near_center(phone, mu=MU, max_opening=0.05 * phone.scale)
-    plain = synthesize(phone, mu=MU, max_opening=0.05 * phone.scale, quality_tolerance=0.05,
-                       starts=DEFAULT_STARTS)
-    assert not fallback.force_closure
-    assert fallback.status == plain.status
-    np.testing.assert_allclose(fallback.fractions, plain.fractions, atol=1e-12)
-    assert "center" not in [c["name"] for c in fallback.constraints]
+def test_bootstrap_interval_brackets_the_mean_and_the_paired_difference():
+    rng = np.random.default_rng(3)
+    a = rng.random(200) < 0.7
+    b = rng.random(200) < 0.5
+    lo, hi = bootstrap_interval(a)
+    assert lo < a.mean() < hi and hi - lo < 0.2
+    # the normal approximation's half-width, 1.96 sqrt(p (1 - p) / n), within a fifth
+    half = 1.96 * math.sqrt(a.mean() * (1 - a.mean()) / a.size)
+    assert (hi - lo) / 2 == pytest.approx(half, rel=0.2)
+    dlo, dhi = bootstrap_interval(a, paired=b)
+    assert dlo < a.mean() - b.mean() < dhi
+    assert bootstrap_interval(a) == bootstrap_interval(a)  # a fixed seed: the same report
+    assert bootstrap_interval(a, paired=a) == (0.0, 0.0)

@@ -14,6 +14,7 @@ import tempfile
 
 from .common import (UsageError, add_segmentation_options, check_folder_output, check_outputs,
                      number, write_json)
+from .gripper import add_gripper_options, gripper_from_args
 
 __all__ = ["COMMANDS", "register", "run"]
 
@@ -26,11 +27,11 @@ def register(ev, _name: str = "eval") -> None:
                     "silhouettes: the fraction with a force-closure grasp")
     ev.add_argument("folder", metavar="DIR")
     ev.add_argument("--mu", type=number, default=0.364, help="friction coefficient")
-    ev.add_argument("--max-opening", type=number, default=100.0, metavar="PX",
-                    help="cornell: the gripper's maximal opening in pixels (default 100)")
-    ev.add_argument("--center", type=number, default=0.5, metavar="K",
-                    help="cornell: prefer grasps whose midpoint is within K R of the centroid "
-                    "(default 0.5; 0: off)")
+    ev.add_argument("--max-opening", type=number, metavar="PX",
+                    help="cornell: the gripper's widest opening in pixels (with --jaw; default: "
+                    "the cornell gripper's, 100)")
+    add_gripper_options(ev, prefix="cornell (default: cornell, 100 px opening, 20 px jaws, "
+                        "8 px clearance): ")
     ev.add_argument("--no-depth", action="store_true",
                     help="cornell: ignore the depth images (pcdNNNNd.tiff); by default they "
                     "are used where present")
@@ -82,15 +83,17 @@ def _warm_up(args) -> float:
     returns milliseconds."""
     import time
 
-    from ..evaluation.datasets import grasp_near_center
     from ..geometry.contour import Contour
     from ..geometry.shapes import ellipse
+    from ..gripper import Gripper
     from ..synthesis import synthesize
+    from ..synthesis.choice import grasp_for_gripper
 
     t0 = time.perf_counter()
     contour = Contour.from_points(ellipse(3.0, 2.0).sample(64))
     if args.dataset == "cornell":
-        grasp_near_center(contour, mu=args.mu, max_opening=4.0, center=args.center)
+        grasp_for_gripper(contour, mu=args.mu, gripper=Gripper.parallel_jaw(
+            max_opening=5.0, jaw=0.5, clearance=0.2))
     else:
         synthesize(contour, mu=args.mu)
     return 1e3 * (time.perf_counter() - t0)
@@ -104,9 +107,19 @@ def run(args) -> int:
     positive(args.mu, "mu")
     if args.max_opening is not None and args.max_opening <= 0:
         raise UsageError(f"--max-opening: expected a positive number, got {args.max_opening:g}")
-    if args.center < 0:
-        raise UsageError(f"--center: expected a number >= 0, got {args.center:g}")
+    gripper = None
+    if args.dataset == "cornell":
+        if args.gripper is None and args.jaw is None and args.finger_radius is None:
+            args.gripper = "cornell"  # the default, with what the other options change
+        gripper = gripper_from_args(args)
     if args.dataset != "cornell":
+        for flag, value in (("--max-opening", args.max_opening), ("--gripper", args.gripper),
+                            ("--jaw", args.jaw), ("--clearance", args.clearance),
+                            ("--jaw-depth", args.jaw_depth),
+                            ("--finger-radius", args.finger_radius)):
+            if value is not None:
+                raise UsageError(f"{flag}: applies to eval cornell only (silhouettes are "
+                                 "scored by force closure)")
         for flag, value in (("--height-threshold", args.height_threshold),
                             ("--colour-threshold", args.colour_threshold)):
             if value is not None:
@@ -122,9 +135,9 @@ def run(args) -> int:
             thresholds = {k: v for k, v in (("height_threshold", args.height_threshold),
                                             ("colour_threshold", args.colour_threshold))
                           if v is not None}
-            rep = evaluate_cornell(args.folder, mu=args.mu, max_opening=args.max_opening,
-                                   center=args.center, use_depth=not args.no_depth,
-                                   figures=figures, **thresholds)
+            rank = "lift" if args.rank == "auto" else args.rank
+            rep = evaluate_cornell(args.folder, mu=args.mu, gripper=gripper, rank=rank,
+                                   use_depth=not args.no_depth, figures=figures, **thresholds)
         else:
             rep = evaluate_silhouettes(args.folder, mu=args.mu, figures=figures)
         if args.json:
@@ -133,20 +146,29 @@ def run(args) -> int:
         return 0
     lines = []
     if args.dataset == "cornell":
-        lines.append(f"{'image':10s} {'correct':>7s} {'FC':>3s} {'m':>6s} {'opening':>8s} "
-                     f"{'IoU':>5s} {'angle':>6s} {'H':>4s} {'ms':>7s}  status")
+        lines.append(f"{'image':10s} {'correct':>7s} {'base':>4s} {'FC':>3s} {'m':>6s} "
+                     f"{'opening':>8s} {'IoU':>5s} {'angle':>6s} {'H':>4s} {'ms':>7s}  status")
         for r in rep.images:
             lines.append(f"{r.name:10s} {'yes' if r.correct else 'no':>7s} "
+                         f"{'yes' if r.baseline_correct else 'no':>4s} "
                          f"{'y' if r.force_closure else 'n':>3s} {_fmt(r.quality, '6.3f')} "
                          f"{_fmt(r.opening, '8.1f')} {_fmt(r.iou, '5.2f')} "
                          f"{_fmt(r.angle_deg, '6.1f')} {r.harmonics:4d} {r.elapsed_ms:7.1f}  "
                          f"{r.status}{': ' + r.error if r.error else ''}")
-        lines.append(f"success (rectangle metric): {rep.success_rate:.1%} of {len(rep.images)} "
-                     f"photos; force closure {rep.force_closure_rate:.1%}; time per image "
-                     f"median {rep.median_ms:.1f} ms, max {rep.max_ms:.1f} ms "
-                     f"(max opening {args.max_opening:g} px, centre {args.center:g} R, "
-                     f"depth {'off' if args.no_depth else 'on'}, thresholds: height "
-                     f"{rep.settings['height_threshold']:g}, colour "
+        g = gripper
+        lo, hi = rep.success_interval
+        blo, bhi = rep.baseline_interval
+        dlo, dhi = rep.difference_interval
+        hand = (f"opening {g.max_opening:g} px, jaw {g.jaw:g} px, clearance {g.clearance:g} px"
+                if g.kind == "parallel_jaw" else f"fingertips r = {g.finger_radius:g} px")
+        lines.append(f"success (rectangle metric, the gripper's rectangle): fcgrasp "
+                     f"{rep.success_rate:.1%} [95% {lo:.1%}-{hi:.1%}], principal-axis baseline "
+                     f"on the same masks {rep.baseline_rate:.1%} [{blo:.1%}-{bhi:.1%}], "
+                     f"difference [{dlo:+.1%}, {dhi:+.1%}] of {len(rep.images)} photos")
+        lines.append(f"force closure {rep.force_closure_rate:.1%}; time per image median "
+                     f"{rep.median_ms:.1f} ms, max {rep.max_ms:.1f} ms (gripper: {hand}; rank "
+                     f"{rep.settings['rank']}; depth {'off' if args.no_depth else 'on'}; "
+                     f"thresholds: height {rep.settings['height_threshold']:g}, colour "
                      f"{rep.settings['colour_threshold']:g})")
     else:
         lines.append(f"{'image':22s} {'FC':>3s} {'m':>6s} {'H':>4s} {'ms':>7s}  status")

@@ -28,6 +28,7 @@ from .common import (EXIT_GRASP, EXIT_NO_GRASP, MAX_STARTS, PLOT_SUFFIXES, Usage
                      add_law_options, add_segmentation_options, arc, check_outputs,
                      expand_inputs, fractions, gain, integer_in, json_text, jsonl_output,
                      number, positive_int, roi, write_json)
+from .gripper import add_gripper_options, gripper_from_args
 
 __all__ = ["COMMANDS", "register", "run_synth", "run_demo", "summary", "constraints_from_args",
            "depth_for", "check_synthesis_options", "LONG_INPUT"]
@@ -70,6 +71,7 @@ def register(p, name: str) -> None:
                      help="also report lengths in millimetres")
     add_segmentation_options(img)
     add_constraint_options(p)
+    add_gripper_options(p)
     add_law_options(p)
     p.add_argument("--jsonl", metavar="PATH",
                    help="write one JSON line per input ('-': stdout); needed for several inputs "
@@ -119,6 +121,18 @@ def summary(grasp, title: str, compile_ms: float = 0.0) -> str:
         value = ", ".join(f"{v:.4g}" for v in value) if isinstance(value, list) else f"{value:.6g}"
         lines.append(f"  constraint {c['name']}: {value}{limit} "
                      f"{'holds' if c['holds'] else 'VIOLATED'}")
+    ex = getattr(grasp, "execution", None)
+    if ex is not None:
+        g = ex.gripper
+        hand = (f"jaw {g.jaw:g}, clearance {g.clearance:g}" if g.kind == "parallel_jaw"
+                else f"fingertips of radius {g.finger_radius:g}")
+        widest = "" if g.max_opening is None else f" of {g.max_opening:g}"
+        lift = "-" if not math.isfinite(ex.lift_force) else f"{ex.lift_force:.3g}"
+        lines.append(f"  gripper ({hand}): pre-grasp opening {ex.opening:.4g}{widest}; "
+                     f"{'executable' if ex.executable else 'NOT executable'}; lift force "
+                     f"{lift} x weight; contact lengths {ex.contact_length[0]:.3g}, "
+                     f"{ex.contact_length[1]:.3g}; {'stable' if ex.stable else 'unstable'} "
+                     f"squeeze ({ex.rank})")
     for i in range(2):
         p, n = grasp.points[i], grasp.normals[i]
         lines.append(f"  contact {i + 1}: s/L = {grasp.fractions[i]:.4f}  point = "
@@ -270,8 +284,9 @@ class _Runner:
     an install), the first input is done twice: the second time gives the grasp's own time and
     the difference is the compilation's (``compile_ms``)."""
 
-    def __init__(self, args, constraints, cold: bool):
+    def __init__(self, args, constraints, cold: bool, gripper=None):
         self.args, self.constraints, self.cold = args, constraints, cold
+        self.gripper = gripper
 
     def _once(self, path, depth):
         import time
@@ -281,9 +296,18 @@ class _Runner:
         a = self.args
         t0 = time.perf_counter()
         contour, traced = _load(path, a, depth)
-        grasp = synthesize(contour, mu=a.mu, start=a.start, starts=a.starts, law=a.law,
-                           target_quality=a.target_quality, max_iter=a.max_iter,
-                           constraints=self.constraints)
+        if self.gripper is None:
+            grasp = synthesize(contour, mu=a.mu, start=a.start, starts=a.starts, law=a.law,
+                               target_quality=a.target_quality, max_iter=a.max_iter,
+                               constraints=self.constraints)
+        else:
+            from ..synthesis.choice import grasp_for_gripper
+
+            rank = a.rank if a.rank != "auto" else ("quality" if traced is None else "lift")
+            starts = [a.start] if a.start is not None else a.starts
+            grasp = grasp_for_gripper(contour, mu=a.mu, gripper=self.gripper, rank=rank,
+                                      starts=starts, law=a.law, target_quality=a.target_quality,
+                                      max_iter=a.max_iter, constraints=self.constraints)
         return grasp, traced, time.perf_counter() - t0
 
     def __call__(self, path, depth=None):
@@ -327,9 +351,10 @@ def run_synth(args) -> int:
     check_outputs([("--json", args.json, {}),
                    ("--plot", args.plot, {"stdout": False, "suffixes": PLOT_SUFFIXES}),
                    ("--jsonl", args.jsonl, {})], inputs=sources)
-    constraints = constraints_from_args(args)
+    gripper = gripper_from_args(args)
+    constraints = constraints_from_args(args, gripper=gripper)
     check_synthesis_options(args, constraints)
-    runner = _Runner(args, constraints, compile_notice("synth"))
+    runner = _Runner(args, constraints, compile_notice("synth"), gripper)
     if batch:
         return _run_batch(args, inputs, runner)
     path = inputs[0]
@@ -409,7 +434,9 @@ def _run_batch(args, inputs, runner) -> int:
     return EXIT_GRASP if grasps == len(inputs) else EXIT_NO_GRASP
 
 
-def constraints_from_args(args) -> list:
+def constraints_from_args(args, *, gripper=None) -> list:
+    """The constraints the options give; with a ``gripper``, ``--max-opening`` is the
+    gripper's (:mod:`fcgrasp.cli.gripper`), not a constraint of its own."""
     from ..closure import constraints as c
 
     gains = {}
@@ -425,7 +452,7 @@ def constraints_from_args(args) -> list:
     out = []
     if args.opening_goal is not None and args.max_opening is None:
         raise UsageError("--opening-goal: needs --max-opening")
-    if args.max_opening is not None:
+    if args.max_opening is not None and gripper is None:
         out.append(c.MaxOpening(args.max_opening, goal=args.opening_goal, **kw("max_opening")))
     if args.min_opening is not None:
         out.append(c.MinOpening(args.min_opening, **kw("min_opening")))

@@ -16,17 +16,22 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .. import checks
-from ..closure.constraints import NearCenter
 from ..io.images import read_color_image
 from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, check_thresholds
 from ..images.pipeline import contour_from_image
 from ..io.jsonsafe import finite_json
 from ..io.progress import Progress
-from ..synthesis import DEFAULT_STARTS, synthesize
-from .rectangles import grasp_rectangle, read_rectangles, rectangle_match
+from ..gripper import Gripper
+from ..synthesis import synthesize
+from ..synthesis.choice import grasp_for_gripper
+from .baseline import principal_axis_rectangle
+from .rectangles import read_rectangles, rectangle_match
 
 __all__ = ["ImageResult", "CornellReport", "SilhouetteReport", "evaluate_cornell",
-           "evaluate_silhouettes", "grasp_near_center"]
+           "evaluate_silhouettes", "bootstrap_interval"]
+
+#: Resamples of the bootstrap intervals (fixed seed: the same report every run).
+BOOTSTRAP = 2000
 
 
 @dataclass(frozen=True)
@@ -50,6 +55,13 @@ class ImageResult:
         Cornell only: best IoU among labels within the angle, smallest angle difference.
     error : str or None
         Why the image could not be processed.
+    baseline_correct : bool or None
+        Cornell only: the principal-axis baseline on the same mask
+        (:mod:`fcgrasp.evaluation.baseline`) by the same metric.
+    executable : bool or None
+        The gripper can execute the grasp.
+    lift_force : float or None
+        Grip force per unit weight that lifts the object with it.
     """
 
     name: str
@@ -65,6 +77,9 @@ class ImageResult:
     iou: float | None = None
     angle_deg: float | None = None
     error: str | None = None
+    baseline_correct: bool | None = None
+    executable: bool | None = None
+    lift_force: float | None = None
 
 
 @dataclass(frozen=True)
@@ -77,11 +92,19 @@ class CornellReport:
     median_ms: float
     max_ms: float
     settings: dict
+    baseline_rate: float = float("nan")
+    success_interval: tuple = (float("nan"), float("nan"))
+    baseline_interval: tuple = (float("nan"), float("nan"))
+    difference_interval: tuple = (float("nan"), float("nan"))
 
     def to_dict(self) -> dict:
         """JSON-ready: a value that is not there (NaN) is ``None``."""
         return finite_json({
-            "success_rate": self.success_rate, "force_closure_rate": self.force_closure_rate,
+            "success_rate": self.success_rate, "baseline_rate": self.baseline_rate,
+            "success_interval_95": list(self.success_interval),
+            "baseline_interval_95": list(self.baseline_interval),
+            "difference_interval_95": list(self.difference_interval),
+            "force_closure_rate": self.force_closure_rate,
             "median_ms": self.median_ms, "max_ms": self.max_ms, "settings": self.settings,
             "images": [asdict(r) for r in self.images]})
 
@@ -104,28 +127,31 @@ class SilhouetteReport:
             "images": [asdict(r) for r in self.images]})
 
 
-def grasp_near_center(contour, *, mu: float, max_opening=None, center: float = 0.5,
-                      quality_tolerance: float = 0.05):
-    """The grasp policy of the evaluations: a good grasp near the middle of the object.
+def bootstrap_interval(values, *, paired=None, resamples: int = BOOTSTRAP,
+                       seed: int = 0) -> tuple[float, float]:
+    """95% percentile-bootstrap interval of a mean over images (of ``values - paired``).
 
-    Among force-closure grasps within ``max_opening``, those whose contacts'
-    midpoint is within ``center * R`` of the area centroid (a hard
-    :class:`~fcgrasp.closure.constraints.NearCenter`); qualities within
-    ``quality_tolerance`` tie and the smaller opening wins. Without such a
-    grasp, the best one anywhere. ``center = 0`` skips the preference. The
-    search is the :data:`~fcgrasp.synthesis.DEFAULT_STARTS` spread starts
-    without the shape's seeds: the policy (and its scores) were set on that
-    search, and a wider one finds narrower, off-centre grasps that it ranks
-    first (the README's sensitivity table).
+    Parameters
+    ----------
+    values : array_like of shape (N,)
+        Per-image scores (``0``/``1``).
+    paired : array_like of shape (N,), optional
+        The other method's scores on the same images: the interval is then
+        that of the difference of the two means, resampling images.
+
+    Returns
+    -------
+    (low, high) : tuple of float
     """
-    if center > 0:
-        g = synthesize(contour, mu=mu, max_opening=max_opening, starts=DEFAULT_STARTS,
-                       constraints=[NearCenter(max_distance=center * contour.scale)],
-                       quality_tolerance=quality_tolerance)
-        if g.force_closure:
-            return g
-    return synthesize(contour, mu=mu, max_opening=max_opening, starts=DEFAULT_STARTS,
-                      quality_tolerance=quality_tolerance)
+    v = np.asarray(values, dtype=float)
+    if paired is not None:
+        v = v - np.asarray(paired, dtype=float)
+    if v.size == 0:
+        return (float("nan"), float("nan"))
+    rng = np.random.default_rng(seed)
+    means = v[rng.integers(0, v.size, size=(int(resamples), v.size))].mean(axis=1)
+    lo, hi = np.percentile(means, [2.5, 97.5])
+    return (float(lo), float(hi))
 
 
 def _write_figure(figures, name, path, grasp, traced, title, *, labels=None, rectangle=None):
@@ -152,11 +178,16 @@ def _check_folder(folder, pattern, what):
     return files
 
 
-def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 100.0,
-                     center: float = 0.5, use_depth: bool = True, figures=None,
+def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = None,
+                     rank: str = "lift", use_depth: bool = True, figures=None,
                      progress: bool | None = None, height_threshold: float = HEIGHT_THRESHOLD,
                      colour_threshold: float = COLOUR_THRESHOLD) -> CornellReport:
     """Run the pipeline on every ``pcdNNNNr.png`` of a Cornell folder and score it.
+
+    Each photo is segmented, fitted, and grasped as ``fcgrasp synth`` does for
+    an image with a gripper (:func:`~fcgrasp.synthesis.choice.grasp_for_gripper`,
+    the same policy); the principal-axis baseline runs on the same mask in the
+    same loop (:func:`~fcgrasp.evaluation.baseline.principal_axis_rectangle`).
 
     Parameters
     ----------
@@ -164,10 +195,11 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
         With ``pcdNNNNr.png`` photos, ``pcdNNNNcpos.txt`` labels and, for
         ``use_depth``, ``pcdNNNNd.tiff`` depth images.
     mu : float
-    max_opening : float, optional
-        The gripper's maximal opening, pixels.
-    center : float
-        See :func:`grasp_near_center`.
+    gripper : Gripper, optional
+        Default: ``Gripper.named("cornell")`` (100 px opening, 20 px jaws, 8 px
+        clearance; ``"cornell-crops"`` for the crops).
+    rank : {"lift", "quality"}
+        The grasp choice (:mod:`fcgrasp.synthesis.choice`).
     use_depth : bool
         Add the depth cue (``pcdNNNNd.tiff``, where present) to the segmentation.
     figures : str or path-like, optional
@@ -180,15 +212,15 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
     Returns
     -------
     CornellReport
-        A photo counts as correct when its top grasp is force closure and its
-        rectangle (centred on the contacts' midpoint, along the closing
-        direction, width = opening, jaw size = the labels' median) is within
-        30 degrees and IoU > 0.25 of a positive label.
+        A photo counts as correct when its grasp is force closure, executable by
+        the gripper, and the gripper's rectangle (:meth:`Gripper.rectangle`) is
+        within 30 degrees and IoU > 0.25 of a positive label; the baseline's
+        rectangle by the same test. Rates come with 95% bootstrap intervals over
+        photos, and the interval of fcgrasp's rate minus the baseline's.
     """
     checks.positive(mu, "mu")
-    if max_opening is not None:
-        checks.positive(max_opening, "max_opening")
-    checks.non_negative(center, "center")
+    gripper = Gripper.named("cornell") if gripper is None else gripper
+    checks.instance(gripper, "gripper", Gripper)
     checks.boolean(use_depth, "use_depth")
     check_thresholds(height_threshold=height_threshold, colour_threshold=colour_threshold)
     files = _check_folder(folder, "pcd*r.png", "Cornell photos")
@@ -209,34 +241,40 @@ def evaluate_cornell(folder, *, mu: float = 0.364, max_opening: float | None = 1
             depth = depth if use_depth and os.path.isfile(depth) else None
             traced = contour_from_image(path, depth=depth, height_threshold=height_threshold,
                                         colour_threshold=colour_threshold)
-            g = grasp_near_center(traced.contour, mu=mu, max_opening=max_opening, center=center)
+            g = grasp_for_gripper(traced.contour, mu=mu, gripper=gripper, rank=rank)
             elapsed = (time.perf_counter() - t0) * 1e3
         except (ValueError, OSError) as exc:
             results.append(ImageResult(name=name, force_closure=False, status="error",
-                                       correct=False, error=str(exc),
+                                       correct=False, baseline_correct=False, error=str(exc),
                                        elapsed_ms=(time.perf_counter() - t0) * 1e3))
             continue
-        jaw = float(np.median(np.linalg.norm(labels[:, 2] - labels[:, 1], axis=1)))
-        rect = grasp_rectangle(g.points[0], g.points[1], jaw)
+        rect = g.execution.rectangle
         ok, iou, ang = rectangle_match(rect, labels)
         ok = bool(ok and g.force_closure)
+        base = bool(rectangle_match(principal_axis_rectangle(traced.mask, gripper), labels)[0])
         results.append(ImageResult(
             name=name, force_closure=g.force_closure, status=g.status, quality=g.quality,
             opening=g.opening, harmonics=g.contour.harmonics, n_objects=traced.n_objects,
             segmentation=traced.method, elapsed_ms=elapsed, correct=ok, iou=float(iou),
-            angle_deg=float(ang)))
+            angle_deg=float(ang), baseline_correct=base, executable=g.execution.executable,
+            lift_force=float(g.execution.lift_force)))
         _write_figure(figures, name, path, g, traced,
                       f"{name}: {'correct' if ok else 'wrong'}, IoU {iou:.2f}, "
                       f"angle {ang:.0f} deg, m = {g.quality:.2f}", labels=labels, rectangle=rect)
     bar.close()
     times = np.array([r.elapsed_ms for r in results if r.error is None] or [np.nan])
+    ours = np.array([bool(r.correct) for r in results])
+    base = np.array([bool(r.baseline_correct) for r in results])
     return CornellReport(
-        images=tuple(results), success_rate=float(np.mean([bool(r.correct) for r in results])),
+        images=tuple(results), success_rate=float(ours.mean()),
         force_closure_rate=float(np.mean([r.force_closure for r in results])),
         median_ms=float(np.median(times)), max_ms=float(np.max(times)),
-        settings={"mu": mu, "max_opening": max_opening, "center": center,
+        settings={"mu": mu, "gripper": gripper.to_dict(), "rank": rank,
                   "use_depth": use_depth, "height_threshold": height_threshold,
-                  "colour_threshold": colour_threshold})
+                  "colour_threshold": colour_threshold},
+        baseline_rate=float(base.mean()), success_interval=bootstrap_interval(ours),
+        baseline_interval=bootstrap_interval(base),
+        difference_interval=bootstrap_interval(ours, paired=base))
 
 
 def evaluate_silhouettes(folder, *, mu: float = 0.364, figures=None,

@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import checks
 
-__all__ = ["Gripper", "NAMED_GRIPPERS", "PARALLEL_JAW", "FINGERTIPS"]
+__all__ = ["Gripper", "NAMED_GRIPPERS", "PARALLEL_JAW", "FINGERTIPS", "GRIP_FORCE"]
 
 PARALLEL_JAW = "parallel_jaw"
 FINGERTIPS = "fingertips"
@@ -27,7 +27,12 @@ NAMED_GRIPPERS = {
     "cornell-crops": dict(kind=PARALLEL_JAW, max_opening=70.0, jaw=14.0, clearance=6.0),
 }
 
-_FILE_KEYS = {"name", "kind", "max_opening", "jaw", "clearance", "jaw_depth", "finger_radius"}
+_FILE_KEYS = {"name", "kind", "max_opening", "jaw", "clearance", "jaw_depth", "finger_radius",
+              "grip_force"}
+
+#: Default grip force per unit weight of the object: a common parallel-jaw gripper's
+#: largest grip force over its rated payload's weight (Robotiq 2F-85: 235 N, 5 kg).
+GRIP_FORCE = 235.0 / (5.0 * 9.81)
 
 
 @dataclass(frozen=True)
@@ -56,6 +61,10 @@ class Gripper:
         Default: ``jaw`` (a jaw as thick as it is wide).
     finger_radius : float
         Fingertip radius (fingertips; 0 for a parallel jaw).
+    grip_force : float
+        The largest grip force, in units of the object's weight: a grasp that
+        needs more to lift the object (:func:`fcgrasp.gripper.fit.lift_force`)
+        is ranked after those that need less. Default :data:`GRIP_FORCE`.
     name : str or None
     """
 
@@ -65,9 +74,11 @@ class Gripper:
     clearance: float = 0.0
     jaw_depth: float = 0.0
     finger_radius: float = 0.0
+    grip_force: float = GRIP_FORCE
     name: str | None = None
 
     def __post_init__(self):
+        object.__setattr__(self, "grip_force", checks.positive(self.grip_force, "grip_force"))
         checks.one_of(self.kind, "kind", (PARALLEL_JAW, FINGERTIPS), what="a gripper kind")
         if self.max_opening is not None:
             object.__setattr__(self, "max_opening", checks.positive(self.max_opening,
@@ -182,4 +193,4 @@ class Gripper:
         """The JSON form: every attribute."""
         return {"name": self.name, "kind": self.kind, "max_opening": self.max_opening,
                 "jaw": self.jaw, "clearance": self.clearance, "jaw_depth": self.jaw_depth,
-                "finger_radius": self.finger_radius}
+                "finger_radius": self.finger_radius, "grip_force": self.grip_force}

@@ -6,13 +6,19 @@ opening as the hard ``max_opening`` constraint (eq. (10)-(14)), keeps the
 force-closure grasps that hold on the input (:mod:`.verify`) and that the
 gripper's pads or fingertips fit (:mod:`fcgrasp.gripper.fit`), and ranks them:
 
-* ``rank="lift"`` (the default for outlines from images): by the grip force
-  that lifts the object per unit of its weight
-  (:func:`fcgrasp.gripper.fit.lift_force`): the chord inside both friction
-  cones by the input's own normals with margin, the centroid near the grasp
-  axis, long contacts to resist the weight's torque about it. It has no
-  weights to tune: every term is a force or a length of the grasp. Forces
-  within :data:`LIFT_TIE` of the least tie, and the smaller opening wins;
+* ``rank="lift"`` (the default for outlines from images): a grasp that the
+  object cannot turn out of first (a stable squeeze,
+  :func:`fcgrasp.gripper.fit.squeeze_stable`: held across a local minimum of
+  its width, not along a maximum), then one that the gripper's grip force can
+  lift (:func:`fcgrasp.gripper.fit.lift_force` at most
+  :attr:`Gripper.grip_force`: the chord inside both friction cones by the
+  input's own normals, the centroid near the grasp axis, contacts long enough
+  to resist the weight's torque about it), then the smaller pre-grasp opening
+  (the least stroke and swept area of the jaws: across the object, not along
+  it), then the smaller lift force; if the grip force lifts none, the least
+  lift force. No weight or threshold of it was set on
+  data: the order of these terms was chosen on the Cornell crops among a few
+  alternatives (the README's table) and is reported on the Cornell photos;
 * ``rank="quality"``: by ``m``, then the smaller opening, as
   :func:`~fcgrasp.synthesis.synthesize` does.
 
@@ -45,11 +51,6 @@ RANKS = ("lift", "quality")
 EXACT_TOLERANCE = 1e-3
 #: Directions of the chords through the centroid seeded with ``rank="lift"``.
 CHORD_SEEDS = 16
-#: Lift forces within this fraction of the least tie, and the smaller pre-grasp opening
-#: wins (then the higher quality): the ellipse model of a pad's friction limit is good to
-#: about 10-15% (Howe & Cutkosky 1996), so smaller differences are not differences in force.
-LIFT_TIE = 0.10
-
 
 def contact_tolerance(contour) -> float:
     """The distance below which two surfaces touch: the input check's contact limit
@@ -122,10 +123,10 @@ class Execution:
         }
 
 
-def centroid_chords(contour, count: int = CHORD_SEEDS, samples: int = 512) -> np.ndarray:
-    """Start pairs on the chords through the area centroid, at ``count`` directions.
+def centroid_chords(contour, directions, samples: int = 512) -> np.ndarray:
+    """Start pairs on the chords through the area centroid, in the given directions.
 
-    For each direction in ``[0, pi)`` the line through the centroid leaves the
+    For each direction (an angle, radians) the line through the centroid leaves the
     contour at two extreme crossings (the first and last along the line): the
     grasp a person would try first across the object there. The control law
     then takes each to the nearest force-closure pair.
@@ -133,12 +134,12 @@ def centroid_chords(contour, count: int = CHORD_SEEDS, samples: int = 512) -> np
     Returns
     -------
     ndarray of shape (m, 2)
-        Fractions of the perimeter, ``m <= count``.
+        Fractions of the perimeter, ``m <=`` the number of directions.
     """
     n = int(samples)
     pts = contour.sample(n) - contour.centroid
     out = []
-    for phi in np.arange(count) * (np.pi / count):
+    for phi in np.asarray(directions, dtype=float).reshape(-1):
         d = np.array([np.cos(phi), np.sin(phi)])
         side = pts[:, 0] * d[1] - pts[:, 1] * d[0]     # signed distance from the line
         nxt = np.roll(side, -1)
@@ -152,6 +153,13 @@ def centroid_chords(contour, count: int = CHORD_SEEDS, samples: int = 512) -> np
         if abs(a - b) > 1e-9:
             out.append((a % 1.0, b % 1.0))
     return np.array(out, dtype=float).reshape(-1, 2)
+
+
+def _merge(a, b):
+    """Two batches of the same problem as one."""
+    return type(a)(**{k: (getattr(a, k) if k == "constraint_names" else
+                          np.concatenate([getattr(a, k), getattr(b, k)]))
+                      for k in a.__dataclass_fields__})
 
 
 def _finite(v):
@@ -233,12 +241,25 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
     if starts is None:
         fractions = [spread_starts(SEEDED_SPREAD), shape_seeds(contour, problem)]
         if rank == "lift":
-            fractions.append(centroid_chords(contour))
+            fractions.append(centroid_chords(contour, np.arange(CHORD_SEEDS) * np.pi
+                                             / CHORD_SEEDS))
         fractions = np.vstack(fractions)
     else:
         fractions = _start_fractions(None, starts)
     run = problem.refined(REFINE_THETA * problem.alpha)
     batch = _batch(contour, run, fractions * contour.length)
+    refined = np.ones(fractions.shape[0], dtype=bool)
+    if rank == "lift" and batch.force_closure.any():
+        # each grasp's direction again, through the centroid, run to the target quality only
+        # (not refined: on near-parallel faces, refining slides the pair off the centroid)
+        pts = contour.point(batch.s[batch.force_closure].reshape(-1)).reshape(-1, 2, 2)
+        chord = pts[:, 1] - pts[:, 0]
+        phi = np.unique(np.round(np.mod(np.arctan2(chord[:, 1], chord[:, 0]), np.pi), 3))
+        more = centroid_chords(contour, phi)
+        if more.shape[0]:
+            fractions = np.vstack([fractions, more])
+            batch = _merge(batch, _batch(contour, problem, more * contour.length))
+            refined = np.concatenate([refined, np.zeros(more.shape[0], dtype=bool)])
     tol = contact_tolerance(contour)
     good = np.nonzero(batch.force_closure)[0]
     common = dict(mu=mu, law=law, target_quality=target_quality, max_iter=max_iter)
@@ -255,17 +276,20 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
         ok = fits.all(axis=1)
         if ok.any():
             idx = np.nonzero(ok)[0]
-            if rank == "lift" and stable[idx].any():
-                idx = idx[stable[idx]]
             if rank == "lift":
-                best = lift[idx].min()
-                tied = idx[lift[idx] <= best * (1 + LIFT_TIE)]
-                k = int(tied[np.lexsort((-batch.quality[good[tied]], opening[tied]))[0]])
+                # stable squeezes first, then those the gripper's grip force lifts, then the
+                # smaller pre-grasp opening, then the smaller lift force
+                if stable[idx].any():
+                    idx = idx[stable[idx]]
+                held = idx[lift[idx] <= gripper.grip_force]
+                k = int(held[np.lexsort((lift[held], opening[held]))[0]] if held.size
+                        else idx[np.argmin(lift[idx])])
             else:
                 q = batch.quality[good[idx]]
                 tied = idx[q >= q.max() - 1e-6]
                 k = int(tied[np.argmin(opening[tied])])
-            g = synthesize(contour, start=batch.start[good[k]] / contour.length, refine=True,
+            g = synthesize(contour, start=batch.start[good[k]] / contour.length,
+                           refine=bool(refined[good[k]]),
                            constraints=cons, **common)
             ex = _execution(gripper, rank, contour.scale, *arrays, k, True)
             return replace(g, execution=ex, n_starts=int(fractions.shape[0]),
