@@ -79,7 +79,7 @@ class Gripper:
 
     def __post_init__(self):
         object.__setattr__(self, "grip_force", checks.positive(self.grip_force, "grip_force"))
-        checks.one_of(self.kind, "kind", (PARALLEL_JAW, FINGERTIPS), what="a gripper kind")
+        checks.one_of(self.kind, "kind", (PARALLEL_JAW, FINGERTIPS), what="gripper kind")
         if self.max_opening is not None:
             object.__setattr__(self, "max_opening", checks.positive(self.max_opening,
                                                                     "max_opening"))
@@ -119,7 +119,7 @@ class Gripper:
     @classmethod
     def named(cls, name: str) -> Gripper:
         """One of :data:`NAMED_GRIPPERS` (``"cornell"``, ``"cornell-crops"``)."""
-        checks.one_of(name, "gripper", tuple(NAMED_GRIPPERS), what="a named gripper")
+        checks.one_of(name, "gripper", tuple(NAMED_GRIPPERS), what="named gripper")
         return cls(name=name, **NAMED_GRIPPERS[name])
 
     @classmethod

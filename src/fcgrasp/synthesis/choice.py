@@ -15,8 +15,8 @@ gripper's pads or fingertips fit (:mod:`fcgrasp.gripper.fit`), and ranks them:
   input's own normals, the centroid near the grasp axis, contacts long enough
   to resist the weight's torque about it), then the smaller pre-grasp opening
   (the least stroke and swept area of the jaws: across the object, not along
-  it), then the smaller lift force; if the grip force lifts none, the least
-  lift force. No weight or threshold of it was set on
+  it; openings within the contact tolerance are equal), then the smaller lift
+  force; if the grip force lifts none, the least lift force. No weight or threshold of it was set on
   data: the order of these terms was chosen on the Cornell crops among a few
   alternatives (the README's table) and is reported on the Cornell photos;
 * ``rank="quality"``: by ``m``, then the smaller opening, as
@@ -282,7 +282,9 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
                 if stable[idx].any():
                     idx = idx[stable[idx]]
                 held = idx[lift[idx] <= gripper.grip_force]
-                k = int(held[np.lexsort((lift[held], opening[held]))[0]] if held.size
+                # openings closer than the contact tolerance are the same opening
+                width = np.floor(opening[held] / tol)
+                k = int(held[np.lexsort((lift[held], width))[0]] if held.size
                         else idx[np.argmin(lift[idx])])
             else:
                 q = batch.quality[good[idx]]

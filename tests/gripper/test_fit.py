@@ -1,0 +1,169 @@
+"""Pad and fingertip fit, squeeze stability and the lift force, each against an
+independent computation (hand geometry, brute-force distances, a numerical width
+function, a numerical optimum of the friction limit)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fcgrasp.gripper import (axis_distance, boundary_samples, fingertip_fit, lift_force,
+                             pad_fit, sample_tangents, squeeze_stable)
+from fcgrasp.shapes import ellipse
+
+MU = 0.364
+ALPHA = math.atan(MU)
+
+
+def _notched_square(notch_width, depth=5.0, size=40.0):
+    """A square with a rectangular notch in its left side, centred at y = size / 2."""
+    h0, h1 = 0.5 * (size - notch_width), 0.5 * (size + notch_width)
+    return np.array([[0, 0], [size, 0], [size, size], [0, size], [0, h1], [depth, h1],
+                     [depth, h0], [0, h0]], dtype=float)
+
+
+@pytest.mark.parametrize("notch, fits", [(6.0, False), (14.0, True)])
+def test_a_pad_does_not_bridge_a_notch_narrower_than_itself(notch, fits):
+    samples = boundary_samples(_notched_square(notch), 0.05)
+    pair = np.array([[[5.0, 20.0], [40.0, 20.0]]])  # the notch's bottom, the right side
+    ok, proud, length = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0,
+                                tol=0.1)
+    assert bool(ok[0, 0]) is fits and ok[0, 1]
+    # narrow: the rims stand the notch's depth proud of the contact; wide: nothing does
+    assert proud[0, 0] == pytest.approx(5.0 if not fits else 0.0, abs=0.06)
+    # the pads bear on their whole width where they fit (a flat face)
+    assert length[0, 1] == pytest.approx(10.0, abs=0.06)
+    if fits:
+        assert length[0, 0] == pytest.approx(10.0, abs=0.06)
+
+
+def test_a_pad_meets_another_part_of_the_object_behind_its_contact():
+    # a U: grasping the right arm across its width puts the left jaw between the arms
+    u = np.array([[0, 0], [30, 0], [30, 40], [22, 40], [22, 8], [8, 8], [8, 40], [0, 40]],
+                 dtype=float)
+    samples = boundary_samples(u, 0.05)
+    pair = np.array([[[22.0, 25.0], [30.0, 25.0]]])
+    deep = pad_fit(samples, pair, jaw=6.0, clearance=2.0, jaw_depth=20.0, tol=0.1)[0]
+    thin = pad_fit(samples, pair, jaw=6.0, clearance=2.0, jaw_depth=10.0, tol=0.1)[0]
+    assert not deep[0, 0] and thin[0, 0]  # a 22-deep jaw hits the left arm 14 behind
+
+
+def test_a_tilted_face_within_the_friction_angle_still_takes_the_pad():
+    # a face tilted by 10 degrees: the pad touches its edge first, on the same face
+    t = math.radians(10.0)
+    poly = np.array([[0, 0], [40, 0], [40, 40], [40 * math.tan(t), 40]], dtype=float)
+    samples = boundary_samples(poly, 0.05)
+    p1 = np.array([20 * math.tan(t), 20.0])
+    pair = np.array([[p1, [40.0, 20.0]]])
+    strict = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0, tol=0.1)[0]
+    cone = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0, tol=0.1,
+                   alpha=ALPHA, tangents=sample_tangents(samples, 2.5))[0]
+    assert not strict[0, 0] and cone[0, 0]
+    tight = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0, tol=0.1,
+                    alpha=math.radians(5.0), tangents=sample_tangents(samples, 2.5))[0]
+    assert not tight[0, 0]  # beyond a 5-degree cone: not a contact
+
+
+def _crevice(width, depth=6.0):
+    """A 30 x 20 rectangle with a slot of ``width`` into its top, centred at x = 15."""
+    x0, x1 = 15 - width / 2, 15 + width / 2
+    return np.array([[0, 0], [30, 0], [30, 20], [x1, 20], [x1, 20 - depth], [x0, 20 - depth],
+                     [x0, 20], [0, 20]], dtype=float)
+
+
+def _brute_penetration(poly, centre, radius):
+    """How deep the polygon's boundary enters a disk: by the distance to every edge."""
+    a, b = poly, np.roll(poly, -1, axis=0)
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", centre - a, ab) / np.einsum("ij,ij->i", ab, ab), 0, 1)
+    d = np.hypot(*(a + t[:, None] * ab - centre).T).min()
+    return max(0.0, radius - d)
+
+
+@pytest.mark.parametrize("width, fits", [(4.0, False), (8.0, True)])
+def test_a_fingertip_does_not_reach_into_a_crevice_narrower_than_itself(width, fits):
+    poly = _crevice(width)
+    samples = boundary_samples(poly, 0.02)
+    pair = np.array([[[15.0, 14.0], [15.0, 0.0]]])     # the slot's bottom, the bottom side
+    normals = np.array([[[0.0, -1.0], [0.0, 1.0]]])    # inward
+    ok, pen, length = fingertip_fit(samples, pair, normals, radius=3.0, clearance=0.0,
+                                    tol=0.05)
+    assert bool(ok[0, 0]) is fits and ok[0, 1]
+    brute = _brute_penetration(poly, np.array([15.0, 14.0 + 3.0]), 3.0)
+    assert pen[0, 0] == pytest.approx(brute, abs=0.03)
+    # on a flat face a disk of radius r touches within tol over 2 sqrt(2 r tol - tol^2)
+    assert length[0, 1] == pytest.approx(2 * math.sqrt(2 * 3.0 * 0.05 - 0.05 ** 2), rel=0.05)
+
+
+def _width(samples, phi):
+    d = np.array([math.cos(phi), math.sin(phi)])
+    proj = samples @ d
+    return proj.max() - proj.min()
+
+
+@pytest.mark.parametrize("a, b", [(3.0, 1.0), (2.0, 1.5), (1.2, 1.0)])
+def test_squeeze_stability_is_a_minimum_of_the_width(a, b):
+    c = ellipse(a, b)
+    samples = c.sample(20000)
+    for phi, s in ((math.pi / 2, (0.25, 0.75)), (0.0, (0.0, 0.5))):  # across, along
+        arc = np.array(s) * c.length
+        kappa = c.curvature(arc)[None]
+        opening = np.linalg.norm(np.diff(c.point(arc), axis=0))
+        h = 1e-2
+        w2 = (_width(samples, phi + h) - 2 * _width(samples, phi) + _width(samples, phi - h))
+        assert bool(squeeze_stable(kappa, [opening])[0]) is bool(w2 > 0)
+        assert bool(w2 > 0) is (phi > 0)  # across the minor axis a minimum, along a maximum
+    # the formula: w'' + w = rho1 + rho2, across the minor axis 2 a^2 / b - 2 b > 0
+    assert squeeze_stable([[b / a ** 2, b / a ** 2]], [2 * b])[0]
+    assert not squeeze_stable([[a / b ** 2, a / b ** 2]], [2 * a])[0]
+    assert squeeze_stable([[0.0, -1.0]], [100.0])[0]  # flat or concave: never turns out
+
+
+def _numeric_lift(d, l1, l2, theta, mu):
+    """The least N (per unit weight) with forces f_i and torques tau_i in both pads' friction
+    ellipses summing to the weight and its torque d: bisection on N, feasibility by the
+    support function of the two ellipses' Minkowski sum over many directions."""
+    budget = math.sqrt((mu * math.cos(theta)) ** 2 - math.sin(theta) ** 2)
+    u = np.linspace(0, 2 * math.pi, 20001)
+    u1, u2 = np.cos(u), np.sin(u)
+
+    def feasible(n):
+        a = budget * n
+        b1, b2 = a * l1 / 4, a * l2 / 4
+        h = np.hypot(a * u1, b1 * u2) + np.hypot(a * u1, b2 * u2)
+        return np.all(u1 * 1.0 + u2 * d <= h + 1e-12)
+
+    lo, hi = 0.0, 1e6
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if feasible(mid) else (mid, hi)
+    return hi
+
+
+@pytest.mark.parametrize("d, l1, l2, theta", [(0.0, 10, 10, 0.0), (3.0, 10, 10, 0.0),
+                                             (3.0, 10, 10, 0.2), (8.0, 4, 4, 0.1)])
+def test_lift_force_is_the_least_grip_force_for_equal_pads(d, l1, l2, theta):
+    ours = lift_force([d], [[l1, l2]], [theta], MU)[0]
+    assert ours == pytest.approx(_numeric_lift(d, l1, l2, theta, MU), rel=1e-4)
+
+
+def test_lift_force_bounds_the_least_grip_force_for_unequal_pads():
+    ours = lift_force([3.0], [[4.0, 16.0]], [0.0], MU)[0]
+    best = _numeric_lift(3.0, 4.0, 16.0, 0.0, MU)
+    assert best <= ours <= 1.15 * best   # equal utilisation: conservative, close
+    assert lift_force([0.0], [[5, 5]], [0.0], MU)[0] == pytest.approx(1 / (2 * MU))
+    assert lift_force([1.0], [[5, 5]], [ALPHA + 1e-6], MU)[0] == math.inf  # outside the cone
+
+
+def test_axis_distance_and_similarity_invariance():
+    pts = np.array([[[0.0, 0.0], [4.0, 0.0]], [[0.0, 0.0], [0.0, 2.0]]])
+    np.testing.assert_allclose(axis_distance(pts, [1.0, 3.0]), [3.0, 1.0])
+    # the lift force is a ratio of lengths: scaled, rotated and moved, the same number
+    base = lift_force(axis_distance(pts, [1.0, 3.0]), [[2.0, 3.0], [1.0, 1.0]], [0.1, 0.0], MU)
+    c, s, k = math.cos(0.7), math.sin(0.7), 3.5
+    rot = np.array([[c, -s], [s, c]])
+    moved = k * pts @ rot.T + [10.0, -4.0]
+    centre = k * rot @ [1.0, 3.0] + [10.0, -4.0]
+    again = lift_force(axis_distance(moved, centre), k * np.array([[2.0, 3.0], [1.0, 1.0]]),
+                       [0.1, 0.0], MU)
+    np.testing.assert_allclose(again, base, rtol=1e-12)
