@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from fcgrasp.gripper import (axis_distance, boundary_samples, fingertip_fit, lift_force,
-                             pad_fit, sample_tangents, squeeze_stable)
+                             pad_fit, squeeze_stable)
 from fcgrasp.shapes import ellipse
 
 MU = 0.364
@@ -29,6 +29,10 @@ def test_a_pad_does_not_bridge_a_notch_narrower_than_itself(notch, fits):
     ok, proud, length = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0,
                                 tol=0.1)
     assert bool(ok[0, 0]) is fits and ok[0, 1]
+    # the rims 5 deep, 3 from the contact: a face tilted by atan(5 / 3), outside the cone
+    cone = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0, tol=0.1,
+                   alpha=ALPHA)[0]
+    assert bool(cone[0, 0]) is fits
     # narrow: the rims stand the notch's depth proud of the contact; wide: nothing does
     assert proud[0, 0] == pytest.approx(5.0 if not fits else 0.0, abs=0.06)
     # the pads bear on their whole width where they fit (a flat face)
@@ -57,10 +61,10 @@ def test_a_tilted_face_within_the_friction_angle_still_takes_the_pad():
     pair = np.array([[p1, [40.0, 20.0]]])
     strict = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0, tol=0.1)[0]
     cone = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0, tol=0.1,
-                   alpha=ALPHA, tangents=sample_tangents(samples, 2.5))[0]
+                   alpha=ALPHA)[0]
     assert not strict[0, 0] and cone[0, 0]
     tight = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0, tol=0.1,
-                    alpha=math.radians(5.0), tangents=sample_tangents(samples, 2.5))[0]
+                    alpha=math.radians(5.0))[0]
     assert not tight[0, 0]  # beyond a 5-degree cone: not a contact
 
 

@@ -112,14 +112,8 @@ def run(args) -> int:
         if args.gripper is None and args.jaw is None and args.finger_radius is None:
             args.gripper = "cornell"  # the default, with what the other options change
         gripper = gripper_from_args(args)
-    if args.dataset != "cornell":
-        for flag, value in (("--max-opening", args.max_opening), ("--gripper", args.gripper),
-                            ("--jaw", args.jaw), ("--clearance", args.clearance),
-                            ("--jaw-depth", args.jaw_depth),
-                            ("--finger-radius", args.finger_radius)):
-            if value is not None:
-                raise UsageError(f"{flag}: applies to eval cornell only (silhouettes are "
-                                 "scored by force closure)")
+    else:  # silhouettes: a gripper only if one is given
+        gripper = gripper_from_args(args)
         for flag, value in (("--height-threshold", args.height_threshold),
                             ("--colour-threshold", args.colour_threshold)):
             if value is not None:
@@ -139,7 +133,9 @@ def run(args) -> int:
             rep = evaluate_cornell(args.folder, mu=args.mu, gripper=gripper, rank=rank,
                                    use_depth=not args.no_depth, figures=figures, **thresholds)
         else:
-            rep = evaluate_silhouettes(args.folder, mu=args.mu, figures=figures)
+            rank = "lift" if args.rank == "auto" else args.rank
+            rep = evaluate_silhouettes(args.folder, mu=args.mu, gripper=gripper, rank=rank,
+                                       figures=figures)
         if args.json:
             write_json(args.json, {**rep.to_dict(), "compile_ms": compile_ms})
     if args.json == "-":
@@ -177,7 +173,12 @@ def run(args) -> int:
                          f"{_fmt(r.quality, '6.3f')} {r.harmonics:4d} {r.elapsed_ms:7.1f}  "
                          f"{r.status}{': ' + r.error if r.error else ''}")
         fails = [r for r in rep.images if not r.force_closure]
-        lines.append(f"force closure: {rep.force_closure_rate:.1%} of {len(rep.images)} "
+        hand = ""
+        if gripper is not None:
+            tool = (f"fingertips r = {gripper.finger_radius:g}" if gripper.kind == "fingertips"
+                    else f"jaw {gripper.jaw:g}")
+            hand = f"; executable by the gripper ({tool})"
+        lines.append(f"force closure{hand}: {rep.force_closure_rate:.1%} of {len(rep.images)} "
                      f"silhouettes (mu = {args.mu:g}); {len(fails)} failed; time per image "
                      f"median {rep.median_ms:.1f} ms, max {rep.max_ms:.1f} ms")
     if compile_ms:

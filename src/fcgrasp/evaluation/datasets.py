@@ -277,17 +277,33 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
         difference_interval=bootstrap_interval(ours, paired=base))
 
 
-def evaluate_silhouettes(folder, *, mu: float = 0.364, figures=None,
+def evaluate_silhouettes(folder, *, mu: float = 0.364, gripper: Gripper | None = None,
+                         rank: str = "lift", figures=None,
                          progress: bool | None = None) -> SilhouetteReport:
     """Run the pipeline on every image of a folder of silhouettes (GIF/PNG).
+
+    Parameters
+    ----------
+    folder : str or path-like
+    mu : float
+    gripper : Gripper, optional
+        With a gripper (e.g. ``Gripper.fingertips(radius=3)``), the grasp it can
+        execute (:func:`~fcgrasp.synthesis.choice.grasp_for_gripper`, as ``synth``
+        chooses for an image); without, the best grasp by quality.
+    rank : {"lift", "quality"}
+        With a gripper: the grasp choice.
+    figures : str or path-like, optional
+    progress : bool, optional
 
     Returns
     -------
     SilhouetteReport
-        Per image: force closure, status, harmonics chosen, time, or the
-        reason it failed.
+        Per image: force closure (and executable, with a gripper), status,
+        harmonics chosen, time, or the reason it failed.
     """
     checks.positive(mu, "mu")
+    if gripper is not None:
+        checks.instance(gripper, "gripper", Gripper)
     files = [f for f in _check_folder(folder, "*", "silhouettes")
              if os.path.splitext(f)[1].lower() in (".gif", ".png", ".bmp", ".tif", ".tiff")]
     if not files:
@@ -302,22 +318,29 @@ def evaluate_silhouettes(folder, *, mu: float = 0.364, figures=None,
         t0 = time.perf_counter()
         try:
             traced = contour_from_image(path)
-            g = synthesize(traced.contour, mu=mu)
+            g = (synthesize(traced.contour, mu=mu) if gripper is None else
+                 grasp_for_gripper(traced.contour, mu=mu, gripper=gripper, rank=rank))
         except (ValueError, OSError) as exc:
             results.append(ImageResult(name=name, force_closure=False, status="error",
                                        error=str(exc),
                                        elapsed_ms=(time.perf_counter() - t0) * 1e3))
             continue
+        ex = g.execution
         results.append(ImageResult(
             name=name, force_closure=g.force_closure, status=g.status, quality=g.quality,
             opening=g.opening, harmonics=g.contour.harmonics, n_objects=traced.n_objects,
             segmentation=traced.method, elapsed_ms=(time.perf_counter() - t0) * 1e3,
-            error=None if g.force_closure else g.reason))
+            error=None if g.force_closure else g.reason,
+            executable=None if ex is None else ex.executable,
+            lift_force=None if ex is None else float(ex.lift_force)))
         _write_figure(figures, name, path, g, traced, None)
     bar.close()
     times = np.array([r.elapsed_ms for r in results if r.status != "error"] or [np.nan])
+    settings = {"mu": mu}
+    if gripper is not None:
+        settings.update(gripper=gripper.to_dict(), rank=rank)
     return SilhouetteReport(
         images=tuple(results), force_closure_rate=float(np.mean([r.force_closure
                                                                  for r in results])),
         median_ms=float(np.median(times)), max_ms=float(np.max(times)),
-        settings={"mu": mu})
+        settings=settings)

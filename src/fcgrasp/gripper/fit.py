@@ -47,7 +47,7 @@ import numpy as np
 
 from .model import PARALLEL_JAW
 
-__all__ = ["boundary_samples", "sample_tangents", "pad_fit", "fingertip_fit", "finger_fit", "squeeze_stable", "lift_force",
+__all__ = ["boundary_samples", "pad_fit", "fingertip_fit", "finger_fit", "squeeze_stable", "lift_force",
            "axis_distance"]
 
 #: At most this many boundary samples (a dense input is used as it is).
@@ -120,35 +120,18 @@ def _extent(across, patch, k, n):
     return hi - lo
 
 
-def sample_tangents(samples: np.ndarray, half_width: float) -> np.ndarray:
-    """Unit tangents of an ordered closed boundary, each the chord between the samples
-    ``half_width`` of arc before and after it (the surface as a pad of twice that sees it).
-
-    Returns
-    -------
-    ndarray of shape (M, 2)
-    """
-    seg = np.hypot(*np.diff(np.vstack([samples, samples[:1]]), axis=0).T)
-    arc = np.concatenate([[0.0], np.cumsum(seg)])
-    total = arc[-1]
-    n = samples.shape[0]
-    ahead = np.searchsorted(arc, arc[:-1] + half_width) % n
-    behind = (np.searchsorted(arc, arc[:-1] - half_width + total) - 1) % n
-    t = samples[ahead] - samples[behind]
-    return t / np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-300)[:, None]
-
-
 def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, tol: float,
-            alpha: float | None = None, tangents=None):
+            alpha: float | None = None):
     """Whether flat pads fit at contact pairs, and their contact lengths.
 
     A pad fits when nothing of the object stands proud of its contact inside
-    the jaw's strip by more than ``tol``; or, with ``alpha`` and ``tangents``,
-    when what it touches first is the same surface (within one pad width of
-    the contact along the boundary) and lies in the friction cone of the
-    closing direction there: the pad then closes on it a little beside the
-    contact, on a face tilted by less than the friction angle, and the grasp
-    holds there. A notch's rims and another part of the object do not pass.
+    the jaw's strip by more than ``tol``; or, with ``alpha``, when what it
+    touches first is on the same face (within one pad width of the contact
+    along the boundary) and the face from the contact to it is tilted against
+    the pad by less than the friction angle: the pad then closes on it a
+    little beside the contact and the grasp holds there. The rims of a notch
+    deeper than ``tan(alpha)`` times its half-width, and another part of the
+    object, do not pass.
 
     Parameters
     ----------
@@ -162,8 +145,6 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
         Contact tolerance.
     alpha : float, optional
         Friction-cone half-angle, radians.
-    tangents : ndarray of shape (M, 2), optional
-        The boundary's tangents at the samples (:func:`sample_tangents`).
 
     Returns
     -------
@@ -186,22 +167,22 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
     proud = np.where(body, -along, -np.inf)
     protrusion = _group_max(proud, k, n, empty=0.0).clip(min=0.0)
     fits = protrusion <= tol
-    if alpha is not None and tangents is not None and not fits.all():
-        # the sample each pad touches first, and the sample nearest its contact
+    if alpha is not None and not fits.all():
+        # what each pad touches first: the most proud sample of its strip
         order = np.lexsort((-proud, k))
         first = np.ones(order.size, dtype=bool)
         first[1:] = k[order][1:] != k[order][:-1]
-        touched = np.full(n, -1)
-        touched[k[order][first]] = m[order][first]
+        row = np.full(n, -1)
+        row[k[order][first]] = order[first]
         from scipy.spatial import cKDTree
 
         own = cKDTree(samples).query(p)[1]
-        bad = np.nonzero(~fits & (touched >= 0))[0]
-        j = touched[bad]
-        t = tangents[j]
-        # the angle between the closing direction and the surface's normal there
-        tilt = np.arcsin(np.clip(np.abs(t[:, 0] * c[bad, 0] + t[:, 1] * c[bad, 1]), 0, 1))
-        steps = np.abs(j - own[bad])
+        bad = np.nonzero(~fits & (row >= 0))[0]
+        r = row[bad]
+        # the face from the contact to it, against the pad's face: tilted by less than the
+        # friction angle, and the same face (within one pad width along the boundary)
+        tilt = np.arctan2(protrusion[bad], np.abs(across[r]))
+        steps = np.abs(m[r] - own[bad])
         steps = np.minimum(steps, samples.shape[0] - steps)
         seg = np.hypot(*np.diff(np.vstack([samples, samples[:1]]), axis=0).T)
         fits[bad] = (tilt <= alpha) & (steps * seg.mean() <= jaw)
@@ -253,12 +234,10 @@ def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, 
 
 
 def finger_fit(gripper, samples, points, normals, *, tol: float, alpha: float | None = None):
-    """:func:`pad_fit` (the boundary's tangents over half a pad) or :func:`fingertip_fit`,
-    by the gripper's kind."""
+    """:func:`pad_fit` or :func:`fingertip_fit`, by the gripper's kind."""
     if gripper.kind == PARALLEL_JAW:
-        tangents = None if alpha is None else sample_tangents(samples, 0.25 * gripper.jaw)
         return pad_fit(samples, points, jaw=gripper.jaw, clearance=gripper.clearance,
-                       jaw_depth=gripper.jaw_depth, tol=tol, alpha=alpha, tangents=tangents)
+                       jaw_depth=gripper.jaw_depth, tol=tol, alpha=alpha)
     return fingertip_fit(samples, points, normals, radius=gripper.finger_radius,
                          clearance=gripper.clearance, tol=tol)
 

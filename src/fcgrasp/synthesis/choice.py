@@ -51,6 +51,10 @@ RANKS = ("lift", "quality")
 EXACT_TOLERANCE = 1e-3
 #: Directions of the chords through the centroid seeded with ``rank="lift"``.
 CHORD_SEEDS = 16
+#: The chords through the centroid run until the chord is inside half of both cones
+#: (``m >= 1/2``), not to ``theta = 0``: on a tapered object (a cup, a bottle) a normal
+#: chord exists only at its ends, and the lift force counts what the angle costs.
+CHORD_TARGET = 0.5
 
 def contact_tolerance(contour) -> float:
     """The distance below which two surfaces touch: the input check's contact limit
@@ -250,15 +254,17 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
     batch = _batch(contour, run, fractions * contour.length)
     refined = np.ones(fractions.shape[0], dtype=bool)
     if rank == "lift" and batch.force_closure.any():
-        # each grasp's direction again, through the centroid, run to the target quality only
-        # (not refined: on near-parallel faces, refining slides the pair off the centroid)
+        # each grasp's direction again, through the centroid, run only to CHORD_TARGET (not
+        # refined: on near-parallel faces refining slides the pair off the centroid)
         pts = contour.point(batch.s[batch.force_closure].reshape(-1)).reshape(-1, 2, 2)
         chord = pts[:, 1] - pts[:, 0]
         phi = np.unique(np.round(np.mod(np.arctan2(chord[:, 1], chord[:, 0]), np.pi), 3))
         more = centroid_chords(contour, phi)
         if more.shape[0]:
             fractions = np.vstack([fractions, more])
-            batch = _merge(batch, _batch(contour, problem, more * contour.length))
+            loose = Problem.build(mu=mu, law=law, target_quality=CHORD_TARGET,
+                                  max_iter=max_iter, constraints=cons)
+            batch = _merge(batch, _batch(contour, loose, more * contour.length))
             refined = np.concatenate([refined, np.zeros(more.shape[0], dtype=bool)])
     tol = contact_tolerance(contour)
     good = np.nonzero(batch.force_closure)[0]
@@ -290,9 +296,10 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
                 q = batch.quality[good[idx]]
                 tied = idx[q >= q.max() - 1e-6]
                 k = int(tied[np.argmin(opening[tied])])
+            run_kw = dict(common) if refined[good[k]] else {**common,
+                                                              "target_quality": CHORD_TARGET}
             g = synthesize(contour, start=batch.start[good[k]] / contour.length,
-                           refine=bool(refined[good[k]]),
-                           constraints=cons, **common)
+                           refine=bool(refined[good[k]]), constraints=cons, **run_kw)
             ex = _execution(gripper, rank, contour.scale, *arrays, k, True)
             return replace(g, execution=ex, n_starts=int(fractions.shape[0]),
                            total_iterations=int(batch.iterations.sum() + g.iterations),
