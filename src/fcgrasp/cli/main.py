@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import importlib
 import os
 import signal
@@ -152,7 +153,7 @@ def _quiet_stdout() -> None:
     os.close(devnull)
 
 
-def _run(argv) -> int:
+def _run(argv, starting: bool = False) -> int:
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     parser = build_parser(_chosen(argv) or "")
     command = None
@@ -162,6 +163,9 @@ def _run(argv) -> int:
             parser.print_help()
             return EXIT_USAGE
         command = parser.commands.get(args.command)
+        if starting:  # a command line's start-up is over (see main)
+            gc.freeze()
+            gc.enable()
         return args.handler(args)
     except UsageError as exc:
         print(f"fcgrasp: error: {exc}", file=sys.stderr)
@@ -187,10 +191,27 @@ def _interrupted(argv, message: str) -> None:
 
 
 def main(argv=None) -> int:
-    """Run ``fcgrasp`` (``argv``: default the command line); returns the exit code."""
+    """Run ``fcgrasp`` (``argv``: default the command line); returns the exit code.
+
+    Notes
+    -----
+    A command line (``argv`` None: a process that exits after it) imports numba and the
+    command's modules, hundreds of thousands of objects that live until the exit, and the
+    cyclic garbage collector would walk them all again and again while they are built, and
+    once more at the exit: about a fifth of a short run's time
+    (``benchmarks/bench_startup.py``). So collection is off while the command starts up;
+    once its options are parsed (its modules imported) what start-up built is frozen
+    (:func:`gc.freeze`: collections skip it) and collection is on again for the work, which
+    may be long (a batch, a track); at the exit everything is frozen, so that the
+    interpreter does not walk it once more before the process ends. A call from Python
+    (``argv`` given) leaves the collector alone.
+    """
+    real = argv is None
+    if real:
+        gc.disable()
     try:
         with _signals():
-            return _run(argv)
+            return _run(argv, starting=real)
     except KeyboardInterrupt:
         _interrupted(argv, "interrupted")
         return EXIT_INTERRUPTED
@@ -200,6 +221,10 @@ def main(argv=None) -> int:
     except BrokenPipeError:
         _quiet_stdout()
         return EXIT_BROKEN_PIPE
+    finally:
+        if real:
+            gc.freeze()
+            gc.enable()
 
 
 if __name__ == "__main__":  # pragma: no cover
