@@ -19,7 +19,7 @@ import numpy as np
 from .curve import Curve, frame_at_s
 from .polygon import bin_edges
 
-__all__ = ["nearest", "window_normals", "check_pairs"]
+__all__ = ["nearest", "nearest_vertex", "window_normals", "check_pairs"]
 
 
 @numba.njit(cache=True, inline="always")
@@ -90,6 +90,42 @@ def nearest(q, xy, cum, length, origin, cell, side, start, edges):
         out[m, 1] = fx
         out[m, 2] = fy
         out[m, 3] = s
+    return out
+
+
+@numba.njit(cache=True)
+def nearest_vertex(q, xy, origin, cell, side, start, edges):
+    """Distances ``(M,)`` from the points ``q`` (M, 2) to the nearest vertex of ``xy``, by
+    the grid of :func:`bin_edges` (the rings of :func:`nearest`).
+
+    A vertex lies in the cells of the edge that starts at it, so testing the first vertex
+    of every edge binned in a cell tests every vertex in that cell.
+    """
+    out = np.empty(q.shape[0])
+    for m in range(q.shape[0]):
+        qx = q[m, 0]
+        qy = q[m, 1]
+        ca = min(max(int((qx - origin[0]) / cell), 0), side - 1)
+        cb = min(max(int((qy - origin[1]) / cell), 0), side - 1)
+        best = np.inf
+        ring = 0
+        while True:
+            for a in range(ca - ring, ca + ring + 1):
+                if a < 0 or a >= side:
+                    continue
+                for b in range(cb - ring, cb + ring + 1):
+                    if b < 0 or b >= side or max(abs(a - ca), abs(b - cb)) != ring:
+                        continue
+                    c = a * side + b
+                    for p in range(start[c], start[c + 1]):
+                        i = edges[p]
+                        dx = qx - xy[i, 0]
+                        dy = qy - xy[i, 1]
+                        best = min(best, dx * dx + dy * dy)
+            if (best < np.inf and math.sqrt(best) <= ring * cell) or ring > side:
+                break
+            ring += 1
+        out[m] = math.sqrt(best)
     return out
 
 

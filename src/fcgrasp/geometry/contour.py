@@ -11,7 +11,7 @@ import pyefd
 from .. import checks
 from .._kernels.curve import Curve
 from .fourier import DEFAULT_NODES, arc_length_table, evaluate_s, evaluate_u
-from .outline import Outline, resample
+from .outline import Outline, resample, vertex_distance
 from .polygon import clean_polygon, self_intersects
 
 __all__ = ["Contour", "CurveFrame", "HARMONICS_LADDER", "LOOSE_FIT"]
@@ -117,9 +117,7 @@ def _deviation(contour, outline) -> float:
     k = max(_DENSE * outline.points.shape[0], 4096)
     dense = contour.point(np.arange(k) * (contour.length / k))
     to_outline = outline.nearest(dense)[0].max()
-    from scipy.spatial import cKDTree
-
-    to_fit = cKDTree(dense).query(outline.points)[0].max()
+    to_fit = vertex_distance(dense, outline.points).max()
     return float(max(to_outline, to_fit))
 
 

@@ -22,10 +22,11 @@ import math
 
 import numpy as np
 
-from .._kernels.outline import check_pairs, nearest, window_normals
+from .._kernels.outline import check_pairs, nearest, nearest_vertex, window_normals
 from .._kernels.polygon import bin_edges
 
-__all__ = ["Outline", "noise_level", "resample", "polygon_length", "NORMAL_TILT"]
+__all__ = ["Outline", "noise_level", "resample", "polygon_length", "vertex_distance",
+           "NORMAL_TILT"]
 
 #: The local normal fit spans enough of the outline that its noise tilts the fitted
 #: line by at most about this angle (radians): half-width noise / tan(angle) ...
@@ -63,6 +64,26 @@ def resample(pts: np.ndarray, m: int) -> np.ndarray:
     knots = np.concatenate([cum, [length]])
     t = np.arange(m) * (length / m)
     return np.column_stack([np.interp(t, knots, closed[:, 0]), np.interp(t, knots, closed[:, 1])])
+
+
+def vertex_distance(xy: np.ndarray, q) -> np.ndarray:
+    """Distances from points ``q`` (M, 2) to the nearest of the points ``xy`` (N, 2).
+
+    The closed polygon through ``xy`` is binned into a grid of about ``N`` cells, as
+    :meth:`Outline.nearest` bins its edges (each point is in the cells of the edge that
+    starts at it), and each query searches rings of cells around it
+    (:func:`fcgrasp._kernels.outline.nearest_vertex`): exact, the distances of a k-d tree's
+    query to the last bit, and fast when ``xy`` are samples along a curve.
+
+    Returns
+    -------
+    ndarray of shape (M,)
+    """
+    xy = np.ascontiguousarray(xy, dtype=float)
+    side = int(math.sqrt(xy.shape[0])) + 1
+    origin, cell, start, edges = bin_edges(xy, side)
+    q = np.ascontiguousarray(np.atleast_2d(np.asarray(q, dtype=float)))
+    return nearest_vertex(q, xy, origin, cell, side, start, edges)
 
 
 def noise_level(pts: np.ndarray) -> float:
