@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from fcgrasp.geometry.outline import Outline, noise_level, resample
+from fcgrasp.geometry.outline import Outline, noise_level, resample, vertex_distance
 from common import (RadialCurve, brute_nearest, edge_sampled, polygon_edge_normals,
                     segment_distances, star_polygon)
 
@@ -112,6 +112,20 @@ def test_nearest_is_the_brute_force_nearest_point(k):
         s = (cum[j] + t[j] * (cum[j + 1] - cum[j])) % outline.length
         gap = abs(arc[i] - s)
         assert min(gap, outline.length - gap) < 1e-9 * outline.length
+
+
+@pytest.mark.parametrize("k", range(6))
+def test_vertex_distance_is_the_brute_force_distance_to_the_nearest_point(k):
+    pts = _random_polygons()[k]
+    rng = np.random.default_rng(10 + k)
+    r = np.ptp(pts, axis=0).max()
+    q = np.vstack([pts.mean(axis=0) + rng.uniform(-1.5, 1.5, (300, 2)) * r,
+                   pts[rng.integers(pts.shape[0], size=100)] + rng.normal(0, 1e-3 * r, (100, 2)),
+                   pts.mean(axis=0) + rng.normal(0, 20.0, (50, 2)) * r])
+    d = q[:, None, :] - pts[None, :, :]
+    brute = np.sqrt(np.min(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1], axis=1))
+    np.testing.assert_array_equal(vertex_distance(pts, q), brute)
+    np.testing.assert_array_equal(vertex_distance(pts, pts), np.zeros(pts.shape[0]))
 
 
 def _edge_queries(v, per, margin):
