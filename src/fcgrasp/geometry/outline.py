@@ -79,11 +79,18 @@ def vertex_distance(xy: np.ndarray, q) -> np.ndarray:
     -------
     ndarray of shape (M,)
     """
-    xy = np.ascontiguousarray(xy, dtype=float)
+    xy = _read_only(xy)
     side = int(math.sqrt(xy.shape[0])) + 1
     origin, cell, start, edges = bin_edges(xy, side)
-    q = np.ascontiguousarray(np.atleast_2d(np.asarray(q, dtype=float)))
-    return nearest_vertex(q, xy, origin, cell, side, start, edges)
+    return nearest_vertex(_read_only(np.atleast_2d(q)), xy, origin, cell, side, start, edges)
+
+
+def _read_only(a) -> np.ndarray:
+    """A read-only C-contiguous float64 view: the kernels then have one signature (an
+    Outline's points are read-only), and a command loads one compiled version, not two."""
+    a = np.ascontiguousarray(a, dtype=float).view()
+    a.setflags(write=False)
+    return a
 
 
 def noise_level(pts: np.ndarray) -> float:
