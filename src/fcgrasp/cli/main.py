@@ -195,15 +195,15 @@ def main(argv=None) -> int:
 
     Notes
     -----
-    A command line (``argv`` None: a process that exits after it) imports numba and the
-    command's modules, hundreds of thousands of objects that live until the exit, and the
-    cyclic garbage collector would walk them all again and again while they are built, and
-    once more at the exit: about a fifth of a short run's time
-    (``benchmarks/bench_startup.py``). So collection is off while the command starts up;
-    once its options are parsed (its modules imported) what start-up built is frozen
-    (:func:`gc.freeze`: collections skip it) and collection is on again for the work, which
-    may be long (a batch, a track); at the exit everything is frozen, so that the
-    interpreter does not walk it once more before the process ends. A call from Python
+    A command line (``argv`` None: a process that exits after it) imports the command's
+    modules and the kernels' compiler (:mod:`fcgrasp._kernels`): hundreds of thousands of
+    objects that live until the exit, which the cyclic garbage collector would walk again
+    and again while they are built, and once more at the exit (about a fifth of a short
+    run's time, ``benchmarks/bench_startup.py``). So collection is off while the command
+    starts up; once its options are parsed (its modules imported), what start-up built is
+    frozen (:func:`gc.freeze`: collections skip it) and collection is on again for the
+    work, which may be long (a batch, a track); at the exit everything is frozen, so that
+    the interpreter does not walk it once more before the process ends. A call from Python
     (``argv`` given) leaves the collector alone.
     """
     real = argv is None
