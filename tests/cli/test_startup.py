@@ -19,8 +19,10 @@ import pytest
 
 from common import call_cli
 
-#: What a contour-file command must never import (the image, video and figure stacks).
-HEAVY = ("skimage", "imageio", "imageio_ffmpeg", "PIL", "matplotlib", "scipy.ndimage")
+#: What a contour-file command must never import (the image, video and figure stacks, and
+#: scipy.spatial: 65 ms of start-up for one nearest-point query).
+HEAVY = ("skimage", "imageio", "imageio_ffmpeg", "PIL", "matplotlib", "scipy.ndimage",
+         "scipy.spatial")
 
 _PROBE = textwrap.dedent("""
     import contextlib, io, json, sys
@@ -79,6 +81,30 @@ def _existing(command):
 
     return [m for m in KERNELS[command]
             if importlib.util.find_spec(f"fcgrasp._kernels.{m}") is not None]
+
+
+_GC_PROBE = textwrap.dedent("""
+    import contextlib, gc, io, json, sys
+    from fcgrasp.cli.main import main
+
+    with contextlib.redirect_stdout(io.StringIO()):
+        main(["synth", sys.argv[1]])  # from Python: the collector is left alone
+    python = [gc.isenabled(), gc.get_freeze_count()]
+    sys.argv = ["fcgrasp", "synth", sys.argv[1]]
+    with contextlib.redirect_stdout(io.StringIO()):
+        main()  # a command line: off while it starts up, on for the work, all frozen at the end
+    print(json.dumps({"python": python, "command_line": [gc.isenabled(), gc.get_freeze_count()]}))
+""")
+
+
+def test_a_command_line_freezes_its_start_up_and_python_calls_leave_the_collector(blob_csv):
+    r = subprocess.run([sys.executable, "-c", _GC_PROBE, str(blob_csv)], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    assert report["python"] == [True, 0]
+    enabled, frozen = report["command_line"]
+    assert enabled and frozen > 100_000
 
 
 def test_namespaces_keep_every_public_name():
