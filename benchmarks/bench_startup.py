@@ -16,6 +16,12 @@ numba, and numba's first call of a cached kernel (a one-line kernel: numba loads
 its typing and lowering registries on the first call of a process).
 
 The target (issue 11): ``synth contour.csv`` <= 0.5 s warm.
+
+A second table splits the warm ``synth contour.csv`` into its parts, timed inside one
+process (medians of ``--breakdown-runs``): numpy, numba, numba's first kernel load (it
+imports scipy.linalg for its BLAS check and installs its typing and lowering registries),
+each kernel's load from the cache, and the command's own work. The first five are the
+floor of any command that calls a cached numba kernel; the line below the table sums them.
 """
 
 from __future__ import annotations
@@ -126,12 +132,74 @@ def _cold(argv, folder, runs):
     return statistics.median(times), all(notices)
 
 
+#: Run in a fresh process by :func:`_breakdown`: where the warm ``synth contour.csv`` goes,
+#: timed inside the process (the collector off, as during the command line's start-up).
+_BREAKDOWN = r"""
+import contextlib, gc, io, json, sys, time
+gc.disable()
+t = [time.perf_counter()]
+import numpy
+t.append(time.perf_counter())
+import numba
+t.append(time.perf_counter())
+import scipy.linalg.cython_blas  # numba's BLAS check, on its first kernel load
+t.append(time.perf_counter())
+from numba.core.registry import cpu_target
+cpu_target.target_context.refresh()  # the rest of the first load: numba's registries
+t.append(time.perf_counter())
+import numba.core.caching as caching
+loads, load = [], caching.Cache.load_overload
+def timed(self, sig, ctx):
+    t0 = time.perf_counter()
+    try:
+        return load(self, sig, ctx)
+    finally:
+        loads.append(time.perf_counter() - t0)
+caching.Cache.load_overload = timed
+from fcgrasp.cli.main import main
+with contextlib.redirect_stdout(io.StringIO()):
+    main(["synth", sys.argv[1]])
+t.append(time.perf_counter())
+print(json.dumps({"numpy": t[1] - t[0], "numba": t[2] - t[1], "scipy": t[3] - t[2],
+                  "registries": t[4] - t[3], "loads": loads, "synth": t[5] - t[4]}))
+"""
+
+
+def _breakdown(csv, folder, runs) -> list:
+    """Rows ``(what, seconds)`` of the warm ``synth contour.csv``, medians of ``runs``."""
+    import json
+
+    env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    out = []
+    for _ in range(runs):
+        r = subprocess.run([sys.executable, "-c", _BREAKDOWN, str(csv)], cwd=folder, env=env,
+                           capture_output=True, text=True, timeout=900, check=True)
+        out.append(json.loads(r.stdout.strip().splitlines()[-1]))
+    med = {k: statistics.median(o[k] for o in out)
+           for k in ("numpy", "numba", "scipy", "registries", "synth")}
+    n = len(out[0]["loads"])
+    each = [statistics.median(o["loads"][i] for o in out) for i in range(n)]
+    loads = sum(each)
+    return [("import numpy", med["numpy"]),
+            ("import numba (after numpy)", med["numba"]),
+            ("numba's first kernel load: scipy.linalg (numba's BLAS check)", med["scipy"]),
+            ("numba's first kernel load: its typing and lowering registries",
+             med["registries"]),
+            (f"{n} kernel loads (index, unpickle, bitcode parse and link; "
+             f"{1e3 * min(each):.0f} to {1e3 * max(each):.0f} ms each)", loads),
+            ("the command's own work (fcgrasp's imports, read, fit, synthesise, report)",
+             med["synth"] - loads)]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0], allow_abbrev=False)
     ap.add_argument("--runs", type=int, default=5, help="warm runs per command (default 5)")
     ap.add_argument("--cold-runs", type=int, default=1,
                     help="cold runs per command (default 1: each compiles for ~20 s or more)")
     ap.add_argument("--no-cold", action="store_true", help="skip the cold runs")
+    ap.add_argument("--breakdown-runs", type=int, default=5,
+                    help="runs of the in-process breakdown of synth contour.csv (default 5)")
     ap.add_argument("--against", metavar="SRC",
                     help="also time another tree's fcgrasp (its src folder), warm, interleaved")
     args = ap.parse_args()
@@ -139,7 +207,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="fcgrasp-startup-") as tmp:
         folder = pathlib.Path(tmp)
         rows = []
-        for label, argv, compiled in _commands(_inputs(folder)):
+        files = _inputs(folder)
+        for label, argv, compiled in _commands(files):
             warm, other = _warm(argv, folder, args.runs, against)
             cold, notice = (None, None)
             if compiled and not args.no_cold:
@@ -147,6 +216,7 @@ def main() -> None:
             rows.append((label, warm, other, cold, notice))
             print(f"  {label}: warm {warm:.2f} s" + ("" if cold is None else
                                                      f", cold {cold:.1f} s"), file=sys.stderr)
+        parts = _breakdown(files["csv"], folder, args.breakdown_runs)
     print(f"\nStart-up per command (wall time of a whole run on a small input; medians of "
           f"{args.runs} warm / {args.cold_runs} cold runs; {os.cpu_count()} CPUs)\n")
     extra = f" {'warm, ' + os.path.basename(os.path.dirname(against)) + '/src':>16s} |" \
@@ -162,6 +232,16 @@ def main() -> None:
     synth = next(r[1] for r in rows if r[0] == "fcgrasp synth contour.csv")
     print(f"\ntarget: fcgrasp synth contour.csv <= {TARGET_S} s warm: measured {synth:.2f} s "
           f"({'met' if synth <= TARGET_S else 'not met'})")
+    python = rows[0][1]
+    floor = python + sum(t for what, t in parts[:5])
+    print(f"\nWhere the warm synth contour.csv goes (timers inside one process, medians of "
+          f"{args.breakdown_runs} runs):\n")
+    print(f"| {'part':76s} | {'time':>7s} |")
+    print(f"|{'-' * 78}|{'-' * 9}|")
+    for what, t in [("python start-up (python3 -c pass, above)", python)] + parts:
+        print(f"| {what:76s} | {t:5.3f} s |")
+    print(f"\nfloor (python, numpy, numba and its kernels' loads, before any of fcgrasp's "
+          f"work): {floor:.2f} s")
 
 
 if __name__ == "__main__":
