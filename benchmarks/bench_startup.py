@@ -160,28 +160,32 @@ from fcgrasp.cli.main import main
 with contextlib.redirect_stdout(io.StringIO()):
     main(["synth", sys.argv[1]])
 t.append(time.perf_counter())
+gc.freeze()  # as the command line at its exit
 print(json.dumps({"numpy": t[1] - t[0], "numba": t[2] - t[1], "scipy": t[3] - t[2],
                   "registries": t[4] - t[3], "loads": loads, "synth": t[5] - t[4]}))
 """
 
 
 def _breakdown(csv, folder, runs) -> list:
-    """Rows ``(what, seconds)`` of the warm ``synth contour.csv``, medians of ``runs``."""
+    """The whole process's wall time and rows ``(what, seconds)`` of the warm
+    ``synth contour.csv``, medians of ``runs``."""
     import json
 
     env = dict(os.environ)
     env.pop("PYTHONDONTWRITEBYTECODE", None)
-    out = []
+    out, walls = [], []
     for _ in range(runs):
+        t0 = time.perf_counter()
         r = subprocess.run([sys.executable, "-c", _BREAKDOWN, str(csv)], cwd=folder, env=env,
                            capture_output=True, text=True, timeout=900, check=True)
+        walls.append(time.perf_counter() - t0)
         out.append(json.loads(r.stdout.strip().splitlines()[-1]))
     med = {k: statistics.median(o[k] for o in out)
            for k in ("numpy", "numba", "scipy", "registries", "synth")}
     n = len(out[0]["loads"])
     each = [statistics.median(o["loads"][i] for o in out) for i in range(n)]
     loads = sum(each)
-    return [("import numpy", med["numpy"]),
+    return statistics.median(walls), [("import numpy", med["numpy"]),
             ("import numba (after numpy)", med["numba"]),
             ("numba's first kernel load: scipy.linalg (numba's BLAS check)", med["scipy"]),
             ("numba's first kernel load: its typing and lowering registries",
@@ -216,7 +220,7 @@ def main() -> None:
             rows.append((label, warm, other, cold, notice))
             print(f"  {label}: warm {warm:.2f} s" + ("" if cold is None else
                                                      f", cold {cold:.1f} s"), file=sys.stderr)
-        parts = _breakdown(files["csv"], folder, args.breakdown_runs)
+        whole, parts = _breakdown(files["csv"], folder, args.breakdown_runs)
     print(f"\nStart-up per command (wall time of a whole run on a small input; medians of "
           f"{args.runs} warm / {args.cold_runs} cold runs; {os.cpu_count()} CPUs)\n")
     extra = f" {'warm, ' + os.path.basename(os.path.dirname(against)) + '/src':>16s} |" \
@@ -235,13 +239,16 @@ def main() -> None:
     python = rows[0][1]
     floor = python + sum(t for what, t in parts[:5])
     print(f"\nWhere the warm synth contour.csv goes (timers inside one process, medians of "
-          f"{args.breakdown_runs} runs):\n")
+          f"{args.breakdown_runs} runs, after the table):\n")
     print(f"| {'part':76s} | {'time':>7s} |")
     print(f"|{'-' * 78}|{'-' * 9}|")
-    for what, t in [("python start-up (python3 -c pass, above)", python)] + parts:
+    rest = whole - python - sum(t for _, t in parts)
+    for what, t in ([("python start-up (python3 -c pass, above)", python)] + parts
+                    + [("the rest: the interpreter's exit, timing noise", rest)]):
         print(f"| {what:76s} | {t:5.3f} s |")
+    print(f"| {'the whole process, these runs':76s} | {whole:5.3f} s |")
     print(f"\nfloor (python, numpy, numba and its kernels' loads, before any of fcgrasp's "
-          f"work): {floor:.2f} s")
+          f"work): {floor:.2f} s of {whole:.2f} s")
 
 
 if __name__ == "__main__":
