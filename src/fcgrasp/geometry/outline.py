@@ -22,10 +22,11 @@ import math
 
 import numpy as np
 
-from .._kernels.outline import check_pairs, nearest, window_normals
+from .._kernels.outline import check_pairs, nearest, nearest_vertex, window_normals
 from .._kernels.polygon import bin_edges
 
-__all__ = ["Outline", "noise_level", "resample", "polygon_length", "NORMAL_TILT"]
+__all__ = ["Outline", "noise_level", "resample", "polygon_length", "vertex_distance",
+           "NORMAL_TILT"]
 
 #: The local normal fit spans enough of the outline that its noise tilts the fitted
 #: line by at most about this angle (radians): half-width noise / tan(angle) ...
@@ -63,6 +64,33 @@ def resample(pts: np.ndarray, m: int) -> np.ndarray:
     knots = np.concatenate([cum, [length]])
     t = np.arange(m) * (length / m)
     return np.column_stack([np.interp(t, knots, closed[:, 0]), np.interp(t, knots, closed[:, 1])])
+
+
+def vertex_distance(xy: np.ndarray, q) -> np.ndarray:
+    """Distances from points ``q`` (M, 2) to the nearest of the points ``xy`` (N, 2).
+
+    The closed polygon through ``xy`` is binned into a grid of about ``N`` cells, as
+    :meth:`Outline.nearest` bins its edges (each point is in the cells of the edge that
+    starts at it), and each query searches rings of cells around it
+    (:func:`fcgrasp._kernels.outline.nearest_vertex`): exact, the distances of a k-d tree's
+    query to the last bit, and fast when ``xy`` are samples along a curve.
+
+    Returns
+    -------
+    ndarray of shape (M,)
+    """
+    xy = _read_only(xy)
+    side = int(math.sqrt(xy.shape[0])) + 1
+    origin, cell, start, edges = bin_edges(xy, side)
+    return nearest_vertex(_read_only(np.atleast_2d(q)), xy, origin, cell, side, start, edges)
+
+
+def _read_only(a) -> np.ndarray:
+    """A read-only C-contiguous float64 view: the kernels then have one signature (an
+    Outline's points are read-only), and a command loads one compiled version, not two."""
+    a = np.ascontiguousarray(a, dtype=float).view()
+    a.setflags(write=False)
+    return a
 
 
 def noise_level(pts: np.ndarray) -> float:
