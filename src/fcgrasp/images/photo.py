@@ -5,17 +5,24 @@ Two cues, each optional, combined:
 * **colour** -- on white paper an object is darker or more coloured than the
   paper: the channel ``max(1 - value, saturation)`` (HSV) is thresholded
   (Otsu) to find the paper (the largest bright, unsaturated region, holes
-  filled), which removes a dark floor or a wall around it; inside the paper,
-  the channel is compared with the paper's own smooth shading (a robust
-  quadratic fit), so that thin and pale objects show (soft shadows do too);
+  filled); over the whole view the channel is compared with the paper's own
+  smooth shading (a robust quadratic fit fitted on the paper), so that thin and
+  pale objects show; strong differences seed regions that weaker ones grow
+  (hysteresis);
 * **depth** -- a depth image of the same size: the table is fitted robustly
-  as a smooth surface (trimmed least squares of a cubic in the pixel
-  coordinates, starting in the middle of the view; a real table through a
+  as a smooth surface (:func:`table_fit`: Tukey-biweight IRLS of a cubic in the
+  pixel coordinates, starting in the middle of the view; a real table through a
   real lens is not a plane to better than centimetres), and what stands above
   it by more than a few noise levels is object. This is what separates a
   white box on white paper. Raised surfaces that reach the border (walls) are
   dropped, cut off from an object standing at their foot where the depth
   steps between them.
+
+The cues' regions are candidates (:mod:`fcgrasp.images.objects`: padding dropped,
+ranked by an objectness prior, ``point``/``object_rank`` choose); the chosen one's
+edge is put on the image's edge by a seeded watershed
+(:mod:`fcgrasp.images.refine`), its strands are pruned, and its holes are kept
+apart (``Segmentation.unfilled``) before they are filled.
 
 Binary silhouettes (two grey levels, either polarity), and two-tone ones whose
 other levels are only their soft edges (the anti-aliasing of a rendered frame,
@@ -30,11 +37,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from ..checks import non_negative, positive
+from ..checks import integer, non_negative, points, positive
 from ..io.images import decode_image
 from .silhouette import _fill_holes, _otsu, _reaching_border, segment, to_gray
 
-__all__ = ["Segmentation", "segment_photo", "table_height", "read_depth", "parse_roi",
+__all__ = ["Segmentation", "segment_photo", "table_fit", "TableFit", "table_height", "read_depth", "parse_roi",
            "check_thresholds", "HEIGHT_THRESHOLD", "COLOUR_THRESHOLD"]
 
 #: Depth cue: what stands above the table by more than this many noise levels is object.
@@ -64,21 +71,41 @@ MIN_OBJECT_FRACTION = 2e-4
 
 @dataclass(frozen=True)
 class Segmentation:
-    """The object mask of a photo and how it was found.
+    """The object mask of a photo, the other candidates, and how it was found.
 
     Attributes
     ----------
     mask : ndarray of bool, shape (rows, cols)
-        The largest object, holes filled (full image size).
+        The chosen object, holes filled (full image size).
     n_objects : int
-        Separate objects found (the largest is ``mask``).
+        Candidate objects found (``len(objects)``).
     method : str
         ``"silhouette"``, ``"colour"``, ``"depth"`` or ``"colour+depth"``.
+    objects : tuple of Candidate
+        Every candidate, best first (:mod:`fcgrasp.images.objects`), boxes in the
+        searched region's pixels.
+    chosen : int
+        The rank of the object in ``mask``.
+    unfilled : ndarray of bool, shape (rows, cols)
+        ``mask`` before its holes were filled: its inner boundaries are the holes'.
+    cut_by_frame : bool
+        The object touches the frame of the searched region (the image or the ROI):
+        part of it is out of view, and its outline there is the frame's, not its own.
+    frame : tuple of int
+        ``(x0, y0, x1, y1)`` of the searched region.
+    table_residual : float or None
+        With depth: the RMS residual of the table fit's inliers (depth units).
     """
 
     mask: np.ndarray
     n_objects: int
     method: str
+    objects: tuple = ()
+    chosen: int = 0
+    unfilled: np.ndarray | None = None
+    cut_by_frame: bool = False
+    frame: tuple = (0, 0, 0, 0)
+    table_residual: float | None = None
 
 
 def parse_roi(roi, shape) -> tuple[slice, slice]:
@@ -121,8 +148,45 @@ def read_depth(path, shape) -> np.ndarray:
     return depth
 
 
-def table_height(depth: np.ndarray, *, region=None, samples: int = 20000):
-    """Height above the table, in units of the table fit's noise.
+@dataclass(frozen=True)
+class TableFit:
+    """The table under a depth image: a smooth surface fitted robustly.
+
+    Attributes
+    ----------
+    height : ndarray of float, shape (rows, cols)
+        ``(table - depth) / noise``: positive towards the camera; NaN where the
+        depth is invalid.
+    noise : float
+        The inliers' robust spread (1.4826 MAD), depth units.
+    residual : float
+        RMS of the inliers' residuals, depth units.
+    inliers : float
+        Fraction of the fitted pixels on the table (weight > 0).
+    iterations : int
+        Reweighting steps to convergence.
+    coefficients : ndarray of shape (10,)
+        The cubic's coefficients (about the fitted pixels' median depth).
+    """
+
+    height: np.ndarray
+    noise: float
+    residual: float
+    inliers: float
+    iterations: int
+    coefficients: np.ndarray
+
+
+#: Tukey's biweight constant (95% efficiency at Gaussian noise).
+TUKEY_C = 4.685
+
+#: The cubic's monomials ``x^i y^j``, ``i + j <= 3``.
+_POWERS = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3))
+
+
+def table_fit(depth: np.ndarray, *, region=None, start=None, samples: int = 6000,
+              max_iter: int = 100) -> TableFit:
+    """Fit the table under a depth image (an M-estimate with a defined start).
 
     Parameters
     ----------
@@ -130,29 +194,36 @@ def table_height(depth: np.ndarray, *, region=None, samples: int = 20000):
         Depth (distance from the camera); non-finite or non-positive pixels are
         ignored.
     region : ndarray of bool, shape (rows, cols), optional
-        Where the table may be (e.g. the paper found by colour); default everywhere.
+        Where the table may be; default everywhere.
+    start : ndarray of bool, shape (rows, cols), optional
+        The pixels of the start fit; default the middle of the view (the central
+        60% in each direction), where the camera looks at the table.
+    samples : int
+        About this many pixels, a regular subsample, are fitted.
+    max_iter : int
+        Reweighting steps at most.
 
     Returns
     -------
-    height : ndarray of shape (rows, cols)
-        ``(table - depth) / noise``: positive towards the camera; NaN where the
-        depth is invalid.
-    inliers : float
-        Fraction of the fitted pixels on the table.
+    TableFit
 
     Notes
     -----
-    The table is fitted as a smooth surface in the image, not a plane: the depth
-    of a real table seen through a real lens departs from a plane by
-    centimetres (the Cornell photos: RMS 3-4 cm for a plane, 1 mm MAD for this
-    fit). A cubic in the pixel coordinates is fitted by trimmed least squares
-    (objects and walls are outliers) on a subsample, starting from the middle
-    of the view, and the noise is the inliers' MAD.
+    The table is fitted as a smooth surface, not a plane: the depth of a real
+    table seen through a real lens departs from a plane by centimetres (the
+    Cornell photos: RMS 3-4 cm for a plane, 1 mm MAD for this fit). A cubic in
+    the pixel coordinates is fitted by least squares to the start pixels; then
+    iteratively reweighted least squares with Tukey's biweight at ``TUKEY_C
+    sigma`` (objects, walls and the floor get weight 0), ``sigma`` the MAD of
+    the start's residuals, then of the current inliers', runs until the
+    surface moves by less than
+    ``1e-2 sigma``. The weights are smooth in the residuals, so the fit has one
+    answer near its start, unlike hard trimming, which can cycle between inlier
+    sets; the result does not depend on where in the table the start lies.
     """
     rows, cols = depth.shape
     ok = np.isfinite(depth) & (depth > 0)
     valid = ok if region is None else ok & region
-    # a regular subsample of about `samples` pixels
     step = max(1, int(np.sqrt(rows * cols / samples)))
     sub = valid[::step, ::step]
     if sub.sum() < 100:
@@ -165,32 +236,62 @@ def table_height(depth: np.ndarray, *, region=None, samples: int = 20000):
     z0 = float(np.median(depth[yy, xx]))
     z = depth[yy, xx] - z0  # about the table's level: the normal equations stay well conditioned
     floor = 1e-9 * max(abs(z0), 1e-300)  # below this, differences are rounding, not noise
-
-    # the ten monomials u^i v^j, i + j <= 3, as rows
-    powers = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3))
     xp = np.vstack([np.ones_like(x), x, x * x, x * x * x])
     yp = np.vstack([np.ones_like(y), y, y * y, y * y * y])
-    At = np.vstack([xp[i] * yp[j] for i, j in powers])  # (10, n)
-    keep = (np.abs(x) < 0.3) & (np.abs(y) < 0.3)  # start where the table is
-    if keep.sum() < 20:
-        keep = np.ones(z.size, dtype=bool)
-    for _ in range(6):
-        Ak = At[:, keep]
-        coef = np.linalg.lstsq(Ak @ Ak.T, Ak @ z[keep], rcond=None)[0]  # normal equations
+    At = np.vstack([xp[i] * yp[j] for i, j in _POWERS])  # (10, n)
+    if start is None:
+        first = (np.abs(x) < 0.3) & (np.abs(y) < 0.3)
+    else:
+        first = np.asarray(start, dtype=bool)[yy, xx]
+    if first.sum() < 20:
+        first = np.ones(z.size, dtype=bool)
+    Ak = At[:, first]
+    coef = np.linalg.lstsq(Ak @ Ak.T, Ak @ z[first], rcond=None)[0]
+    r = z - coef @ At
+    rk = r[first]
+    sigma = max(1.4826 * float(np.median(np.abs(rk - np.median(rk)))), floor)
+    it = 0
+    for it in range(1, max_iter + 1):
+        if it > 1:  # the scale of the current inliers' residuals
+            ri = r[np.abs(r) < TUKEY_C * sigma]
+            sigma = max(1.4826 * float(np.median(np.abs(ri - np.median(ri)))), floor)
+        u = r / (TUKEY_C * sigma)
+        w = np.where(np.abs(u) < 1.0, (1.0 - u * u) ** 2, 0.0)
+        Aw = At * w
+        new = np.linalg.lstsq(Aw @ At.T, Aw @ z, rcond=None)[0]
+        moved = float(np.max(np.abs((new - coef) @ At)))
+        coef = new
         r = z - coef @ At
-        rk = r[keep]
-        mid = np.median(rk)  # the table's level: the fit may be pulled by objects
-        noise = max(1.4826 * float(np.median(np.abs(rk - mid))), floor)
-        keep = np.abs(r - mid) < 3.0 * noise
+        if moved < 1e-2 * sigma:
+            break
+    inl = np.abs(r) < TUKEY_C * sigma
+    ri = r[inl]
+    noise = max(1.4826 * float(np.median(np.abs(ri - np.median(ri)))), floor)
     # the cubic on the whole grid as (rows x 4) @ C @ (4 x cols): C[j, i] multiplies v^j u^i
     cmat = np.zeros((4, 4))
-    for c, (i, j) in zip(coef, powers):
+    for c, (i, j) in zip(coef, _POWERS):
         cmat[j, i] = c
     gu = (np.arange(cols) / cols - 0.5)[:, None] ** np.arange(4)
     gv = (np.arange(rows) / rows - 0.5)[:, None] ** np.arange(4)
     height = (gv @ cmat @ gu.T - (depth - z0)) / noise
     height[~ok] = np.nan
-    return height, float(keep.mean())
+    return TableFit(height=height, noise=noise, residual=float(np.sqrt(np.mean(ri * ri))),
+                    inliers=float(inl.mean()), iterations=it, coefficients=coef)
+
+
+def table_height(depth: np.ndarray, *, region=None, samples: int = 6000):
+    """Height above the table, in units of the table fit's noise (:func:`table_fit`).
+
+    Returns
+    -------
+    height : ndarray of shape (rows, cols)
+        ``(table - depth) / noise``: positive towards the camera; NaN where the
+        depth is invalid.
+    inliers : float
+        Fraction of the fitted pixels on the table.
+    """
+    fit = table_fit(depth, region=region, samples=samples)
+    return fit.height, fit.inliers
 
 
 def _walls(above: np.ndarray, height: np.ndarray, step: float) -> np.ndarray:
@@ -302,40 +403,92 @@ def _two_tone(gray: np.ndarray, lo: float, hi: float) -> bool:
     return not np.any(between[box] & ~(near_low.view(bool) & near_high.view(bool)))
 
 
-def _components(mask: np.ndarray, min_size: int):
-    labels, n = ndimage.label(mask)
-    if n == 0:
-        return labels, np.zeros(0, dtype=int)
-    sizes = np.bincount(labels.ravel())[1:]
-    return labels, sizes
-
-
 def check_thresholds(*, height_threshold=HEIGHT_THRESHOLD, colour_threshold=COLOUR_THRESHOLD):
     """Raise ``ValueError`` naming the threshold that is not a positive finite number."""
     positive(height_threshold, "height_threshold")
     positive(colour_threshold, "colour_threshold")
 
 
+def _colour_cue(img, gray, rs, cs, colour_threshold, colour_floor):
+    """The colour cue: (strong, weak, background) masks of the region, or None if uniform.
+
+    ``strong`` differs from the paper's shading by ``colour_threshold`` noise
+    levels, ``weak`` by half of it, ``background`` by less than 2 (within the
+    paper's noise).
+    """
+    if img.ndim == 3 and img.shape[2] >= 3:
+        r, g, b = (img[rs, cs, k] for k in range(3))
+        value = np.maximum(np.maximum(r, g), b).astype(np.float32)
+        low = np.minimum(np.minimum(r, g), b).astype(np.float32)
+        top = float(value.max()) or 1.0
+        # HSV value and saturation, without the hue
+        sat = (value - low) / np.maximum(value, np.float32(1e-12))
+        obj = np.maximum(1.0 - value / np.float32(top), sat)
+    else:
+        g = gray[rs, cs]
+        # the object is the minority that differs from the border's level
+        border = np.concatenate([g[0], g[-1], g[:, 0], g[:, -1]])
+        obj = np.abs(g - np.median(border))
+    if not float(obj.max()) > float(obj.min()):
+        return None
+    thr = _otsu(obj)
+    paper = _paper_region(img, obj, thr)
+    if paper is None:
+        strong = obj > thr
+        return strong, strong, ~strong
+    # against the paper's smooth shading, over the whole view: what lies outside the
+    # paper (a wall, padding, an object cut by the frame) is a candidate too
+    resid, noise = _deshade(obj, paper)
+    strong = resid > max(colour_threshold * noise, colour_floor)
+    weak = resid > max(0.5 * colour_threshold * noise, 0.5 * colour_floor)
+    return strong, weak, resid < 2.0 * noise
+
+
+def _depth_cue(depth, rs, cs, height_threshold):
+    """The depth cue: raised pixels off the border (walls cut off), and the table fit."""
+    fit = table_fit(depth)
+    h = np.nan_to_num(fit.height[rs, cs], nan=0.0)
+    above = h > height_threshold
+    above &= ~_walls(above, h, STEP_FACTOR * height_threshold)
+    above = _off_border(ndimage.binary_opening(above, iterations=2))
+    return above, fit
+
+
+def _grown(weak, strong):
+    """The components of ``weak`` that hold a ``strong`` pixel (hysteresis)."""
+    lab, n = ndimage.label(weak)
+    if n == 0:
+        return weak
+    hit = np.zeros(n + 1, dtype=bool)
+    hit[lab[strong & weak]] = True
+    hit[0] = False
+    return hit[lab]
+
+
 def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIGHT_THRESHOLD,
-                  colour_threshold: float = COLOUR_THRESHOLD,
-                  colour_floor: float = 0.05) -> Segmentation:
-    """Segment the largest object of a photo (plain background), optionally with depth.
+                  colour_threshold: float = COLOUR_THRESHOLD, colour_floor: float = 0.05,
+                  point=None, object_rank=None) -> Segmentation:
+    """Segment the object of a photo (plain background), optionally with depth.
 
     Parameters
     ----------
     image : array_like of shape (rows, cols) or (rows, cols, 3|4)
     depth : ndarray of shape (rows, cols), optional
-        Depth image of the same size (see :func:`table_height`).
+        Depth image of the same size (see :func:`table_fit`).
     roi : (x0, y0, x1, y1), optional
         Only this region is searched (pixels, x = column, y = row).
     height_threshold : float
-        Depth cue: what stands above the table plane by more than this many
-        noise levels is object.
+        Depth cue: what stands above the table by more than this many noise
+        levels is object.
     colour_threshold : float
-        Colour cue on paper: what differs from the paper's shading by more than
-        this many noise levels is object.
+        Colour cue: what differs from the paper's shading by more than this many
+        noise levels seeds an object (half as much grows it).
     colour_floor : float
         ... and by at least this much.
+    point : (x, y), optional
+        Take the candidate under this pixel (:func:`fcgrasp.images.objects.choose`).
+    object_rank : int, optional
+        Take the candidate of this rank (0: the first).
 
     Returns
     -------
@@ -344,10 +497,18 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
     Raises
     ------
     ValueError
-        If no object is found, or the whole image (region) is one object.
+        If no object is found, or the whole image (region) is one object, or no
+        candidate is at ``point`` or of rank ``object_rank``.
     """
+    from .objects import candidates, choose, prune_strands
+    from .refine import refine
+
     check_thresholds(height_threshold=height_threshold, colour_threshold=colour_threshold)
     non_negative(colour_floor, "colour_floor")
+    if object_rank is not None:
+        integer(object_rank, "object_rank", low=0)
+    if point is not None:
+        point = points(point, "point", shape=(2,))
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype == np.uint8:
         # only to tell binary images: the channels' sum (exact in 16 bits)
@@ -362,80 +523,78 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
             raise ValueError(f"depth: size {depth.shape[1]}x{depth.shape[0]} differs from the "
                              f"photo's {cols}x{rows}")
     sub_gray = gray[rs, cs]
-    full = np.zeros(gray.shape, dtype=bool)
+    sub_img = img[rs, cs]
     lo, hi = float(sub_gray.min()), float(sub_gray.max())
     binary = not np.any((sub_gray != lo) & (sub_gray != hi))
+    above = fit = None
     if depth is None and (binary or _two_tone(sub_gray, lo, hi)):
         # two grey levels, or two with soft edges (a rendered or compressed frame)
         mask = segment(sub_gray)
+        strong = background = None
         method = "silhouette"
     else:
-        masks = []
+        cue = _colour_cue(img, gray, rs, cs, colour_threshold, colour_floor)
         methods = []
-        paper = None
-        if img.ndim == 3 and img.shape[2] >= 3:
-            r, g, b = (img[rs, cs, k] for k in range(3))
-            value = np.maximum(np.maximum(r, g), b).astype(np.float32)
-            low = np.minimum(np.minimum(r, g), b).astype(np.float32)
-            top = float(value.max()) or 1.0
-            # HSV value and saturation, without the hue
-            sat = (value - low) / np.maximum(value, np.float32(1e-12))
-            obj = np.maximum(1.0 - value / np.float32(top), sat)
-        else:
-            g = sub_gray
-            # the object is the minority that differs from the border's level
-            border = np.concatenate([g[0], g[-1], g[:, 0], g[:, -1]])
-            obj = np.abs(g - np.median(border))
-        if float(obj.max()) > float(obj.min()):
-            thr = _otsu(obj)
-            colour = obj > thr
-            paper = _paper_region(img, obj, thr)
-            if paper is not None:
-                # inside the paper: the object against the paper's smooth shading
-                resid, noise = _deshade(obj, paper)
-                colour = paper & (resid > max(colour_threshold * noise, colour_floor))
-            masks.append(colour)
+        if cue is not None:
+            strong, weak, background = cue
+            mask = _grown(weak, strong)
             methods.append("colour")
         if depth is not None:
-            # the whole view: the robust fit starts in the middle and trims walls,
-            # floor and objects as outliers
-            h, _ = table_height(depth)
-            h = np.nan_to_num(h[rs, cs], nan=0.0)
-            above = h > height_threshold
-            above &= ~_walls(above, h, STEP_FACTOR * height_threshold)
-            above = _off_border(ndimage.binary_opening(above, iterations=2))
-            lab, n = ndimage.label(above)
-            if n:  # the depth cue's object: its largest component, if it is one
-                sizes = np.bincount(lab.ravel())[1:]
-                above = lab == (int(np.argmax(sizes)) + 1)
+            above, fit = _depth_cue(depth, rs, cs, height_threshold)
             if above.sum() >= 4 * max(16, int(MIN_OBJECT_FRACTION * above.size)):
-                if masks:
-                    # depth says where the object stands (shadows lie on the table),
-                    # colour gives its edges, depth what colour cannot see (white on white)
+                if methods:
+                    # depth says where objects stand (shadows lie on the table), colour
+                    # gives their edges, depth what colour cannot see (white on white)
+                    # a colour region that holds a raised pixel is taken whole (a thin
+                    # object's depth shows in parts), unless it reaches the frame (a
+                    # wall or floor around it): then only near what is raised
                     near = ndimage.binary_dilation(above, iterations=4)
-                    masks = [(masks[0] & near) | above]
+                    held = _grown(mask, above)
+                    mask = (_off_border(held) | (held & near) | above)
+                    strong = strong | above
+                    background = background & ~near
                 else:
-                    masks = [above]
+                    mask, strong, background = above, above, ~ndimage.binary_dilation(
+                        above, iterations=4)
                 methods.append("depth")
-        if not masks:
+            else:
+                above = None
+        if not methods:
             raise ValueError("image: no object found (the image is uniform)")
-        mask = np.logical_or.reduce(masks)
         mask = ndimage.binary_opening(mask, iterations=1)
         method = "+".join(methods)
     if not mask.any():
         raise ValueError("image: no object found")
     if mask.all():
         raise ValueError("image: the whole image is one object (no background)")
-    labels, sizes = _components(mask, 0)
     min_size = max(16, int(MIN_OBJECT_FRACTION * mask.size))
-    if sizes.size == 0 or sizes.max() < min_size:
+    labels, found = candidates(mask, image=None if method == "silhouette" else sub_img,
+                               above=above, min_size=min_size)
+    if not found:
         raise ValueError("image: no object found (nothing larger than "
                          f"{min_size} pixels)")
-    k = int(np.argmax(sizes)) + 1
-    largest = labels == k
-    n_objects = int(np.sum(sizes >= max(min_size, 0.05 * sizes.max())))
-    box = ndimage.find_objects(labels, max_label=k)[k - 1]
-    filled = np.zeros_like(largest)
-    filled[box] = _fill_holes(largest[box])
-    full[rs, cs] = filled
-    return Segmentation(mask=full, n_objects=n_objects, method=method)
+    offset = np.array([cs.start, rs.start], dtype=float)
+    chosen = choose(labels, found, point=None if point is None else point - offset,
+                    object_rank=object_rank)
+    if strong is None:
+        obj = labels == chosen.label
+    else:
+        obj = refine(sub_img, labels, chosen.label, background=background,
+                     above=above)
+        lab, n = ndimage.label(obj)
+        if n > 1:
+            obj = lab == int(np.argmax(np.bincount(lab.ravel())[1:])) + 1
+        if obj.sum() < min_size:
+            obj = labels == chosen.label
+    box = ndimage.find_objects(obj.astype(np.int8))[0]
+    obj_box = prune_strands(obj[box])
+    unfilled = np.zeros(gray.shape, dtype=bool)
+    unfilled[rs, cs][box] = obj_box
+    full = np.zeros(gray.shape, dtype=bool)
+    full[rs, cs][box] = _fill_holes(obj_box)
+    sr, sc = full[rs, cs].shape
+    cut = bool(box[0].start == 0 or box[1].start == 0 or box[0].stop == sr or box[1].stop == sc)
+    return Segmentation(mask=full, n_objects=len(found), method=method, objects=found,
+                        chosen=chosen.rank, unfilled=unfilled, cut_by_frame=cut,
+                        frame=(cs.start, rs.start, cs.stop, rs.stop),
+                        table_residual=None if fit is None else fit.residual)

@@ -20,7 +20,7 @@ from .photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, Segmentation, read_depth,
 from .silhouette import PIXEL_TOLERANCE, outline_from_mask
 
 __all__ = ["ImageContour", "contour_from_image", "contour_from_array", "noise_tolerance",
-           "read_color_image"]
+           "frame_arcs", "read_color_image"]
 
 
 @dataclass(frozen=True)
@@ -34,13 +34,28 @@ class ImageContour:
     outline : ndarray of shape (N, 2)
         The traced sub-pixel outline (marching squares).
     n_objects : int
-        Objects found; the largest was traced.
+        Candidate objects found (``len(objects)``).
     method : str
         Segmentation cue(s) used.
     tolerance : float
         RMS fit tolerance used to choose the harmonics (pixels).
     image_shape : tuple of int
     mask : ndarray of bool
+        The traced object, holes filled.
+    objects : tuple of Candidate
+        Every candidate object, best first (:mod:`fcgrasp.images.objects`).
+    chosen : int
+        The rank of the traced one.
+    unfilled : ndarray of bool or None
+        ``mask`` before its holes were filled (its inner boundaries are the holes').
+    cut_by_frame : bool
+        The object leaves the picture: part of its outline is the image's frame.
+    frame_arcs : tuple of (float, float)
+        The arcs of ``contour`` on the frame, ``(start, end)`` perimeter fractions
+        (``end < start`` wraps through 0); no contact belongs there
+        (:func:`frame_arcs`).
+    table_residual : float or None
+        With depth: the table fit's RMS residual (depth units).
     """
 
     contour: Contour
@@ -50,6 +65,51 @@ class ImageContour:
     tolerance: float
     image_shape: tuple
     mask: np.ndarray
+    objects: tuple = ()
+    chosen: int = 0
+    unfilled: np.ndarray | None = None
+    cut_by_frame: bool = False
+    frame_arcs: tuple = ()
+    table_residual: float | None = None
+
+
+def frame_arcs(contour: Contour, frame, *, tolerance: float = PIXEL_TOLERANCE) -> tuple:
+    """The arcs of a traced contour that lie on the frame of the picture.
+
+    Parameters
+    ----------
+    contour : Contour
+        In pixels (``x`` = column, ``y`` = row).
+    frame : (x0, y0, x1, y1)
+        The searched region, end exclusive; its outline runs half a pixel outside
+        the pixel centres (``x = x0 - 0.5``, ...), where marching squares closes a
+        region that leaves it.
+    tolerance : float
+        The fit's RMS tolerance: a point within ``1 + 3 tolerance`` pixels of the
+        frame's line is on it.
+
+    Returns
+    -------
+    tuple of (float, float)
+        ``(start, end)`` perimeter fractions, ``end < start`` wrapping through 0;
+        empty when the contour stays off the frame.
+    """
+    x0, y0, x1, y1 = frame
+    n = int(max(256, np.ceil(2 * contour.length)))
+    p = contour.sample(n)
+    d = np.min(np.abs(np.column_stack([p[:, 0] - (x0 - 0.5), p[:, 0] - (x1 - 0.5),
+                                       p[:, 1] - (y0 - 0.5), p[:, 1] - (y1 - 0.5)])), axis=1)
+    on = d < 1.0 + 3.0 * tolerance
+    if not on.any() or on.all():
+        return ()
+    # runs of samples on the frame, the first run joined to the last through s = 0
+    k = int(np.argmin(on))  # a sample off the frame: start there
+    rolled = np.roll(on, -k)
+    edges = np.diff(np.concatenate(([0], rolled.view(np.int8), [0])))
+    starts = np.nonzero(edges == 1)[0]
+    ends = np.nonzero(edges == -1)[0]
+    return tuple((float(((a + k) % n) / n), float(((b + k) % n) / n))
+                 for a, b in zip(starts, ends))
 
 
 def noise_tolerance(points: np.ndarray, *, floor: float = PIXEL_TOLERANCE) -> float:
@@ -74,8 +134,9 @@ def noise_tolerance(points: np.ndarray, *, floor: float = PIXEL_TOLERANCE) -> fl
 def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = None,
                        height_threshold: float = HEIGHT_THRESHOLD,
                        colour_threshold: float = COLOUR_THRESHOLD,
-                       nodes: int = DEFAULT_NODES) -> ImageContour:
-    """Segment the largest object of an image array and fit its contour.
+                       nodes: int = DEFAULT_NODES, point=None,
+                       object_rank: int | None = None) -> ImageContour:
+    """Segment the object of an image array and fit its contour.
 
     Parameters
     ----------
@@ -92,6 +153,11 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
         Intervals of the contour's arc-length table
         (:meth:`~fcgrasp.Contour.from_points`); they do not change its
         coefficients.
+    point : (x, y), optional
+        Trace the candidate object under this pixel.
+    object_rank : int, optional
+        Trace the candidate object of this rank (0: the first; see
+        :mod:`fcgrasp.images.objects`).
 
     Returns
     -------
@@ -99,23 +165,29 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
     """
     seg: Segmentation = segment_photo(image, depth=depth, roi=roi,
                                       height_threshold=height_threshold,
-                                      colour_threshold=colour_threshold)
+                                      colour_threshold=colour_threshold, point=point,
+                                      object_rank=object_rank)
     outline = outline_from_mask(seg.mask)
     tol = noise_tolerance(outline.points) if harmonics is None else PIXEL_TOLERANCE
     contour = Contour.from_points(outline.points, harmonics=harmonics, tolerance=tol,
                                   nodes=nodes)
+    arcs = frame_arcs(contour, seg.frame, tolerance=tol) if seg.cut_by_frame else ()
     return ImageContour(contour=contour, outline=outline.points, n_objects=seg.n_objects,
                         method=seg.method, tolerance=tol, image_shape=tuple(seg.mask.shape),
-                        mask=seg.mask)
+                        mask=seg.mask, objects=seg.objects, chosen=seg.chosen,
+                        unfilled=seg.unfilled, cut_by_frame=seg.cut_by_frame,
+                        frame_arcs=arcs, table_residual=seg.table_residual)
 
 
 def contour_from_image(path, *, depth=None, roi=None, harmonics: int | None = None,
                        height_threshold: float = HEIGHT_THRESHOLD,
-                       colour_threshold: float = COLOUR_THRESHOLD) -> ImageContour:
+                       colour_threshold: float = COLOUR_THRESHOLD, point=None,
+                       object_rank: int | None = None) -> ImageContour:
     """:func:`contour_from_array` on an image file; ``depth`` may be a path or an array."""
     img = read_color_image(path)
     if depth is not None and not isinstance(depth, np.ndarray):
         depth = read_depth(depth, img.shape[:2])
     return contour_from_array(img, depth=depth, roi=roi, harmonics=harmonics,
                               height_threshold=height_threshold,
-                              colour_threshold=colour_threshold)
+                              colour_threshold=colour_threshold, point=point,
+                              object_rank=object_rank)
