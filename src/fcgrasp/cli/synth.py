@@ -28,6 +28,7 @@ from .common import (EXIT_GRASP, EXIT_NO_GRASP, MAX_STARTS, PLOT_SUFFIXES, Usage
                      add_law_options, add_segmentation_options, arc, check_outputs,
                      expand_inputs, fractions, gain, integer_in, json_text, jsonl_output,
                      number, positive_int, roi, write_json)
+from .objects import add_object_options, frame_constraints, object_kwargs, objects_report
 
 __all__ = ["COMMANDS", "register", "run_synth", "run_demo", "summary", "constraints_from_args",
            "depth_for", "check_synthesis_options", "LONG_INPUT"]
@@ -69,6 +70,7 @@ def register(p, name: str) -> None:
     img.add_argument("--scale", type=number, metavar="MM_PER_PX",
                      help="also report lengths in millimetres")
     add_segmentation_options(img)
+    add_object_options(img)
     add_constraint_options(p)
     add_law_options(p)
     p.add_argument("--jsonl", metavar="PATH",
@@ -132,7 +134,8 @@ def image_report(traced, grasp, scale=None) -> dict:
     rows, cols = traced.image_shape
     out = {"image": {"width": int(cols), "height": int(rows), "n_objects": int(traced.n_objects),
                      "segmentation": traced.method,
-                     "fit_rms_px": float(grasp.contour.fit_residual or 0.0)}}
+                     "fit_rms_px": float(grasp.contour.fit_residual or 0.0),
+                     **objects_report(traced)}}
     if scale is not None:
         out["scale_mm_per_px"] = float(scale)
         out["opening_mm"] = grasp.opening * scale
@@ -262,7 +265,7 @@ def _load(path, args, depth):
 
     return load_input(path, harmonics=args.harmonics, depth=depth, roi=args.roi,
                       height_threshold=args.height_threshold,
-                      colour_threshold=args.colour_threshold)
+                      colour_threshold=args.colour_threshold, **object_kwargs(args))
 
 
 class _Runner:
@@ -283,7 +286,7 @@ class _Runner:
         contour, traced = _load(path, a, depth)
         grasp = synthesize(contour, mu=a.mu, start=a.start, starts=a.starts, law=a.law,
                            target_quality=a.target_quality, max_iter=a.max_iter,
-                           constraints=self.constraints)
+                           constraints=self.constraints + frame_constraints(traced))
         return grasp, traced, time.perf_counter() - t0
 
     def __call__(self, path, depth=None):

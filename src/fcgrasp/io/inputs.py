@@ -105,7 +105,8 @@ def load_contour(path, *, harmonics: int | None = None) -> Contour:
 
 
 def load_input(path, *, harmonics: int | None = None, depth=None, roi=None,
-               height_threshold: float | None = None, colour_threshold: float | None = None):
+               height_threshold: float | None = None, colour_threshold: float | None = None,
+               **choice):
     """A contour from a contour file or an image, with the image's tracing if any.
 
     Parameters
@@ -118,6 +119,9 @@ def load_input(path, *, harmonics: int | None = None, depth=None, roi=None,
         Region of interest in pixels (images only).
     height_threshold, colour_threshold : float, optional
         Segmentation thresholds (images only; default: the pipeline's).
+    **choice
+        ``point`` or ``object_rank``: which candidate object of an image
+        (:func:`fcgrasp.images.pipeline.contour_from_array`).
 
     Returns
     -------
@@ -137,10 +141,12 @@ def load_input(path, *, harmonics: int | None = None, depth=None, roi=None,
         thresholds = {k: v for k, v in (("height_threshold", height_threshold),
                                         ("colour_threshold", colour_threshold)) if v is not None}
         traced = contour_from_image(path, depth=depth, roi=roi, harmonics=harmonics,
-                                    **thresholds)
+                                    **thresholds, **choice)
         return traced.contour, traced
     if depth is not None or roi is not None:
         raise ValueError("depth: --depth and --roi apply to image inputs only")
+    for name in choice:
+        raise ValueError(f"{name}: applies to image inputs only, not to {path!r}")
     for name, value in (("height_threshold", height_threshold),
                         ("colour_threshold", colour_threshold)):
         if value is not None:
