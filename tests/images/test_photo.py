@@ -253,7 +253,7 @@ MPEG7 = SHARED_DATA / "mpeg7"
 
 @pytest.mark.skipif(not CORNELL.is_dir(), reason=f"Cornell photos not found at {CORNELL}")
 @pytest.mark.xfail(strict=True, reason="issue 13 work in progress (branch i-seg): the candidate "
-                   "ranking and watershed refinement score 66% on cornell/ against 80% before; "
+                   "ranking and watershed refinement score 60% on cornell/ against 80% before; "
                    "not to be merged until this passes again")
 def test_cornell_photos_regression():
     from fcgrasp.evaluation import evaluate_cornell
