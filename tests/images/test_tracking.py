@@ -135,3 +135,20 @@ def test_a_photo_like_video_is_tracked_through_the_photo_segmentation():
         normals = (-grad / np.linalg.norm(grad, axis=1)[:, None]) @ rot.T
         assert np.linalg.norm(local - on, axis=1).max() < 1.5, r.index  # pixels
         assert exact_theta(on @ rot.T + centre, normals).max() <= ALPHA, r.index
+
+
+def test_a_gripper_chooses_the_first_grasp_and_bounds_the_opening_through_the_frames():
+    from fcgrasp.gripper import Gripper
+
+    g = Gripper.parallel_jaw(max_opening=80.0, jaw=10.0, clearance=3.0)
+    results = list(track_frames(_frames(6), mu=MU, gripper=g))
+    assert all(r.ok and r.track.force_closure for r in results)
+    first = results[0].track
+    # across the ellipse's minor axis (2 b = 50 at frame 0; its major axis is 80 wide)
+    assert np.linalg.norm(first.points[1] - first.points[0]) == pytest.approx(50.0, abs=1.5)
+    for r in results:
+        assert np.linalg.norm(r.track.points[1] - r.track.points[0]) <= g.contact_opening
+    with pytest.raises(ValueError, match="gripper"):
+        next(track_frames(_frames(2), mu=MU, gripper="cornell"))
+    with pytest.raises(ValueError, match="start: the gripper chooses"):
+        next(track_frames(_frames(2), mu=MU, gripper=g, start=(0.1, 0.6)))

@@ -34,6 +34,7 @@ LONG_INPUT = 30
 def register(p, _name: str = "track") -> None:
     from ..closure.laws import LAWS
     from ..synthesis.synthesize import DEFAULT_STARTS, DEFAULT_TARGET_QUALITY
+    from .gripper import add_gripper_options
     from .synth import add_constraint_options
 
     p.description = ("Track a two-finger force-closure grasp through a video file, a folder of "
@@ -73,6 +74,7 @@ def register(p, _name: str = "track") -> None:
                    help="progress line on standard error (auto: on a terminal, for inputs "
                    f"of {LONG_INPUT} frames or more)")
     add_constraint_options(p)
+    add_gripper_options(p)
     p.set_defaults(handler=run, command_parser=p)
 
 
@@ -174,12 +176,17 @@ def run(args) -> int:
                          f"{' or '.join(OUTPUT_VIDEO_SUFFIXES)}, got {args.video!r}")
     if args.fps is not None and args.fps <= 0:
         raise UsageError(f"--fps: expected a positive number, got {args.fps:g}")
-    constraints = constraints_from_args(args)
+    from .gripper import gripper_from_args
+
+    gripper = gripper_from_args(args)
+    constraints = constraints_from_args(args, gripper=gripper)
     args.max_iter = args.start = None  # what track does not take (for the shared checks)
     check_synthesis_options(args, constraints)
     options = {"iterations_per_frame": args.iterations_per_frame, "law": args.law,
                "target_quality": args.target_quality, "starts": args.starts,
                "recover": not args.no_recover, "constraints": constraints}
+    if gripper is not None:
+        options.update(gripper=gripper, rank="lift" if args.rank == "auto" else args.rank)
     if args.plot:
         options["history"] = None
     from ..io.frames import open_frames

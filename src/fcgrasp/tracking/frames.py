@@ -23,8 +23,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..checks import integer
+from ..checks import instance, integer
 from ..closure.contacts import Contacts
+from ..closure.problem import DEFAULT_TARGET_QUALITY
 from ..images.pipeline import contour_from_array
 from .tracker import Tracker, check_tracker_options
 
@@ -117,7 +118,8 @@ class _Done:
 
 
 def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int = FRAME_NODES,
-                 workers: int | None = None, **options):
+                 workers: int | None = None, gripper=None, rank: str = "lift",
+                 **options):
     """Track a grasp through a stream of images.
 
     Parameters
@@ -140,6 +142,13 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         current one. Default :data:`DEFAULT_WORKERS` (at most the number of
         CPUs); 1 runs everything in the calling thread. The results do not
         depend on it.
+    gripper : Gripper, optional
+        The hand the grasp must fit: the first frame's grasp is the one it can
+        execute (:func:`~fcgrasp.synthesis.choice.grasp_for_gripper`, as ``fcgrasp
+        synth`` chooses it on an image), and its widest contact opening is a
+        hard ``max_opening`` constraint through the frames.
+    rank : {"lift", "quality"}
+        With a gripper: how the first grasp is chosen.
     **options
         Keywords of :class:`~fcgrasp.tracking.Tracker`.
 
@@ -155,6 +164,16 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         For invalid options (before any frame is read) and for the errors of
         the frame source.
     """
+    if gripper is not None:
+        from ..closure.constraints import MaxOpening
+        from ..gripper import Gripper
+
+        instance(gripper, "gripper", Gripper)
+        if options.get("start") is not None:
+            raise ValueError("start: the gripper chooses the first grasp; give one or the other")
+        if gripper.contact_opening is not None:
+            options["constraints"] = list(options.get("constraints") or []) + [
+                MaxOpening(gripper.contact_opening)]
     check_tracker_options(mu=mu, **options)
     workers = (min(DEFAULT_WORKERS, os.cpu_count() or 1) if workers is None
                else integer(workers, "workers", low=1))
@@ -168,7 +187,16 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         if error is not None:
             return FrameResult(index, None, error, image_s, read_s, image)
         if tracker is None:
-            tracker = Tracker(contour, mu=mu, **{"history": 1, **options})
+            first = dict(options)
+            if gripper is not None:
+                from ..synthesis.choice import grasp_for_gripper
+
+                hard = [c for c in first.get("constraints") or [] if c.name != "max_opening"]
+                first["start"] = grasp_for_gripper(
+                    contour, mu=mu, gripper=gripper, rank=rank, law=first.get("law"),
+                    target_quality=first.get("target_quality", DEFAULT_TARGET_QUALITY),
+                    constraints=hard)
+            tracker = Tracker(contour, mu=mu, **{"history": 1, **first})
             frame = tracker.frame
         else:
             frame = tracker.update(contour)
