@@ -1,12 +1,17 @@
-"""How much the Cornell score depends on the settings: the evaluation re-run with each one moved.
+"""The Cornell scores on both shared sets, beside the baseline, with each setting moved.
 
-Run:  python3 benchmarks/bench_cornell.py [CORNELL_DIR]
+Run:  python3 benchmarks/bench_cornell.py [DATA_DIR] [--quick]
 
-CORNELL_DIR defaults to ../shared/data/cornell beside the repository (not shipped
-with fcgrasp). Each row is ``fcgrasp eval cornell DIR`` with one setting changed
-from the defaults (d_max = 100 px, centre 0.5 R, depth on, height threshold 8,
-colour threshold 6 noise levels). The issue's target is >= 85% with a sensible
-d_max; the spread of the rows says how much of a single number is luck.
+DATA_DIR defaults to ../shared/data beside the repository (not shipped with
+fcgrasp). Each row runs ``fcgrasp eval cornell`` on ``cornell/`` (with depth,
+gripper ``cornell``: 100 px opening, 20 px jaws, 8 px clearance) and on
+``cornell-crops/`` (RGB only, gripper ``cornell-crops``: 70/14/6 px), with one
+setting changed from the defaults, and prints fcgrasp's rate and the
+principal-axis baseline's on the same masks in the same run, with the 95%
+bootstrap interval of their difference. The policy's order of terms was chosen
+on the crops (README); the photos are the held-out set. The spread of the rows
+says how much of a single number is the setting. ``--quick``: the defaults and
+the ``quality`` rank only.
 """
 
 from __future__ import annotations
@@ -17,39 +22,57 @@ import sys
 import numpy as np
 
 from fcgrasp.evaluation import evaluate_cornell
+from fcgrasp.gripper import Gripper
 
-ROWS = (
-    ("defaults", {}),
-    ("height threshold 7", {"height_threshold": 7.0}),
-    ("height threshold 10", {"height_threshold": 10.0}),
-    ("colour threshold 5", {"colour_threshold": 5.0}),
-    ("colour threshold 7", {"colour_threshold": 7.0}),
-    ("d_max 80 px", {"max_opening": 80.0}),
-    ("d_max 120 px", {"max_opening": 120.0}),
-    ("centre 0.4 R", {"center": 0.4}),
-    ("centre 0.6 R", {"center": 0.6}),
-    ("no depth", {"use_depth": False}),
-)
+SETS = (("cornell", "cornell", True), ("cornell-crops", "cornell-crops", False))
+
+
+def _rows(name):
+    g = Gripper.named(name)
+    wide = Gripper.parallel_jaw(max_opening=g.max_opening, jaw=1.25 * g.jaw,
+                                clearance=g.clearance)
+    narrow = Gripper.parallel_jaw(max_opening=g.max_opening, jaw=0.75 * g.jaw,
+                                  clearance=g.clearance)
+    return (("defaults (rank lift)", {}),
+            ("rank quality", {"rank": "quality"}),
+            ("jaw +25%", {"gripper": wide}),
+            ("jaw -25%", {"gripper": narrow}),
+            ("opening -20%", {"gripper": Gripper.parallel_jaw(
+                max_opening=0.8 * g.max_opening, jaw=g.jaw, clearance=g.clearance)}),
+            ("height threshold 7", {"height_threshold": 7.0}),
+            ("height threshold 10", {"height_threshold": 10.0}),
+            ("colour threshold 5", {"colour_threshold": 5.0}),
+            ("colour threshold 7", {"colour_threshold": 7.0}),
+            ("mu 0.3", {"mu": 0.3}),
+            ("mu 0.5", {"mu": 0.5}))
 
 
 def main():
-    folder = sys.argv[1] if len(sys.argv) > 1 else os.path.join(
-        os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data", "cornell")
-    if not os.path.isdir(folder):
-        print(f"no Cornell photos at {folder}: pass the folder")
-        return
-    print(f"{'setting':22s} {'success':>8s} {'force closure':>14s} {'ms/image':>9s}"
-          "   (target: success >= 85%, < 100 ms)")
-    rates = []
-    for name, options in ROWS:
-        kw = {"max_opening": 100.0, **options}
-        rep = evaluate_cornell(folder, progress=False, **kw)
-        rates.append(rep.success_rate)
-        print(f"{name:22s} {rep.success_rate:8.0%} {rep.force_closure_rate:14.0%} "
-              f"{rep.median_ms:9.1f}", flush=True)
-    moved = np.array(rates[1:-1])  # the one-setting moves, depth kept
-    print(f"one setting moved (depth on): {moved.min():.0%} to {moved.max():.0%}, "
-          f"mean {moved.mean():.1%}")
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    quick = "--quick" in sys.argv
+    data = args[0] if args else os.path.join(os.path.dirname(os.path.abspath(__file__)), "..",
+                                             "..", "shared", "data")
+    print(f"{'set':14s} {'setting':22s} {'fcgrasp':>8s} {'baseline':>9s} {'difference 95%':>17s} "
+          f"{'FC':>5s} {'ms':>6s}   (target: >= 85% and >= baseline + 15 points)")
+    for folder, gname, depth in SETS:
+        path = os.path.join(data, folder)
+        if not os.path.isdir(path):
+            print(f"{folder}: not found at {path}")
+            continue
+        ours = []
+        rows = _rows(gname)
+        for label, options in (rows[:2] if quick else rows):
+            kw = {"gripper": Gripper.named(gname), "use_depth": depth, **options}
+            rep = evaluate_cornell(path, progress=False, **kw)
+            lo, hi = rep.difference_interval
+            ours.append(rep.success_rate)
+            print(f"{folder:14s} {label:22s} {rep.success_rate:8.1%} {rep.baseline_rate:9.1%} "
+                  f"[{lo:+6.1%}, {hi:+6.1%}] {rep.force_closure_rate:5.0%} "
+                  f"{rep.median_ms:6.1f}", flush=True)
+        moved = np.array(ours[2:])
+        if moved.size:
+            print(f"{folder:14s} {'settings moved':22s} {moved.min():.1%} to {moved.max():.1%}, "
+                  f"mean {moved.mean():.1%}")
 
 
 if __name__ == "__main__":
