@@ -1,6 +1,7 @@
 """Photos: segmentation on a shaded, noisy paper background, depth, ROI, the pipeline."""
 
 import json
+import math
 from types import SimpleNamespace
 
 import numpy as np
@@ -318,3 +319,46 @@ def test_table_height_of_a_noiseless_flat_table_far_from_zero():
     depth = 1e4 + 0.5 * xx + 0.2 * yy + 1e-4 * xx * yy
     height, inliers = table_height(depth)
     assert inliers > 0.99 and np.abs(height).max() < 8
+
+
+def _ring_photo(rows=160, cols=200, r_out=40.0, r_in=22.0, seed=0):
+    """A dark ring (a tape roll seen from above) on white paper."""
+    rng = np.random.default_rng(seed)
+    yy, xx = np.mgrid[:rows, :cols]
+    r = np.hypot(xx - 100.0, yy - 80.0)
+    img = np.full((rows, cols, 3), 230.0) + rng.normal(0, 2, (rows, cols, 3))
+    ring = (r <= r_out) & (r >= r_in)
+    img[ring] = (60, 50, 45) + rng.normal(0, 3, (ring.sum(), 3))
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
+def test_a_ring_keeps_its_hole_and_is_grasped_across_its_rim(tmp_path):
+    from fcgrasp.images.pipeline import contour_from_array, hole_contours
+    from fcgrasp.cli.main import main
+
+    traced = contour_from_array(_ring_photo())
+    holes = hole_contours(traced)
+    assert len(holes) == 1
+    # the hole's fit is the inner circle: radius 22 about (100, 80), to a pixel
+    r = np.hypot(*(holes[0].sample(256) - [100.0, 80.0]).T)
+    assert np.abs(r - 22.0).max() < 1.0
+    assert hole_contours(traced, min_width=50.0) == ()    # wider than the hole: no entry
+    path = tmp_path / "ring.png"
+    Image.fromarray(_ring_photo()).save(path)
+    out = tmp_path / "g.json"
+    assert main(["synth", str(path), "--holes", "--jaw", "10", "--max-opening", "60",
+                 "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["kind"] == "rim" and [c["curve"] for c in doc["contacts"]] == [0, 1]
+    # across the rim: 18 px, radial, both contacts within a pixel of the exact circles
+    assert doc["opening"] == pytest.approx(18.0, abs=1.0)
+    p_out, p_in = (np.array(c["point"]) for c in doc["contacts"])
+    assert np.hypot(*(p_out - [100, 80])) == pytest.approx(40.0, abs=1.0)
+    assert np.hypot(*(p_in - [100, 80])) == pytest.approx(22.0, abs=1.0)
+    radial = (p_out - [100, 80]) / np.linalg.norm(p_out - [100, 80])
+    chord = (p_in - p_out) / np.linalg.norm(p_in - p_out)
+    assert math.degrees(math.acos(np.clip(-radial @ chord, -1, 1))) < 20.0
+    assert len(doc["gripper"]["rectangle"]) == 4
+    # without --holes: the ring is grasped from outside, across its whole width
+    assert main(["synth", str(path), "--json", str(out)]) == 0
+    assert "kind" not in json.loads(out.read_text())

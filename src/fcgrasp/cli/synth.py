@@ -70,6 +70,9 @@ def register(p, name: str) -> None:
                      "with END replaced by NEW; Cornell: r.png:d.tiff)")
     img.add_argument("--scale", type=number, metavar="MM_PER_PX",
                      help="also report lengths in millimetres")
+    img.add_argument("--holes", action="store_true",
+                     help="also grasp across the rims of the object's holes and inside them "
+                     "(holes the gripper's fingers can enter); JSON contacts gain curve, kind")
     add_segmentation_options(img)
     add_object_options(img)
     add_constraint_options(p)
@@ -148,18 +151,22 @@ def image_report(traced, grasp, scale=None) -> dict:
     rows, cols = traced.image_shape
     out = {"image": {"width": int(cols), "height": int(rows), "n_objects": int(traced.n_objects),
                      "segmentation": traced.method,
-                     "fit_rms_px": float(grasp.contour.fit_residual or 0.0),
+                     "fit_rms_px": float(traced.contour.fit_residual or 0.0),
                      **objects_report(traced)}}
     if scale is not None:
         out["scale_mm_per_px"] = float(scale)
         out["opening_mm"] = grasp.opening * scale
-        out["contour_length_mm"] = grasp.contour.length * scale
+        out["contour_length_mm"] = traced.contour.length * scale
     return out
 
 
-def _payload(grasp, traced, scale, compile_ms) -> dict:
+def _payload(grasp, traced, scale, compile_ms, gripper=None) -> dict:
     payload = grasp.to_dict()
     payload["compile_ms"] = float(compile_ms)
+    if gripper is not None and "gripper" not in payload:  # a grasp across a rim or in a hole
+        payload["gripper"] = {**gripper.to_dict(),
+                              "opening": float(gripper.pregrasp_opening(grasp.opening)),
+                              "rectangle": gripper.rectangle(*grasp.points).tolist()}
     if traced is not None:
         payload.update(image_report(traced, grasp, scale))
     elif scale is not None:
@@ -206,16 +213,31 @@ def _figure(grasp, traced, source):
     return fig
 
 
+def _shape_summary(g, title: str) -> str:
+    """The text report of a grasp across a rim or inside a hole."""
+    lines = [f"{title}: {'force closure' if g.force_closure else 'NO force closure'} "
+             f"({g.kind} grasp, {g.status}: {g.reason})",
+             f"  quality m = {g.quality:.4f}   mu = {g.mu:g}   opening = {g.opening:.6g}"]
+    for i in range(2):
+        p = g.points[i]
+        where = "outer" if g.curves[i] == 0 else "hole"
+        lines.append(f"  contact {i + 1}: curve {g.curves[i]} ({where})"
+                     f"  point = ({p[0]:.6g}, {p[1]:.6g})  theta = "
+                     f"{math.degrees(g.theta[i]):.3f} deg")
+    return "\n".join(lines)
+
+
 def _report(grasp, args, title: str, traced=None, compile_ms: float = 0.0,
-            source: str | None = None) -> int:
+            source: str | None = None, gripper=None) -> int:
     scale = getattr(args, "scale", None)
-    _write_outputs(args, _payload(grasp, traced, scale, compile_ms),
+    _write_outputs(args, _payload(grasp, traced, scale, compile_ms, gripper),
                    lambda: _figure(grasp, traced, source))
     if args.json != "-":
-        print(summary(grasp, title, compile_ms))
+        print(summary(grasp, title, compile_ms) if not hasattr(grasp, "curves")
+              else _shape_summary(grasp, title))
         if traced is not None:
             print(f"  image: {traced.n_objects} object(s) found, segmentation {traced.method}, "
-                  f"fit RMS {grasp.contour.fit_residual:.2f} px")
+                  f"fit RMS {traced.contour.fit_residual:.2f} px")
         if scale is not None:
             print(f"  opening = {grasp.opening * scale:.4g} mm at {scale:g} mm/px")
         if args.plot:
@@ -312,6 +334,13 @@ class _Runner:
             grasp = grasp_for_gripper(contour, mu=a.mu, gripper=self.gripper, rank=rank,
                                       starts=starts, law=a.law, target_quality=a.target_quality,
                                       max_iter=a.max_iter, constraints=constraints)
+        if a.holes and traced is not None:
+            from ..images.pipeline import hole_contours
+            from ..synthesis.holes import with_holes
+
+            g = self.gripper
+            width = 0.0 if g is None else g.width   # a pad or fingertip fits in it
+            grasp = with_holes(grasp, hole_contours(traced, min_width=width), gripper=g)
         return grasp, traced, time.perf_counter() - t0
 
     def __call__(self, path, depth=None):
@@ -366,7 +395,8 @@ def run_synth(args) -> int:
     if args.depth_pattern is not None:
         depth = _pattern_depth(path, args.depth_pattern)
     grasp, traced, compile_ms = runner(path, depth)
-    return _report(grasp, args, os.path.basename(path), traced, compile_ms, source=path)
+    return _report(grasp, args, os.path.basename(path), traced, compile_ms, source=path,
+                   gripper=gripper)
 
 
 def _pattern_depth(path, pattern):
@@ -413,7 +443,8 @@ def _run_batch(args, inputs, runner) -> int:
                     text = f"{os.path.basename(path)}: error: {msg}"
                 else:
                     grasps += bool(grasp.force_closure)
-                    line = {"input": path, **_payload(grasp, traced, args.scale, compile_ms)}
+                    line = {"input": path, **_payload(grasp, traced, args.scale, compile_ms,
+                                                      runner.gripper)}
                     text = (f"{os.path.basename(path)}: "
                             f"{'force closure' if grasp.force_closure else 'NO force closure'}"
                             f" m = {grasp.quality:.4f}, opening {grasp.opening:.6g} "

@@ -18,12 +18,13 @@ import numpy as np
 from .. import checks
 from ..io.images import read_color_image
 from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, check_thresholds
-from ..images.pipeline import contour_from_image
+from ..images.pipeline import contour_from_image, hole_contours
 from ..io.jsonsafe import finite_json
 from ..io.progress import Progress
 from ..gripper import Gripper
 from ..synthesis import synthesize
 from ..synthesis.choice import grasp_for_gripper
+from ..synthesis.holes import with_holes
 from .baseline import principal_axis_rectangle
 from .rectangles import read_rectangles, rectangle_match
 
@@ -60,6 +61,8 @@ class ImageResult:
         (:mod:`fcgrasp.evaluation.baseline`) by the same metric.
     executable : bool or None
         The gripper can execute the grasp.
+    kind : str or None
+        ``"external"``, ``"rim"`` or ``"internal"`` (Cornell, with holes).
     lift_force : float or None
         Grip force per unit weight that lifts the object with it.
     """
@@ -80,6 +83,7 @@ class ImageResult:
     baseline_correct: bool | None = None
     executable: bool | None = None
     lift_force: float | None = None
+    kind: str | None = None
 
 
 @dataclass(frozen=True)
@@ -179,7 +183,8 @@ def _check_folder(folder, pattern, what):
 
 
 def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = None,
-                     rank: str = "lift", use_depth: bool = True, figures=None,
+                     rank: str = "lift", holes: bool = True, use_depth: bool = True,
+                     figures=None,
                      progress: bool | None = None, height_threshold: float = HEIGHT_THRESHOLD,
                      colour_threshold: float = COLOUR_THRESHOLD) -> CornellReport:
     """Run the pipeline on every ``pcdNNNNr.png`` of a Cornell folder and score it.
@@ -200,6 +205,9 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
         clearance; ``"cornell-crops"`` for the crops).
     rank : {"lift", "quality"}
         The grasp choice (:mod:`fcgrasp.synthesis.choice`).
+    holes : bool
+        Also grasp across the rims of holes the gripper's pads can enter, and
+        inside them, as ``fcgrasp synth --holes`` (:func:`~fcgrasp.synthesis.holes.with_holes`).
     use_depth : bool
         Add the depth cue (``pcdNNNNd.tiff``, where present) to the segmentation.
     figures : str or path-like, optional
@@ -242,22 +250,28 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
             traced = contour_from_image(path, depth=depth, height_threshold=height_threshold,
                                         colour_threshold=colour_threshold)
             g = grasp_for_gripper(traced.contour, mu=mu, gripper=gripper, rank=rank)
+            if holes:
+                g = with_holes(g, hole_contours(traced, min_width=gripper.width),
+                               gripper=gripper)
             elapsed = (time.perf_counter() - t0) * 1e3
         except (ValueError, OSError) as exc:
             results.append(ImageResult(name=name, force_closure=False, status="error",
                                        correct=False, baseline_correct=False, error=str(exc),
                                        elapsed_ms=(time.perf_counter() - t0) * 1e3))
             continue
-        rect = g.execution.rectangle
+        inner = hasattr(g, "curves")   # a grasp across a rim or in a hole
+        rect = gripper.rectangle(*g.points) if inner else g.execution.rectangle
         ok, iou, ang = rectangle_match(rect, labels)
         ok = bool(ok and g.force_closure)
         base = bool(rectangle_match(principal_axis_rectangle(traced.mask, gripper), labels)[0])
         results.append(ImageResult(
             name=name, force_closure=g.force_closure, status=g.status, quality=g.quality,
-            opening=g.opening, harmonics=g.contour.harmonics, n_objects=traced.n_objects,
-            segmentation=traced.method, elapsed_ms=elapsed, correct=ok, iou=float(iou),
-            angle_deg=float(ang), baseline_correct=base, executable=g.execution.executable,
-            lift_force=float(g.execution.lift_force)))
+            opening=g.opening, harmonics=traced.contour.harmonics,
+            n_objects=traced.n_objects, segmentation=traced.method, elapsed_ms=elapsed,
+            correct=ok, iou=float(iou), angle_deg=float(ang), baseline_correct=base,
+            executable=bool(g.force_closure) if inner else g.execution.executable,
+            lift_force=None if inner else float(g.execution.lift_force),
+            kind=g.kind if inner else "external"))
         _write_figure(figures, name, path, g, traced,
                       f"{name}: {'correct' if ok else 'wrong'}, IoU {iou:.2f}, "
                       f"angle {ang:.0f} deg, m = {g.quality:.2f}", labels=labels, rectangle=rect)
@@ -269,7 +283,7 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
         images=tuple(results), success_rate=float(ours.mean()),
         force_closure_rate=float(np.mean([r.force_closure for r in results])),
         median_ms=float(np.median(times)), max_ms=float(np.max(times)),
-        settings={"mu": mu, "gripper": gripper.to_dict(), "rank": rank,
+        settings={"mu": mu, "gripper": gripper.to_dict(), "rank": rank, "holes": holes,
                   "use_depth": use_depth, "height_threshold": height_threshold,
                   "colour_threshold": colour_threshold},
         baseline_rate=float(base.mean()), success_interval=bootstrap_interval(ours),

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyefd
 
+from ..checks import non_negative
 from ..geometry.contour import Contour
 from ..geometry.fourier import DEFAULT_NODES, evaluate_u
 from ..geometry.polygon import clean_polygon
@@ -19,7 +20,8 @@ from ..io.images import read_color_image
 from .photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, Segmentation, read_depth, segment_photo
 from .silhouette import PIXEL_TOLERANCE, outline_from_mask
 
-__all__ = ["ImageContour", "contour_from_image", "contour_from_array", "noise_tolerance",
+__all__ = ["ImageContour", "contour_from_image", "contour_from_array", "hole_contours",
+           "noise_tolerance",
            "frame_arcs", "read_color_image"]
 
 
@@ -177,6 +179,47 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
                         mask=seg.mask, objects=seg.objects, chosen=seg.chosen,
                         unfilled=seg.unfilled, cut_by_frame=seg.cut_by_frame,
                         frame_arcs=arcs, table_residual=seg.table_residual)
+
+
+def hole_contours(traced: ImageContour, *, min_width: float = 0.0) -> tuple:
+    """The holes of a traced object as contours, those at least ``min_width`` wide.
+
+    A hole is a connected region inside the object's outline that is not object
+    (``traced.mask & ~traced.unfilled``); its width is the diameter of the
+    largest disk inside it, so a finger or jaw of that width can enter it.
+    Each is fitted as :func:`contour_from_array` fits the outline (harmonics
+    against its own noise), in pixels ``(x, y)``.
+
+    Parameters
+    ----------
+    traced : ImageContour
+    min_width : float
+        Pixels.
+
+    Returns
+    -------
+    tuple of Contour
+        Largest first.
+    """
+    from scipy import ndimage
+
+    non_negative(min_width, "min_width")
+    if traced.unfilled is None:
+        return ()
+    holes = traced.mask & ~traced.unfilled
+    labels, n = ndimage.label(holes)
+    out = []
+    for k in range(1, n + 1):
+        region = labels == k
+        box = ndimage.find_objects(region.astype(np.int8))[0]
+        padded = np.pad(region[box], 1)
+        width = 2.0 * float(ndimage.distance_transform_edt(padded).max())
+        if region.sum() < 16 or width < max(min_width, 2.0):
+            continue
+        outline = outline_from_mask(region)
+        tol = noise_tolerance(outline.points)
+        out.append((region.sum(), Contour.from_points(outline.points, tolerance=tol)))
+    return tuple(c for _, c in sorted(out, key=lambda t: -t[0]))
 
 
 def contour_from_image(path, *, depth=None, roi=None, harmonics: int | None = None,

@@ -36,7 +36,7 @@ from ..geometry.shape import Shape
 from .synthesize import REFINE_THETA, synthesize
 from .verify import CONTACT_DISTANCE
 
-__all__ = ["ShapeGrasp", "synthesize_shape", "rim_candidates", "KINDS"]
+__all__ = ["ShapeGrasp", "synthesize_shape", "rim_candidates", "with_holes", "KINDS"]
 
 KINDS = ("external", "rim", "internal")
 #: Samples per curve of the coarse pass whose best pairs seed the rim runs ...
@@ -73,6 +73,8 @@ class ShapeGrasp:
         The same angles by the input outlines' own normals.
     lengths : tuple of float
         Perimeters of the two contacts' curves.
+    contour : Contour
+        The outer contour (what a figure draws).
     """
 
     kind: str
@@ -88,6 +90,12 @@ class ShapeGrasp:
     mu: float
     input_theta: np.ndarray = field(repr=False)
     lengths: tuple = field(repr=False)
+    contour: object = field(default=None, repr=False)
+
+    @property
+    def alpha(self) -> float:
+        """float: half-angle of the friction cone, radians."""
+        return math.atan(self.mu)
 
     @property
     def opening(self) -> float:
@@ -174,7 +182,7 @@ def _from_grasp(g, kind, curve, shape, flip):
                       normals=sign * g.normals, theta=g.theta, quality=g.quality,
                       force_closure=g.force_closure, status=g.status, reason=g.reason,
                       mu=g.mu, input_theta=g.input_theta if g.input_theta is not None
-                      else g.theta, lengths=(c.length, c.length))
+                      else g.theta, lengths=(c.length, c.length), contour=shape.outer)
 
 
 def _rim(shape, k, mu, target_quality, max_opening):
@@ -200,7 +208,7 @@ def _rim(shape, k, mu, target_quality, max_opening):
             if held else "fails_on_input",
             reason=(f"rim of hole {k + 1}: quality {q:.3f}" if held else
                     "the rim grasp of the fit does not hold on the input outlines"),
-            mu=float(mu), input_theta=th_in, lengths=(a.length, b.length)))
+            mu=float(mu), input_theta=th_in, lengths=(a.length, b.length), contour=a))
     return out
 
 
@@ -255,3 +263,36 @@ def synthesize_shape(shape, *, mu: float, kinds=KINDS, max_opening: float | None
     if not found:
         raise ValueError("kinds: no grasp of these kinds exists on this shape (no holes)")
     return max(found, key=lambda g: g.quality)
+
+
+def with_holes(grasp, holes, *, gripper=None):
+    """The better of an outside grasp and the grasps across rims and inside holes.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        The grasp chosen on the outer contour (:func:`~fcgrasp.synthesis.synthesize`
+        or, with a gripper, :func:`~fcgrasp.synthesis.choice.grasp_for_gripper`).
+    holes : sequence of Contour
+        The object's holes (for a gripper: those its fingers can enter).
+    gripper : Gripper, optional
+        Its widest contact opening bounds the rim and internal grasps.
+
+    Returns
+    -------
+    Grasp or ShapeGrasp
+        A rim or internal grasp when it is force closure and needs a smaller
+        (pre-grasp) opening than the outside one -- the gripper's own order
+        (:mod:`fcgrasp.synthesis.choice`): across the rim of a ring, not across
+        the ring -- else ``grasp``.
+    """
+    holes = tuple(holes)
+    if not holes:
+        return grasp
+    shape = Shape(grasp.contour, holes)
+    limit = None if gripper is None else gripper.contact_opening
+    inner = synthesize_shape(shape, mu=grasp.mu, kinds=("rim", "internal"), max_opening=limit,
+                             target_quality=grasp.target_quality)
+    if inner.force_closure and (not grasp.force_closure or inner.opening < grasp.opening):
+        return inner
+    return grasp
