@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import checks
 from .._kernels.law import Problem as KernelProblem
-from .constraints import build_constraints, kernel_arrays
+from .constraints import LowCurvature, MaxOpening, MinOpening, build_constraints, kernel_arrays
 from .errors import friction_half_angle, quality_of
 from .laws import get_law
 
@@ -47,6 +47,12 @@ def _law_terms(law) -> tuple:
 
 #: The kernel arrays of no hard constraint (never written).
 _NO_CONSTRAINTS = (np.zeros(0, dtype=np.int64), np.zeros((0, 4)), np.zeros(0))
+#: Hard constraints whose kernel arrays do not depend on the contour (frozen built-ins).
+_CONTOUR_FREE_TYPES = (MaxOpening, MinOpening, LowCurvature)
+#: Problems built from plain option values (no constraints), by those values: a call
+#: with the same options reuses the problem and its cached kernel tuples.
+_BUILT: dict = {}
+_BUILT_MAX = 256
 
 
 @dataclass(frozen=True)
@@ -84,6 +90,17 @@ class Problem:
     target: float
     good: float
 
+    def __post_init__(self):
+        # derived once (the problem is frozen); kept out of the fields
+        hard = tuple(c for c in self.constraints if c.hard)
+        object.__setattr__(self, "_hard", hard)
+        object.__setattr__(self, "_soft", tuple(c for c in self.constraints if not c.hard))
+        object.__setattr__(self, "_hard_names", tuple(c.name for c in hard))
+        object.__setattr__(self, "_contour_free",
+                           all(type(c) in _CONTOUR_FREE_TYPES for c in hard))
+        object.__setattr__(self, "_kernels", {})
+        object.__setattr__(self, "_refined", {})
+
     @classmethod
     def build(cls, *, mu, law=None, target_quality=DEFAULT_TARGET_QUALITY, max_iter=None,
               constraints=()) -> "Problem":
@@ -100,6 +117,13 @@ class Problem:
         constraints : sequence of Constraint
             Already validated (:func:`fcgrasp.closure.constraints.build_constraints`).
         """
+        key = None
+        if (not constraints and type(mu) is float and (law is None or type(law) is str)
+                and type(target_quality) is float and (max_iter is None or type(max_iter) is int)):
+            key = (mu, law, target_quality, max_iter)
+            built = _BUILT.get(key)
+            if built is not None:
+                return built
         alpha = friction_half_angle(mu)
         law = get_law(law)
         tq = checks.in_range(target_quality, "target_quality", 0.0, 1.0)
@@ -109,8 +133,11 @@ class Problem:
             raise ValueError(f"max_iter: at most {MAX_ITER_LIMIT} iterations (a run records "
                              f"every iteration), got {max_iter}")
         target = alpha * (1.0 - tq)
-        return cls(mu=float(mu), alpha=alpha, law=law, target_quality=tq, max_iter=max_iter,
-                   constraints=tuple(constraints), target=target, good=target)
+        problem = cls(mu=float(mu), alpha=alpha, law=law, target_quality=tq, max_iter=max_iter,
+                      constraints=tuple(constraints), target=target, good=target)
+        if key is not None and len(_BUILT) < _BUILT_MAX:
+            _BUILT[key] = problem
+        return problem
 
     @classmethod
     def from_options(cls, *, mu, law=None, target_quality=DEFAULT_TARGET_QUALITY,
@@ -122,17 +149,17 @@ class Problem:
     @property
     def hard(self) -> tuple:
         """tuple of Constraint: the constraints the grasp must satisfy."""
-        return tuple(c for c in self.constraints if c.hard)
+        return self._hard
 
     @property
     def soft(self) -> tuple:
         """tuple of Constraint: the preferences that only rank grasps."""
-        return tuple(c for c in self.constraints if not c.hard)
+        return self._soft
 
     @property
     def hard_names(self) -> tuple:
         """tuple of str: names of the hard constraints (the bits of a violation mask)."""
-        return tuple(c.name for c in self.hard)
+        return self._hard_names
 
     def unconstrained(self) -> "Problem":
         """The same problem without constraints."""
@@ -141,7 +168,11 @@ class Problem:
     def refined(self, theta: float) -> "Problem":
         """The same problem run on to ``max theta <= theta`` (radians): every run ends at the
         best grasp of its basin (or where the law stalls), so that qualities compare."""
-        return replace(self, target=float(theta), good=float(theta))
+        theta = float(theta)
+        out = self._refined.get(theta)
+        if out is None:
+            out = self._refined[theta] = replace(self, target=theta, good=theta)
+        return out
 
     def min_distance(self, contour) -> float:
         """float: the opening below which contacts on ``contour`` have collapsed."""
@@ -162,7 +193,22 @@ class Problem:
             the centroid); the law's parameters are scaled inside the kernel.
         max_iter : int, optional
             Override the iteration cap (the tracker's budget per frame).
+
+        Notes
+        -----
+        Without constraints that depend on the contour, the tuple is built once
+        per problem and iteration cap (the kernels never write its arrays).
         """
+        if self._contour_free:
+            out = self._kernels.get(max_iter)
+            if out is None:
+                out = self._kernel(contour, max_iter)
+                if len(self._kernels) < 16:  # a few iteration caps (a tracker's budgets)
+                    self._kernels[max_iter] = out
+            return out
+        return self._kernel(contour, max_iter)
+
+    def _kernel(self, contour, max_iter) -> tuple:
         code, coef, power = _law_terms(self.law)
         ckind, cparam, cgain = (kernel_arrays(self.constraints, contour) if self.hard
                                 else _NO_CONSTRAINTS)
