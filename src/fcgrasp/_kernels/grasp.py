@@ -14,10 +14,10 @@ import numpy as np
 
 from .constraints import violation_mask
 from .curve import TWO_PI, Curve, frame_at_s
-from .law import Problem, run_pair
+from .law import TRAJECTORY_COLUMNS, Problem, run_pair, run_state
 from .pair import fill_rows, is_grasp, pair_from_frames
 
-__all__ = ["assess", "run_one", "ASSESS_COLUMNS"]
+__all__ = ["assess", "run_one", "run_assess", "ASSESS_COLUMNS"]
 
 #: Columns of :func:`assess`.
 ASSESS_COLUMNS = ("theta1", "theta2", "opening", "violated_mask", "grasp")
@@ -73,3 +73,39 @@ def run_one(s1, s2, curve, problem, traj, rows):
     fill_rows(rows, a, b, x1, y1, t1x, t1y, x2, y2, t2x, t2y, phi1, phi2)
     min_d = problem.min_opening * curve.length / TWO_PI
     return status, it, mask, is_grasp(max(abs(phi1), abs(phi2)), d, mask, problem.alpha, min_d)
+
+
+@numba.njit(cache=True, parallel=True)
+def run_assess(starts, curve, problem):
+    """Run a batch of starts ``(B, 2)`` on all cores and assess each final pair, in one loop.
+
+    Returns ``rows`` (B, 6, 2) as :func:`run_one` fills them (final
+    arc lengths, points, inward normals, ``theta1, theta2``), status ``(B,)``, iterations
+    ``(B,)`` and the columns of :func:`assess` ``(B, 5)`` (errors,
+    opening, violated hard constraints, the grasp test), taken from the run's final state:
+    it holds the frames at the final arc lengths.
+    """
+    curve = Curve(*curve)
+    problem = Problem(*problem)
+    n = starts.shape[0]
+    rows = np.empty((n, 6, 2))
+    status = np.empty(n, dtype=np.int64)
+    iters = np.empty(n, dtype=np.int64)
+    out = np.empty((n, 5))
+    min_d = problem.min_opening * curve.length / TWO_PI
+    empty = np.empty((0, TRAJECTORY_COLUMNS))
+    for b in numba.prange(n):
+        st, code, it = run_state(starts[b, 0], starts[b, 1], curve, problem, empty)
+        status[b] = code
+        iters[b] = it
+        mask = violation_mask(problem.ckind, problem.cparam, st.s1, st.s2, st.x1, st.y1,
+                              st.t1x, st.t1y, st.k1, st.x2, st.y2, st.t2x, st.t2y, st.k2, curve)
+        fill_rows(rows[b], st.s1, st.s2, st.x1, st.y1, st.t1x, st.t1y, st.x2, st.y2, st.t2x,
+                  st.t2y, st.phi1, st.phi2)
+        theta = max(abs(st.phi1), abs(st.phi2))
+        out[b, 0] = abs(st.phi1)
+        out[b, 1] = abs(st.phi2)
+        out[b, 2] = st.d
+        out[b, 3] = mask
+        out[b, 4] = 1.0 if is_grasp(theta, st.d, mask, problem.alpha, min_d) else 0.0
+    return rows, status, iters, out

@@ -28,7 +28,7 @@ from .pair import collapsed, pair_from_frames
 
 __all__ = ["Problem", "State", "GRADIENT", "TANH", "LM", "CONVERGED", "STALLED", "MAX_ITER",
            "COLLAPSED", "STATUS_NAMES", "SLOW", "scaled_params", "evaluate", "fixed_step",
-           "lm_step", "run_pair", "run_batch", "TRAJECTORY_COLUMNS", "with_fields"]
+           "lm_step", "run_pair", "run_state", "run_batch", "TRAJECTORY_COLUMNS", "with_fields"]
 
 GRADIENT = 0
 TANH = 1
@@ -307,6 +307,14 @@ def lm_step(st, v, nu, curve, target, good, ckind, cparam, cgain, params, min_d,
 
 @numba.njit(cache=True)
 def run_pair(s1, s2, curve, problem, traj):
+    """Run one contact pair to a stop: :func:`run_state`, returning
+    ``s1, s2, status, iterations``."""
+    st, status, it = run_state(s1, s2, curve, problem, traj)
+    return st.s1, st.s2, status, it
+
+
+@numba.njit(cache=True)
+def run_state(s1, s2, curve, problem, traj):
     """Run one contact pair to a stop, under the problem's hard constraints.
 
     Parameters
@@ -322,7 +330,8 @@ def run_pair(s1, s2, curve, problem, traj):
 
     Returns
     -------
-    s1, s2, status, iterations
+    state, status, iterations
+        The final :class:`State` (its frames and errors at the final arc lengths).
 
     Notes
     -----
@@ -354,7 +363,7 @@ def run_pair(s1, s2, curve, problem, traj):
                   cgain, params[4])
     _record(traj, 0, st)
     if collapsed(st.d, min_d):
-        return st.s1, st.s2, COLLAPSED, 0
+        return st, COLLAPSED, 0
     v = _lyapunov(st)
     nu = params[0]
     it = 0
@@ -379,7 +388,7 @@ def run_pair(s1, s2, curve, problem, traj):
         _record(traj, it, st)
         if status != _GO_ON:
             break
-    return st.s1, st.s2, status, it
+    return st, status, it
 
 
 @numba.njit(cache=True, parallel=True)
