@@ -183,7 +183,7 @@ def test_the_real_kernels_are_cached_after_a_run():
     assert cold_kernels("synth") == ()
     assert set(KERNELS) == {"synth", "demo", "eval", "track", "reach"}
     for command in KERNELS:
-        assert set(_existing(command)) >= {"curve", "law", "grasp", "brute", "polygon"}
+        assert set(_existing(command)) >= {"curve", "grasp", "brute", "polygon"}
 
 
 def _timed_synthesize(monkeypatch, slow_first: float):

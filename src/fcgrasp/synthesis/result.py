@@ -11,6 +11,23 @@ from ..closure.contacts import Contacts
 
 __all__ = ["Grasp", "contour_report"]
 
+#: The array fields, kept as given when read-only float64 arrays, else copied so.
+_ARRAYS = ("s", "points", "normals", "theta", "start", "trajectory", "trajectory_theta")
+#: The fields of the reported run's trajectory: a multi-start synthesis records them
+#: on first use (the run again, from its start: the same iterations).
+_TRAJECTORY = ("trajectory", "trajectory_theta", "trajectory_active")
+
+
+def _read_only(values: dict, names) -> None:
+    """Make ``values[name]`` read-only float64 arrays (kept when they are already)."""
+    for name in names:
+        value = values[name]
+        if not (type(value) is np.ndarray and value.dtype == np.float64
+                and not value.flags.writeable):
+            value = np.array(value, dtype=float)
+            value.setflags(write=False)
+            values[name] = value
+
 
 def contour_report(contour) -> dict:
     """The JSON form of a contour: ``length``, ``harmonics`` and, for a contour fitted to an
@@ -25,7 +42,7 @@ def contour_report(contour) -> dict:
     return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Grasp:
     """Two contact points on a contour, with how they were found.
 
@@ -76,7 +93,8 @@ class Grasp:
     total_iterations : int
         Iterations over all starts.
     elapsed_s : float
-        Wall time of the synthesis, seconds.
+        Wall time of the synthesis, seconds (the trajectory of a multi-start
+        synthesis is recorded on first use, outside this time).
     input_theta : ndarray of shape (2,), optional
         The errors by the input outline's own normals (radians), the check a
         grasp passes before it is reported (:mod:`fcgrasp.synthesis.verify`);
@@ -112,27 +130,54 @@ class Grasp:
     n_starts: int = 1
     total_iterations: int = 0
     elapsed_s: float = 0.0
-    trajectory_active: np.ndarray = field(default=None, repr=False)
+    trajectory_active: np.ndarray = field(repr=False)
     constraints: tuple = ()
     hard_constraints: tuple = ()
     violated: tuple = ()
     input_theta: np.ndarray | None = field(default=None, repr=False)
 
-    def __post_init__(self):
-        for name in ("s", "points", "normals", "theta", "start", "trajectory",
-                     "trajectory_theta"):
-            value = getattr(self, name)
-            if not (isinstance(value, np.ndarray) and value.dtype == np.float64
-                    and not value.flags.writeable):  # read-only float arrays are kept as given
-                value = np.array(value, dtype=float)
-                value.setflags(write=False)
-                object.__setattr__(self, name, value)
-        active = self.trajectory_active
+    def __init__(self, contour, mu, s, points, normals, theta, quality, force_closure, status,
+                 reason, iterations, law, start, trajectory, trajectory_theta, target_quality,
+                 n_starts=1, total_iterations=0, elapsed_s=0.0, trajectory_active=None,
+                 constraints=(), hard_constraints=(), violated=(), input_theta=None):
+        # all fields in one assignment (a generated frozen __init__ sets them one by one)
+        values = {
+            "contour": contour, "mu": mu, "s": s, "points": points, "normals": normals,
+            "theta": theta, "quality": quality, "force_closure": force_closure,
+            "status": status, "reason": reason, "iterations": iterations, "law": law,
+            "start": start, "trajectory": trajectory, "trajectory_theta": trajectory_theta,
+            "target_quality": target_quality, "n_starts": n_starts,
+            "total_iterations": total_iterations, "elapsed_s": elapsed_s,
+            "trajectory_active": trajectory_active, "constraints": constraints,
+            "hard_constraints": hard_constraints, "violated": violated,
+            "input_theta": input_theta}
+        _read_only(values, _ARRAYS)
+        active = trajectory_active
         if active is None:
-            active = np.zeros((self.trajectory.shape[0], len(self.hard_constraints)), dtype=bool)
+            active = np.zeros((values["trajectory"].shape[0], len(hard_constraints)), dtype=bool)
         active = np.array(active, dtype=bool)
         active.setflags(write=False)
-        object.__setattr__(self, "trajectory_active", active)
+        values["trajectory_active"] = active
+        object.__setattr__(self, "__dict__", values)
+
+    @classmethod
+    def _deferred(cls, trajectory, **fields) -> "Grasp":
+        """A grasp whose :data:`_TRAJECTORY` fields ``trajectory()`` returns on first use
+        (read-only ``(T, 2)``, ``(T, 2)`` and bool ``(T, k)``); ``fields`` are the others."""
+        _read_only(fields, _ARRAYS[:5])
+        fields["_trajectory"] = trajectory
+        self = cls.__new__(cls)
+        object.__setattr__(self, "__dict__", fields)
+        return self
+
+    def __getattr__(self, name):
+        # only for attributes not set: the deferred trajectory fields
+        values = self.__dict__
+        if name in _TRAJECTORY and "_trajectory" in values:
+            values.update(zip(_TRAJECTORY, values["_trajectory"]()))
+            del values["_trajectory"]
+            return values[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     @property
     def alpha(self) -> float:

@@ -1,6 +1,6 @@
 """Grasp synthesis by control: one start, or the best of a batch of starts.
 
-The runs themselves are compiled (:func:`fcgrasp._kernels.law.run_batch`), on
+The runs themselves are compiled (:func:`fcgrasp._kernels.grasp.run_assess`), on
 the problem of :class:`fcgrasp.closure.problem.Problem`; this module chooses
 the starts, picks the best grasp and explains a failure. Conventions:
 ``docs/conventions.md``.
@@ -8,8 +8,10 @@ the starts, picks the best grasp and explains a failure. Conventions:
 
 from __future__ import annotations
 
+import functools
 import math
 import time
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,8 +19,8 @@ import numpy as np
 from .. import checks
 from .._kernels.brute import seed_pairs
 from .._kernels.curve import frames_batch
-from .._kernels.grasp import assess, run_one
-from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS, run_batch
+from .._kernels.grasp import assess, run_assess, run_one
+from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS
 from ..closure.constraints import build_constraints, constraint_terms
 from ..closure.problem import DEFAULT_TARGET_QUALITY, MIN_OPENING, STALL_STEP, Problem
 from ..geometry.contour import Contour
@@ -71,10 +73,18 @@ def spread_starts(n: int) -> np.ndarray:
     ndarray of shape (n, 2)
         Fractions of the perimeter in ``[0, 1)``.
     """
-    i = np.arange(checks.integer(n, "starts"))
+    return _spread(checks.integer(n, "starts")).copy()
+
+
+@functools.lru_cache(maxsize=32)
+def _spread(n: int) -> np.ndarray:
+    """:func:`spread_starts` of a checked ``n``, computed once (read-only)."""
+    i = np.arange(n)
     f1 = (i + 0.5) / n
     f2 = f1 + 0.25 + 0.5 * np.mod(i * _GOLDEN + 0.5 / n, 1.0)
-    return np.mod(np.column_stack([f1, f2]), 1.0)
+    out = np.mod(np.column_stack([f1, f2]), 1.0)
+    out.setflags(write=False)
+    return out
 
 
 def check_start_fractions(value, name: str) -> np.ndarray:
@@ -110,6 +120,8 @@ def _describe(problem: Problem, status: str, theta_max: float, quality: float,
 
 
 def _mask_bits(mask: np.ndarray, k: int) -> np.ndarray:
+    if k == 0:
+        return np.zeros(np.shape(mask) + (0,), dtype=bool)
     m = np.asarray(mask).astype(np.int64)
     return (m[..., None] >> np.arange(k)) & 1 == 1
 
@@ -163,15 +175,23 @@ class StartsResult:
 
 
 def _batch(contour, problem: Problem, s0: np.ndarray, kp=None) -> StartsResult:
-    curve = contour.curve
+    return _run_batch(contour, problem, s0, kp)[0]
+
+
+def _run_batch(contour, problem: Problem, s0: np.ndarray, kp=None):
+    """The batch's :class:`StartsResult` and its final rows ``(B, 6, 2)`` (arc lengths,
+    points, normals, errors: :func:`fcgrasp._kernels.grasp.run_assess`)."""
     kp = problem.kernel(contour) if kp is None else kp
-    final, status, iters = run_batch(np.ascontiguousarray(s0, dtype=float), curve, kp)
-    state = assess(final, curve, kp)
-    return StartsResult(start=s0, s=final, theta=state[:, :2], opening=state[:, 2],
-                        quality=problem.quality(state[:, :2].max(axis=1)),
+    rows, status, iters, state = run_assess(np.ascontiguousarray(s0, dtype=float),
+                                            contour.curve, kp)
+    theta = state[:, :2]
+    return StartsResult(start=s0, s=np.ascontiguousarray(rows[:, 0]), theta=theta,
+                        opening=state[:, 2],
+                        quality=problem.quality(np.maximum(theta[:, 0], theta[:, 1])),
                         force_closure=state[:, 4] == 1.0,
                         violations=_mask_bits(state[:, 3], len(problem.hard)),
-                        constraint_names=problem.hard_names, status=status, iterations=iters)
+                        constraint_names=problem.hard_names, status=status,
+                        iterations=iters), rows
 
 
 def run_starts(contour, *, mu: float, starts, law=None,
@@ -205,13 +225,31 @@ def _start_fractions(start, starts) -> np.ndarray:
     if start is not None and starts is not None:
         raise ValueError("start: give either start or starts, not both")
     if start is not None:
+        fractions = _plain_start(start)
+        if fractions is not None:
+            return fractions
         fractions = check_start_fractions(start, "start")
         if fractions.shape[0] != 1:
             raise ValueError(f"start: wrong shape {np.shape(start)}, expected (2,)")
         return fractions
     if starts is None or isinstance(starts, (int, np.integer)) and not isinstance(starts, bool):
-        return spread_starts(DEFAULT_STARTS if starts is None else checks.integer(starts, "starts"))
+        return _spread(DEFAULT_STARTS if starts is None else checks.integer(starts, "starts"))
     return check_start_fractions(starts, "starts")
+
+
+def _plain_start(start):
+    """A start given as two plain numbers that pass :func:`check_start_fractions`, as its
+    ``(1, 2)`` array; else None (that check then runs and says what is wrong)."""
+    if type(start) not in (tuple, list) or len(start) != 2:
+        return None
+    a, b = start
+    if type(a) not in (float, int) or type(b) not in (float, int):
+        return None
+    a, b = float(a), float(b)
+    gap = abs(a - b)
+    if not (0.0 <= a < 1.0 and 0.0 <= b < 1.0) or min(gap, 1.0 - gap) < 1e-9:
+        return None
+    return np.array([[a, b]])
 
 
 def shape_seeds(contour, problem: Problem, *, samples: int = SEED_SAMPLES,
@@ -237,10 +275,28 @@ def shape_seeds(contour, problem: Problem, *, samples: int = SEED_SAMPLES,
             hi = c.d_max
         elif c.name == "min_opening":
             lo = max(lo, c.d_min)
-    frac = np.arange(samples) / samples
-    frames = frames_batch(frac * contour.length, contour.curve)
-    idx = seed_pairs(frames, lo, hi, count, SEED_GAP)
-    return frac[idx]
+    return _seeds(contour, int(samples), int(count), float(lo), float(hi)).copy()
+
+
+#: Shape seeds by contour (a contour does not change), then by what they depend on.
+_SEEDS = weakref.WeakKeyDictionary()
+
+
+def _seeds(contour, samples: int, count: int, lo: float, hi: float) -> np.ndarray:
+    """:func:`shape_seeds` of its checked values, computed once per contour (read-only)."""
+    memo = _SEEDS.get(contour)
+    if memo is None:
+        memo = _SEEDS[contour] = {}
+    key = (samples, count, lo, hi)
+    out = memo.get(key)
+    if out is None:
+        frac = np.arange(samples) / samples
+        frames = frames_batch(frac * contour.length, contour.curve)
+        out = frac[seed_pairs(frames, lo, hi, count, SEED_GAP)]
+        out.setflags(write=False)
+        if len(memo) < 16:
+            memo[key] = out
+    return out
 
 
 def _soft_cost(contour, problem, s) -> np.ndarray:
@@ -251,20 +307,21 @@ def _soft_cost(contour, problem, s) -> np.ndarray:
     return cost
 
 
-def _ranked(contour, problem, batch, tolerance) -> np.ndarray:
-    """The grasps of a batch, best first: the best by quality (to ``tolerance``), then
-    preferences, then opening; then the others by quality."""
-    score = np.where(batch.force_closure, batch.quality, -np.inf)
-    grasps = np.nonzero(batch.force_closure)[0]
-    if grasps.size == 0:
-        return grasps
-    tied = np.nonzero(score >= score.max() - tolerance)[0]
+def _best(contour, problem, batch, grasps, tolerance) -> int:
+    """The best of a batch's grasps (indices ``grasps``, ascending): by quality (to
+    ``tolerance``), then preferences, then opening."""
+    quality = batch.quality[grasps]
+    tied = grasps[quality >= quality.max() - tolerance]
     if problem.soft:
         cost = _soft_cost(contour, problem, batch.s[tied])
         tied = tied[cost <= cost.min() + SOFT_TOLERANCE]
-    first = int(tied[np.argmin(batch.opening[tied])])
+    return int(tied[np.argmin(batch.opening[tied])])
+
+
+def _others(batch, grasps, first) -> np.ndarray:
+    """The grasps but ``first``, by quality (then opening)."""
     rest = grasps[np.lexsort((batch.opening[grasps], -batch.quality[grasps]))]
-    return np.concatenate([[first], rest[rest != first]]).astype(int)
+    return rest[rest != first]
 
 
 def _pick_failure(contour, problem, batch) -> int:
@@ -306,22 +363,23 @@ def _blocking(contour, problem, fractions, batch) -> tuple[str, tuple, str]:
 def _choose(contour, problem, batch, tolerance):
     """The start to report: the best-ranked grasp that holds on the input outline (else the
     best-ranked grasp), or the run closest to a grasp; and what the input check found."""
-    ranked = _ranked(contour, problem, batch, tolerance)
-    if not ranked.size:
+    grasps = np.flatnonzero(batch.force_closure)
+    if not grasps.size:
         return _pick_failure(contour, problem, batch), None
-    # the best first: it usually holds, and the others need no check then
-    n = int(ranked.size)
-    check = check_on_input(contour, batch.s[ranked[:1]], alpha=problem.alpha,
-                           theta=batch.theta[ranked[:1]])
+    # the best first: it usually holds, and the others need no check (nor ranking) then
+    first = _best(contour, problem, batch, grasps, tolerance)
+    n = int(grasps.size)
+    check = check_on_input(contour, batch.s[[first]], alpha=problem.alpha,
+                           theta=batch.theta[[first]])
     if not check.holds[0] and n > 1:
-        rest = check_on_input(contour, batch.s[ranked[1:]], alpha=problem.alpha,
-                              theta=batch.theta[ranked[1:]])
+        others = _others(batch, grasps, first)
+        rest = check_on_input(contour, batch.s[others], alpha=problem.alpha,
+                              theta=batch.theta[others])
         held = np.nonzero(rest.holds)[0]
         if held.size:
             k = int(held[0])
-            return int(ranked[1 + k]), (True, rest.theta[k], rest.distance[k], rest.limit, n)
-    return int(ranked[0]), (bool(check.holds[0]), check.theta[0], check.distance[0],
-                            check.limit, n)
+            return int(others[k]), (True, rest.theta[k], rest.distance[k], rest.limit, n)
+    return first, (bool(check.holds[0]), check.theta[0], check.distance[0], check.limit, n)
 
 
 def _explain(contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input):
@@ -439,13 +497,18 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     """
     t0 = time.perf_counter()
     checks.instance(contour, "contour", Contour)
-    cons = build_constraints(constraints=constraints, max_opening=max_opening,
-                             opening_goal=opening_goal, min_opening=min_opening,
-                             prefer_center=prefer_center, prefer_flat=prefer_flat, avoid=avoid)
+    if (constraints is None and max_opening is None and opening_goal is None
+            and min_opening is None and avoid is None and not prefer_center and not prefer_flat):
+        cons = ()  # what build_constraints gives for no constraint keyword
+    else:
+        cons = build_constraints(constraints=constraints, max_opening=max_opening,
+                                 opening_goal=opening_goal, min_opening=min_opening,
+                                 prefer_center=prefer_center, prefer_flat=prefer_flat,
+                                 avoid=avoid)
     problem = Problem.build(mu=mu, law=law, target_quality=target_quality, max_iter=max_iter,
                             constraints=cons)
     if start is None and starts is None:  # the default search: spread starts and seeds
-        fractions = np.vstack([spread_starts(SEEDED_SPREAD), shape_seeds(contour, problem)])
+        fractions = np.vstack([_spread(SEEDED_SPREAD), shape_seeds(contour, problem)])
     else:
         fractions = _start_fractions(start, starts)
     refine = fractions.shape[0] > 1 if refine is None else checks.boolean(refine, "refine")
@@ -457,22 +520,25 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     run = problem.refined(REFINE_THETA * problem.alpha) if refine else problem
     curve = contour.curve
     kp = run.kernel(contour)
-    if fractions.shape[0] == 1:  # one start: its run is the result
-        batch, start_s, on_input = None, fractions[0] * contour.length, None
-    else:
-        batch = _batch(contour, run, fractions * contour.length, kp)
+    k = len(problem.hard)
+    if fractions.shape[0] == 1:  # one start: its run is the result, trajectory recorded
+        batch, on_input, start_s = None, None, fractions[0] * contour.length
+        traj = np.empty((problem.max_iter + 1, TRAJECTORY_COLUMNS))
+        rows = np.empty((6, 2))
+        st, it, mask, fc = run_one(start_s[0], start_s[1], curve, kp, traj, rows)
+        violated = tuple(n for i, n in enumerate(problem.hard_names) if mask >> i & 1)
+    else:  # the chosen start's final state from the batch; its trajectory on first use
+        batch, all_rows = _run_batch(contour, run, fractions * contour.length, kp)
         pick, on_input = _choose(contour, problem, batch, quality_tolerance)
         start_s = batch.start[pick]
-
-    # run the chosen start, recording its trajectory (deterministic: as in the batch)
-    traj = np.empty((problem.max_iter + 1, TRAJECTORY_COLUMNS))
-    rows = np.empty((6, 2))
-    st, it, mask, fc = run_one(start_s[0], start_s[1], curve, kp, traj, rows)
+        rows = all_rows[pick].copy()
+        st, it, fc = int(batch.status[pick]), int(batch.iterations[pick]), bool(
+            batch.force_closure[pick])
+        violated = tuple(n for n, v in zip(problem.hard_names, batch.violations[pick]) if v)
     rows.setflags(write=False)
     s, theta = rows[0], rows[5]
     theta_max = float(max(theta[0], theta[1]))
     q = float(problem.quality(theta_max))
-    violated = tuple(n for i, n in enumerate(problem.hard_names) if mask >> i & 1)
     if batch is None and fc:
         check = check_on_input(contour, s, alpha=problem.alpha, theta=theta[None])
         on_input = (bool(check.holds[0]), check.theta[0], check.distance[0], check.limit, 1)
@@ -481,18 +547,38 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     status_name, reason, violated, input_theta = _explain(
         contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input)
     fc = fc and status_name != "fails_on_input"
+    fields = dict(
+        contour=contour, mu=problem.mu, s=s, points=rows[1:3], normals=rows[3:5],
+        theta=theta, quality=q, force_closure=bool(fc), status=status_name, reason=reason,
+        violated=violated, iterations=int(it), law=problem.law.name, start=start_s,
+        target_quality=problem.target_quality, n_starts=int(fractions.shape[0]),
+        total_iterations=int(it if batch is None else batch.iterations.sum()),
+        constraints=tuple(c.report(contour, s) for c in problem.constraints),
+        hard_constraints=problem.hard_names, input_theta=input_theta)
+    if batch is None:
+        trajectory, trajectory_theta, active = _trajectory_fields(traj, it, k)
+        return Grasp(trajectory=trajectory, trajectory_theta=trajectory_theta,
+                     trajectory_active=active, elapsed_s=time.perf_counter() - t0, **fields)
+    # deterministic: the run again from its start is the batch's run, step for step
+    return Grasp._deferred(functools.partial(_trajectory, start_s, curve, kp, problem.max_iter,
+                                             k), elapsed_s=time.perf_counter() - t0, **fields)
+
+
+def _trajectory(start_s, curve, kp, max_iter: int, k: int) -> tuple:
+    """The trajectory fields of the run from ``start_s`` (arc lengths) on the kernel
+    problem ``kp``, with ``k`` hard constraints: run again, recorded."""
+    traj = np.empty((max_iter + 1, TRAJECTORY_COLUMNS))
+    _, it, _, _ = run_one(start_s[0], start_s[1], curve, kp, traj, np.empty((6, 2)))
+    return _trajectory_fields(traj, it, k)
+
+
+def _trajectory_fields(traj: np.ndarray, it: int, k: int) -> tuple:
+    """``trajectory``, ``trajectory_theta`` and ``trajectory_active`` of a recorded run of
+    ``it`` iterations (read-only)."""
     trajectory = traj[:it + 1]
     if traj.shape[0] > 4 * (it + 1):
         trajectory = trajectory.copy()  # do not keep a long cap's buffer alive
     trajectory.setflags(write=False)
-    return Grasp(
-        contour=contour, mu=problem.mu, s=s, points=rows[1:3], normals=rows[3:5],
-        theta=theta, quality=q, force_closure=bool(fc), status=status_name, reason=reason,
-        violated=violated, iterations=int(it), law=problem.law.name, start=start_s,
-        trajectory=trajectory[:, :2], trajectory_theta=trajectory[:, 2:4],
-        trajectory_active=_mask_bits(trajectory[:, 4], len(problem.hard)),
-        target_quality=problem.target_quality, n_starts=int(fractions.shape[0]),
-        total_iterations=int(it if batch is None else batch.iterations.sum()),
-        elapsed_s=time.perf_counter() - t0,
-        constraints=tuple(c.report(contour, s) for c in problem.constraints),
-        hard_constraints=problem.hard_names, input_theta=input_theta)
+    active = _mask_bits(trajectory[:, 4], k)
+    active.setflags(write=False)
+    return trajectory[:, :2], trajectory[:, 2:4], active
