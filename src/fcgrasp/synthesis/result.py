@@ -18,13 +18,17 @@ _ARRAYS = ("s", "points", "normals", "theta", "start", "trajectory", "trajectory
 _TRAJECTORY = ("trajectory", "trajectory_theta", "trajectory_active")
 
 
-def _read_only(values: dict, names) -> None:
-    """Make ``values[name]`` read-only float64 arrays (kept when they are already)."""
+_FLOAT = np.dtype(np.float64)
+_BOOL = np.dtype(bool)
+
+
+def _read_only(values: dict, names, dtype=_FLOAT) -> None:
+    """Make ``values[name]`` read-only arrays of ``dtype`` (kept when they are already)."""
     for name in names:
         value = values[name]
-        if not (type(value) is np.ndarray and value.dtype == np.float64
-                and not value.flags.writeable):
-            value = np.array(value, dtype=float)
+        if not (type(value) is np.ndarray and value.dtype is dtype
+                and not value.flags.writeable):  # else (other dtype objects too): a copy
+            value = np.array(value, dtype=dtype)
             value.setflags(write=False)
             values[name] = value
 
@@ -152,20 +156,17 @@ class Grasp:
             "hard_constraints": hard_constraints, "violated": violated,
             "input_theta": input_theta}
         _read_only(values, _ARRAYS)
-        active = trajectory_active
-        if active is None:
-            active = np.zeros((values["trajectory"].shape[0], len(hard_constraints)), dtype=bool)
-        active = np.array(active, dtype=bool)
-        active.setflags(write=False)
-        values["trajectory_active"] = active
+        if trajectory_active is None:
+            values["trajectory_active"] = np.zeros((values["trajectory"].shape[0],
+                                                    len(hard_constraints)), dtype=bool)
+        _read_only(values, ("trajectory_active",), _BOOL)
         object.__setattr__(self, "__dict__", values)
 
     @classmethod
-    def _deferred(cls, trajectory, **fields) -> "Grasp":
-        """A grasp whose :data:`_TRAJECTORY` fields ``trajectory()`` returns on first use
-        (read-only ``(T, 2)``, ``(T, 2)`` and bool ``(T, k)``); ``fields`` are the others."""
-        _read_only(fields, _ARRAYS[:5])
-        fields["_trajectory"] = trajectory
+    def _of(cls, fields: dict) -> "Grasp":
+        """A grasp of ``fields`` as they are: every field, the arrays read-only float64
+        (bool for ``trajectory_active``); the :data:`_TRAJECTORY` fields may be left to
+        ``fields["_trajectory"]``, a function returning them, called on first use."""
         self = cls.__new__(cls)
         object.__setattr__(self, "__dict__", fields)
         return self

@@ -9,38 +9,26 @@ the starts, picks the best grasp and explains a failure. Conventions:
 from __future__ import annotations
 
 import functools
-import math
 import time
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
 from .. import checks
-from .._kernels.brute import seed_pairs
-from .._kernels.curve import frames_batch
 from .._kernels.grasp import assess, run_assess, run_one
 from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS
 from ..closure.constraints import build_constraints, constraint_terms
 from ..closure.problem import DEFAULT_TARGET_QUALITY, MIN_OPENING, STALL_STEP, Problem
 from ..geometry.contour import Contour
 from .result import Grasp
-from .verify import check_on_input
+from .starts import (DEFAULT_STARTS, SEEDED_SPREAD, _spread, check_start_fractions, shape_seeds,
+                     spread_starts, start_fractions)
+from .verify import check_on_input, checked
 
 __all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "shape_seeds",
            "check_start_fractions",
            "DEFAULT_STARTS", "DEFAULT_TARGET_QUALITY", "MIN_OPENING", "STALL_STEP"]
 
-#: Number of spread starts when neither ``start`` nor ``starts`` is given.
-DEFAULT_STARTS = 32
-#: The default search runs this many spread starts and the shape's own seeds
-#: (:func:`shape_seeds`): the best pairs of this many samples ...
-SEEDED_SPREAD = 16
-SEED_SAMPLES = 64
-#: ... at most this many of them ...
-SEED_COUNT = 16
-#: ... each at least this many samples from the others.
-SEED_GAP = 2
 #: With ``refine``, runs go on past the target quality until
 #: ``max theta <= REFINE_THETA * alpha``, or until a step fails to halve V
 #: (linear convergence: degenerate grasps, fixed-step laws).
@@ -52,59 +40,6 @@ PREFERENCE_TOLERANCE = 0.05
 #: Soft costs (dimensionless V of the preferences) within this of the best tie:
 #: 0.005 is a midpoint 0.1 R farther from the centroid, or |kappa| R 0.1 larger.
 SOFT_TOLERANCE = 0.005
-
-_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
-
-
-def spread_starts(n: int) -> np.ndarray:
-    """``n`` start pairs spread over the torus of contact fractions.
-
-    ``f1 = (i + 1/2) / n`` and ``f2 = f1 + 1/4 + frac(i * golden) / 2``: every
-    part of the contour is a first contact once, the second contact is across
-    the contour, and no two pairs are symmetric (symmetric starts can sit on
-    saddles of ``V``).
-
-    Parameters
-    ----------
-    n : int
-
-    Returns
-    -------
-    ndarray of shape (n, 2)
-        Fractions of the perimeter in ``[0, 1)``.
-    """
-    return _spread(checks.integer(n, "starts")).copy()
-
-
-@functools.lru_cache(maxsize=32)
-def _spread(n: int) -> np.ndarray:
-    """:func:`spread_starts` of a checked ``n``, computed once (read-only)."""
-    i = np.arange(n)
-    f1 = (i + 0.5) / n
-    f2 = f1 + 0.25 + 0.5 * np.mod(i * _GOLDEN + 0.5 / n, 1.0)
-    out = np.mod(np.column_stack([f1, f2]), 1.0)
-    out.setflags(write=False)
-    return out
-
-
-def check_start_fractions(value, name: str) -> np.ndarray:
-    """Start pairs as fractions of the perimeter: ``(2,)`` or ``(B, 2)`` in ``[0, 1)``,
-    the two contacts of each pair apart. Returns ``(B, 2)``."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected fractions of the perimeter in [0, 1)") from None
-    if arr.ndim == 1:
-        arr = arr[None, :]
-    if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1:
-        raise ValueError(f"{name}: wrong shape {np.shape(value)}, expected (2,) or (B, 2)")
-    if not np.isfinite(arr).all() or arr.min() < 0.0 or arr.max() >= 1.0:
-        raise ValueError(f"{name}: fractions must lie in [0, 1)")
-    gap = np.abs(arr[:, 0] - arr[:, 1])
-    if np.minimum(gap, 1.0 - gap).min() < 1e-9:
-        raise ValueError(f"{name}: the two contacts of a start must differ")
-    return arr
-
 
 def _describe(problem: Problem, status: str, theta_max: float, quality: float,
               iters: int) -> str:
@@ -121,7 +56,7 @@ def _describe(problem: Problem, status: str, theta_max: float, quality: float,
 
 def _mask_bits(mask: np.ndarray, k: int) -> np.ndarray:
     if k == 0:
-        return np.zeros(np.shape(mask) + (0,), dtype=bool)
+        return np.zeros(mask.shape + (0,), dtype=bool)
     m = np.asarray(mask).astype(np.int64)
     return (m[..., None] >> np.arange(k)) & 1 == 1
 
@@ -218,85 +153,7 @@ def run_starts(contour, *, mu: float, starts, law=None,
     checks.instance(contour, "contour", Contour)
     problem = Problem.from_options(mu=mu, law=law, target_quality=target_quality,
                                    max_iter=max_iter, **constraint_options)
-    return _batch(contour, problem, _start_fractions(None, starts) * contour.length)
-
-
-def _start_fractions(start, starts) -> np.ndarray:
-    if start is not None and starts is not None:
-        raise ValueError("start: give either start or starts, not both")
-    if start is not None:
-        fractions = _plain_start(start)
-        if fractions is not None:
-            return fractions
-        fractions = check_start_fractions(start, "start")
-        if fractions.shape[0] != 1:
-            raise ValueError(f"start: wrong shape {np.shape(start)}, expected (2,)")
-        return fractions
-    if starts is None or isinstance(starts, (int, np.integer)) and not isinstance(starts, bool):
-        return _spread(DEFAULT_STARTS if starts is None else checks.integer(starts, "starts"))
-    return check_start_fractions(starts, "starts")
-
-
-def _plain_start(start):
-    """A start given as two plain numbers that pass :func:`check_start_fractions`, as its
-    ``(1, 2)`` array; else None (that check then runs and says what is wrong)."""
-    if type(start) not in (tuple, list) or len(start) != 2:
-        return None
-    a, b = start
-    if type(a) not in (float, int) or type(b) not in (float, int):
-        return None
-    a, b = float(a), float(b)
-    gap = abs(a - b)
-    if not (0.0 <= a < 1.0 and 0.0 <= b < 1.0) or min(gap, 1.0 - gap) < 1e-9:
-        return None
-    return np.array([[a, b]])
-
-
-def shape_seeds(contour, problem: Problem, *, samples: int = SEED_SAMPLES,
-                count: int = SEED_COUNT) -> np.ndarray:
-    """Start pairs from the shape: the best pairs of a coarse all-pairs pass.
-
-    The ``samples (samples - 1) / 2`` pairs of ``samples`` points uniform in
-    arc length are ranked by their worse friction-cone angle, within the
-    problem's opening limits; the best ``count`` that lie in different basins
-    (each suppresses the pairs within :data:`SEED_GAP` samples of it) become
-    starts, so that the control law refines the grasps a brute-force search
-    would find instead of hoping to fall into their basins.
-
-    Returns
-    -------
-    ndarray of shape (m, 2)
-        Fractions of the perimeter, ``m <= count``.
-    """
-    lo = problem.min_distance(contour)
-    hi = np.inf
-    for c in problem.hard:
-        if c.name == "max_opening":
-            hi = c.d_max
-        elif c.name == "min_opening":
-            lo = max(lo, c.d_min)
-    return _seeds(contour, int(samples), int(count), float(lo), float(hi)).copy()
-
-
-#: Shape seeds by contour (a contour does not change), then by what they depend on.
-_SEEDS = weakref.WeakKeyDictionary()
-
-
-def _seeds(contour, samples: int, count: int, lo: float, hi: float) -> np.ndarray:
-    """:func:`shape_seeds` of its checked values, computed once per contour (read-only)."""
-    memo = _SEEDS.get(contour)
-    if memo is None:
-        memo = _SEEDS[contour] = {}
-    key = (samples, count, lo, hi)
-    out = memo.get(key)
-    if out is None:
-        frac = np.arange(samples) / samples
-        frames = frames_batch(frac * contour.length, contour.curve)
-        out = frac[seed_pairs(frames, lo, hi, count, SEED_GAP)]
-        out.setflags(write=False)
-        if len(memo) < 16:
-            memo[key] = out
-    return out
+    return _batch(contour, problem, start_fractions(None, starts) * contour.length)
 
 
 def _soft_cost(contour, problem, s) -> np.ndarray:
@@ -384,7 +241,8 @@ def _choose(contour, problem, batch, tolerance):
 
 def _explain(contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input):
     """Status, reason, violated constraints and the input's errors of the reported pair."""
-    theta_max = float(theta.max())
+    t1, t2 = theta.tolist()
+    theta_max = t1 if t1 >= t2 or t1 != t1 else t2  # theta.max(): NaN if either is
     status_name = STATUS_NAMES[st]
     reason = _describe(problem, status_name, theta_max, float(problem.quality(theta_max)), it)
     if on_input is None:
@@ -510,7 +368,7 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     if start is None and starts is None:  # the default search: spread starts and seeds
         fractions = np.vstack([_spread(SEEDED_SPREAD), shape_seeds(contour, problem)])
     else:
-        fractions = _start_fractions(start, starts)
+        fractions = start_fractions(start, starts)
     refine = fractions.shape[0] > 1 if refine is None else checks.boolean(refine, "refine")
     if quality_tolerance is None:
         quality_tolerance = PREFERENCE_TOLERANCE if problem.soft else QUALITY_TOLERANCE
@@ -518,50 +376,75 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         quality_tolerance = checks.in_range(quality_tolerance, "quality_tolerance", 0.0, 1.0,
                                             closed="both")
     run = problem.refined(REFINE_THETA * problem.alpha) if refine else problem
-    curve = contour.curve
-    kp = run.kernel(contour)
-    k = len(problem.hard)
-    if fractions.shape[0] == 1:  # one start: its run is the result, trajectory recorded
-        batch, on_input, start_s = None, None, fractions[0] * contour.length
-        traj = np.empty((problem.max_iter + 1, TRAJECTORY_COLUMNS))
-        rows = np.empty((6, 2))
-        st, it, mask, fc = run_one(start_s[0], start_s[1], curve, kp, traj, rows)
-        violated = tuple(n for i, n in enumerate(problem.hard_names) if mask >> i & 1)
-    else:  # the chosen start's final state from the batch; its trajectory on first use
-        batch, all_rows = _run_batch(contour, run, fractions * contour.length, kp)
-        pick, on_input = _choose(contour, problem, batch, quality_tolerance)
-        start_s = batch.start[pick]
-        rows = all_rows[pick].copy()
-        st, it, fc = int(batch.status[pick]), int(batch.iterations[pick]), bool(
-            batch.force_closure[pick])
-        violated = tuple(n for n, v in zip(problem.hard_names, batch.violations[pick]) if v)
-    rows.setflags(write=False)
-    s, theta = rows[0], rows[5]
-    theta_max = float(max(theta[0], theta[1]))
-    q = float(problem.quality(theta_max))
-    if batch is None and fc:
-        check = check_on_input(contour, s, alpha=problem.alpha, theta=theta[None])
-        on_input = (bool(check.holds[0]), check.theta[0], check.distance[0], check.limit, 1)
+    if fractions.shape[0] == 1:
+        fields, batch, on_input = _run_single(contour, problem, run, fractions)
+    else:
+        fields, batch, on_input = _run_multi(contour, problem, run, fractions, quality_tolerance)
+    s, theta, st, it, fc = (fields["s"], fields["theta"], fields["status"],
+                            fields["iterations"], fields["force_closure"])
+    theta_max = max(*theta.tolist())
     if refine and st != CONVERGED and theta_max <= problem.target and fc:
         st = CONVERGED  # refined as far as it went, past the target
     status_name, reason, violated, input_theta = _explain(
-        contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input)
-    fc = fc and status_name != "fails_on_input"
-    fields = dict(
-        contour=contour, mu=problem.mu, s=s, points=rows[1:3], normals=rows[3:5],
-        theta=theta, quality=q, force_closure=bool(fc), status=status_name, reason=reason,
-        violated=violated, iterations=int(it), law=problem.law.name, start=start_s,
+        contour, problem, fractions, batch, s, st, it, theta, fields["violated"], fc, on_input)
+    fields.update(
+        contour=contour, mu=problem.mu, quality=float(problem.quality(theta_max)),
+        force_closure=bool(fc and status_name != "fails_on_input"), status=status_name,
+        reason=reason, violated=violated, law=problem.law.name,
         target_quality=problem.target_quality, n_starts=int(fractions.shape[0]),
         total_iterations=int(it if batch is None else batch.iterations.sum()),
-        constraints=tuple(c.report(contour, s) for c in problem.constraints),
-        hard_constraints=problem.hard_names, input_theta=input_theta)
-    if batch is None:
-        trajectory, trajectory_theta, active = _trajectory_fields(traj, it, k)
-        return Grasp(trajectory=trajectory, trajectory_theta=trajectory_theta,
-                     trajectory_active=active, elapsed_s=time.perf_counter() - t0, **fields)
+        constraints=tuple(c.report(contour, s) for c in problem.constraints)
+        if problem.constraints else (), hard_constraints=problem.hard_names,
+        input_theta=input_theta)
+    fields["elapsed_s"] = time.perf_counter() - t0
+    return Grasp._of(fields)
+
+
+def _rows_fields(rows: np.ndarray, start_s: np.ndarray) -> dict:
+    """The fields of a reported pair from its rows (6, 2) of :func:`run_one`, read-only."""
+    rows.setflags(write=False)
+    start_s.setflags(write=False)
+    return {"s": rows[0], "points": rows[1:3], "normals": rows[3:5], "theta": rows[5],
+            "start": start_s}
+
+
+def _run_single(contour, problem, run, fractions):
+    """One start: its run is the result, trajectory recorded; and the input check of a
+    grasp. Returns the fields so far, no batch and what the input check found."""
+    length = contour.length
+    a, b = fractions[0].tolist()
+    a, b = a * length, b * length
+    traj = np.empty((problem.max_iter + 1, TRAJECTORY_COLUMNS))
+    rows = np.empty((6, 2))
+    st, it, mask, fc = run_one(a, b, contour.curve, run.kernel(contour), traj, rows)
+    fields = _rows_fields(rows, np.array([a, b]))
+    fields["trajectory"], fields["trajectory_theta"], fields["trajectory_active"] = (
+        _trajectory_fields(traj, it, len(problem.hard)))
+    fields.update(status=st, iterations=int(it), force_closure=fc, violated=tuple(
+        n for i, n in enumerate(problem.hard_names) if mask >> i & 1))
+    on_input = None
+    if fc:
+        holds, theta, distance, limit = checked(contour, fields["s"], problem.alpha,
+                                                fields["theta"][None])
+        on_input = (bool(holds[0]), theta[0], distance[0], limit, 1)
+    return fields, None, on_input
+
+
+def _run_multi(contour, problem, run, fractions, quality_tolerance):
+    """A batch: the chosen start's final state from it, its trajectory on first use.
+    Returns the fields so far, the batch and what the input check found."""
+    kp = run.kernel(contour)
+    batch, all_rows = _run_batch(contour, run, fractions * contour.length, kp)
+    pick, on_input = _choose(contour, problem, batch, quality_tolerance)
+    start_s = batch.start[pick].copy()
+    fields = _rows_fields(all_rows[pick].copy(), start_s)
+    fields.update(status=int(batch.status[pick]), iterations=int(batch.iterations[pick]),
+                  force_closure=bool(batch.force_closure[pick]), violated=tuple(
+                      n for n, v in zip(problem.hard_names, batch.violations[pick]) if v))
     # deterministic: the run again from its start is the batch's run, step for step
-    return Grasp._deferred(functools.partial(_trajectory, start_s, curve, kp, problem.max_iter,
-                                             k), elapsed_s=time.perf_counter() - t0, **fields)
+    fields["_trajectory"] = functools.partial(_trajectory, start_s, contour.curve, kp,
+                                              problem.max_iter, len(problem.hard))
+    return fields, batch, on_input
 
 
 def _trajectory(start_s, curve, kp, max_iter: int, k: int) -> tuple:

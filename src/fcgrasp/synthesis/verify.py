@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["InputCheck", "check_on_input", "CONTACT_DISTANCE"]
+__all__ = ["InputCheck", "check_on_input", "checked", "CONTACT_DISTANCE"]
 
 #: A contact may lie at most this many fit tolerances from the outline.
 CONTACT_DISTANCE = 3.0
@@ -68,15 +68,26 @@ def check_on_input(contour, s, *, alpha: float, theta=None) -> InputCheck:
     -------
     InputCheck
     """
-    s = np.atleast_2d(np.asarray(s, dtype=float))
+    return InputCheck(*checked(contour, s, alpha, theta))
+
+
+def checked(contour, s, alpha: float, theta=None) -> tuple:
+    """:func:`check_on_input` as the tuple of :class:`InputCheck`'s fields."""
+    s = np.asarray(s, dtype=float)
+    if s.ndim != 2:
+        s = np.atleast_2d(s)
     outline = contour.outline
     if outline is None:
         th = np.zeros(s.shape) if theta is None else np.asarray(theta, dtype=float)
-        return InputCheck(holds=th.max(axis=1) <= alpha, theta=th, distance=np.zeros(s.shape),
-                          limit=0.0)
+        return np.maximum(th[:, 0], th[:, 1]) <= alpha, th, np.zeros(s.shape), 0.0
     out = outline.check(contour, s, outline.window(contour.scale))
     th = out[:, :2]
     dist = out[:, 2:]
     limit = CONTACT_DISTANCE * contour.fit_tolerance
-    holds = (th.max(axis=1) <= alpha) & (dist.max(axis=1) <= limit)
-    return InputCheck(holds=holds, theta=th, distance=dist, limit=float(limit))
+    if out.shape[0] == 1:  # the usual question, one pair: in floats (NaN holds nowhere)
+        t1, t2, d1, d2 = out[0].tolist()
+        holds = np.array([t1 <= alpha and t2 <= alpha and d1 <= limit and d2 <= limit])
+    else:
+        holds = ((np.maximum(th[:, 0], th[:, 1]) <= alpha)
+                 & (np.maximum(dist[:, 0], dist[:, 1]) <= limit))
+    return holds, th, dist, float(limit)
