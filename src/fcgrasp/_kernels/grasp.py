@@ -15,9 +15,10 @@ import numpy as np
 from .constraints import violation_mask
 from .curve import TWO_PI, Curve, frame_at_s
 from .law import TRAJECTORY_COLUMNS, Problem, run_pair, run_state
+from .outline import check_pairs
 from .pair import fill_rows, is_grasp, pair_from_frames
 
-__all__ = ["assess", "run_one", "run_assess", "ASSESS_COLUMNS"]
+__all__ = ["assess", "run_one", "run_checked", "run_assess", "ASSESS_COLUMNS"]
 
 #: Columns of :func:`assess`.
 ASSESS_COLUMNS = ("theta1", "theta2", "opening", "violated_mask", "grasp")
@@ -73,6 +74,25 @@ def run_one(s1, s2, curve, problem, traj, rows):
     fill_rows(rows, a, b, x1, y1, t1x, t1y, x2, y2, t2x, t2y, phi1, phi2)
     min_d = problem.min_opening * curve.length / TWO_PI
     return status, it, mask, is_grasp(max(abs(phi1), abs(phi2)), d, mask, problem.alpha, min_d)
+
+
+@numba.njit(cache=True)
+def run_checked(s1, s2, curve, problem, traj, rows, polygon, half_width):
+    """:func:`run_one`, then, if the final pair is a grasp, its check on the input polygon
+    (:func:`fcgrasp._kernels.outline.check_pairs`), in one call.
+
+    ``polygon`` is ``(xy, cum, length, origin, cell, side, start, edges)``
+    (:meth:`fcgrasp.geometry.outline.Outline.polygon`). Returns :func:`run_one`'s
+    ``(status, iterations, violated_mask, grasp)`` and the check's ``theta1, theta2,
+    distance1, distance2`` (zeros when the pair is no grasp: not checked).
+    """
+    status, it, mask, grasp = run_one(s1, s2, curve, problem, traj, rows)
+    if not grasp:
+        return status, it, mask, grasp, 0.0, 0.0, 0.0, 0.0
+    xy, cum, length, origin, cell, side, start, edges = polygon
+    out = check_pairs(rows[0:1], curve, xy, cum, length, origin, cell, side, start, edges,
+                      half_width)
+    return status, it, mask, grasp, out[0, 0], out[0, 1], out[0, 2], out[0, 3]
 
 
 @numba.njit(cache=True, parallel=True)

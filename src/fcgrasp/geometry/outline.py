@@ -124,6 +124,7 @@ class Outline:
         self._cum, self._length = polygon_length(pts)
         self._noise = noise_level(pts) if noise is None else float(noise)
         self._bins = None
+        self._polygon = None
 
     @property
     def points(self) -> np.ndarray:
@@ -186,6 +187,16 @@ class Outline:
         return check_pairs(np.ascontiguousarray(s, dtype=float), contour.curve, self._pts,
                            self._cum, self._length, origin, cell, side, start, edges,
                            float(half_width))
+
+    def polygon(self) -> tuple:
+        """The polygon as the compiled checks take it, a plain tuple: ``(xy, cum, length,
+        origin, cell, side, start, edges)`` (vertices, arc length at each, perimeter, the
+        edge grid of :func:`fcgrasp._kernels.polygon.bin_edges`); built once."""
+        if self._polygon is None:
+            side, origin, cell, start, edges = self._grid()
+            self._polygon = (self._pts, self._cum, self._length, origin, cell, side, start,
+                             edges)
+        return self._polygon
 
     def window(self, contour_scale: float) -> float:
         """float: half-width (arc length) of the local normal fit, from the noise scale:

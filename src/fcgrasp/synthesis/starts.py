@@ -97,9 +97,9 @@ def start_fractions(start, starts) -> np.ndarray:
     if start is not None and starts is not None:
         raise ValueError("start: give either start or starts, not both")
     if start is not None:
-        fractions = _plain_start(start)
-        if fractions is not None:
-            return fractions
+        pair = _plain_start(start)
+        if pair is not None:
+            return np.array([pair])
         fractions = check_start_fractions(start, "start")
         if fractions.shape[0] != 1:
             raise ValueError(f"start: wrong shape {np.shape(start)}, expected (2,)")
@@ -110,8 +110,8 @@ def start_fractions(start, starts) -> np.ndarray:
 
 
 def _plain_start(start):
-    """A start given as two plain numbers that pass :func:`check_start_fractions`, as its
-    ``(1, 2)`` array; else None (that check then runs and says what is wrong)."""
+    """A start given as two plain numbers that pass :func:`check_start_fractions`, as a
+    tuple of two floats; else None (that check then runs and says what is wrong)."""
     if type(start) not in (tuple, list) or len(start) != 2:
         return None
     a, b = start
@@ -121,7 +121,7 @@ def _plain_start(start):
     gap = abs(a - b)
     if not (0.0 <= a < 1.0 and 0.0 <= b < 1.0) or min(gap, 1.0 - gap) < 1e-9:
         return None
-    return np.array([[a, b]])
+    return a, b
 
 
 def shape_seeds(contour, problem, *, samples: int = SEED_SAMPLES,

@@ -15,15 +15,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import checks
-from .._kernels.grasp import assess, run_assess, run_one
+from .._kernels.grasp import assess, run_assess, run_checked, run_one
 from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS
 from ..closure.constraints import build_constraints, constraint_terms
 from ..closure.problem import DEFAULT_TARGET_QUALITY, MIN_OPENING, STALL_STEP, Problem
 from ..geometry.contour import Contour
 from .result import Grasp
-from .starts import (DEFAULT_STARTS, SEEDED_SPREAD, _spread, check_start_fractions, shape_seeds,
-                     spread_starts, start_fractions)
-from .verify import check_on_input, checked
+from .starts import (DEFAULT_STARTS, SEEDED_SPREAD, _plain_start, _spread, check_start_fractions,
+                     shape_seeds, spread_starts, start_fractions)
+from .verify import check_on_input, checked, judged
 
 __all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "shape_seeds",
            "check_start_fractions",
@@ -239,10 +239,10 @@ def _choose(contour, problem, batch, tolerance):
     return first, (bool(check.holds[0]), check.theta[0], check.distance[0], check.limit, n)
 
 
-def _explain(contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input):
-    """Status, reason, violated constraints and the input's errors of the reported pair."""
-    t1, t2 = theta.tolist()
-    theta_max = t1 if t1 >= t2 or t1 != t1 else t2  # theta.max(): NaN if either is
+def _explain(contour, problem, fractions, batch, s, st, it, theta, theta_max, violated, fc,
+             on_input):
+    """Status, reason, violated constraints and the input's errors of the reported pair
+    (``theta_max``: ``theta.max()``; ``fractions``: None for a single start)."""
     status_name = STATUS_NAMES[st]
     reason = _describe(problem, status_name, theta_max, float(problem.quality(theta_max)), it)
     if on_input is None:
@@ -262,7 +262,8 @@ def _explain(contour, problem, fractions, batch, s, st, it, theta, violated, fc,
         reason = f"{reason}; violates {', '.join(violated)}"
         if not fc:
             status_name = "violated"
-    if not fc and fractions.shape[0] > 1 and status_name != "fails_on_input":
+    if not fc and fractions is not None and fractions.shape[0] > 1 and (
+            status_name != "fails_on_input"):
         counts = {name: int(np.sum(batch.status == k)) for k, name in enumerate(STATUS_NAMES)}
         parts = ", ".join(f"{v} {k}" for k, v in counts.items() if v)
         status_name, why = "no_force_closure", ""
@@ -365,33 +366,42 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
                                  avoid=avoid)
     problem = Problem.build(mu=mu, law=law, target_quality=target_quality, max_iter=max_iter,
                             constraints=cons)
-    if start is None and starts is None:  # the default search: spread starts and seeds
+    pair = _plain_start(start) if starts is None and start is not None else None
+    if pair is not None:  # one start of two plain numbers, already checked
+        fractions = None
+    elif start is None and starts is None:  # the default search: spread starts and seeds
         fractions = np.vstack([_spread(SEEDED_SPREAD), shape_seeds(contour, problem)])
     else:
         fractions = start_fractions(start, starts)
-    refine = fractions.shape[0] > 1 if refine is None else checks.boolean(refine, "refine")
+        if fractions.shape[0] == 1:
+            pair, fractions = tuple(fractions[0].tolist()), None
+    n = 1 if fractions is None else int(fractions.shape[0])
+    refine = n > 1 if refine is None else checks.boolean(refine, "refine")
     if quality_tolerance is None:
         quality_tolerance = PREFERENCE_TOLERANCE if problem.soft else QUALITY_TOLERANCE
     else:
         quality_tolerance = checks.in_range(quality_tolerance, "quality_tolerance", 0.0, 1.0,
                                             closed="both")
     run = problem.refined(REFINE_THETA * problem.alpha) if refine else problem
-    if fractions.shape[0] == 1:
-        fields, batch, on_input = _run_single(contour, problem, run, fractions)
+    if fractions is None:
+        fields, batch, on_input = _run_single(contour, problem, run, pair)
     else:
         fields, batch, on_input = _run_multi(contour, problem, run, fractions, quality_tolerance)
     s, theta, st, it, fc = (fields["s"], fields["theta"], fields["status"],
                             fields["iterations"], fields["force_closure"])
-    theta_max = max(*theta.tolist())
+    t1, t2 = theta.tolist()
+    theta_max = max(t1, t2)
     if refine and st != CONVERGED and theta_max <= problem.target and fc:
         st = CONVERGED  # refined as far as it went, past the target
     status_name, reason, violated, input_theta = _explain(
-        contour, problem, fractions, batch, s, st, it, theta, fields["violated"], fc, on_input)
+        contour, problem, fractions, batch, s, st, it, theta,
+        t1 if t1 >= t2 or t1 != t1 else t2,  # theta.max(): NaN if either is
+        fields["violated"], fc, on_input)
     fields.update(
         contour=contour, mu=problem.mu, quality=float(problem.quality(theta_max)),
         force_closure=bool(fc and status_name != "fails_on_input"), status=status_name,
         reason=reason, violated=violated, law=problem.law.name,
-        target_quality=problem.target_quality, n_starts=int(fractions.shape[0]),
+        target_quality=problem.target_quality, n_starts=n,
         total_iterations=int(it if batch is None else batch.iterations.sum()),
         constraints=tuple(c.report(contour, s) for c in problem.constraints)
         if problem.constraints else (), hard_constraints=problem.hard_names,
@@ -408,22 +418,30 @@ def _rows_fields(rows: np.ndarray, start_s: np.ndarray) -> dict:
             "start": start_s}
 
 
-def _run_single(contour, problem, run, fractions):
-    """One start: its run is the result, trajectory recorded; and the input check of a
-    grasp. Returns the fields so far, no batch and what the input check found."""
+def _run_single(contour, problem, run, pair):
+    """One start (two fractions): its run is the result, trajectory recorded; and the input
+    check of a grasp. Returns the fields so far, no batch and what the input check found."""
     length = contour.length
-    a, b = fractions[0].tolist()
-    a, b = a * length, b * length
+    a, b = pair[0] * length, pair[1] * length
     traj = np.empty((problem.max_iter + 1, TRAJECTORY_COLUMNS))
     rows = np.empty((6, 2))
-    st, it, mask, fc = run_one(a, b, contour.curve, run.kernel(contour), traj, rows)
+    outline = contour.outline
+    if outline is not None:  # the run and the input check of a grasp in one call
+        st, it, mask, fc, t1, t2, d1, d2 = run_checked(
+            a, b, contour.curve, run.kernel(contour), traj, rows, outline.polygon(),
+            outline.window(contour.scale))
+    else:
+        st, it, mask, fc = run_one(a, b, contour.curve, run.kernel(contour), traj, rows)
     fields = _rows_fields(rows, np.array([a, b]))
     fields["trajectory"], fields["trajectory_theta"], fields["trajectory_active"] = (
         _trajectory_fields(traj, it, len(problem.hard)))
     fields.update(status=st, iterations=int(it), force_closure=fc, violated=tuple(
         n for i, n in enumerate(problem.hard_names) if mask >> i & 1))
     on_input = None
-    if fc:
+    if fc and outline is not None:
+        holds, limit = judged(contour, problem.alpha, t1, t2, d1, d2)
+        on_input = (holds, np.array([t1, t2]), np.array([d1, d2]), limit, 1)
+    elif fc:
         holds, theta, distance, limit = checked(contour, fields["s"], problem.alpha,
                                                 fields["theta"][None])
         on_input = (bool(holds[0]), theta[0], distance[0], limit, 1)
@@ -458,10 +476,11 @@ def _trajectory(start_s, curve, kp, max_iter: int, k: int) -> tuple:
 def _trajectory_fields(traj: np.ndarray, it: int, k: int) -> tuple:
     """``trajectory``, ``trajectory_theta`` and ``trajectory_active`` of a recorded run of
     ``it`` iterations (read-only)."""
-    trajectory = traj[:it + 1]
-    if traj.shape[0] > 4 * (it + 1):
-        trajectory = trajectory.copy()  # do not keep a long cap's buffer alive
-    trajectory.setflags(write=False)
-    active = _mask_bits(trajectory[:, 4], k)
+    rows = it + 1
+    if traj.shape[0] > max(4 * rows, 1024):
+        traj = traj[:rows].copy()  # do not keep a long cap's buffer alive
+    traj.setflags(write=False)
+    active = (np.zeros((rows, 0), dtype=bool) if k == 0 else
+              _mask_bits(traj[:rows, 4], k))
     active.setflags(write=False)
-    return trajectory[:, :2], trajectory[:, 2:4], active
+    return traj[:rows, :2], traj[:rows, 2:4], active

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["InputCheck", "check_on_input", "checked", "CONTACT_DISTANCE"]
+__all__ = ["InputCheck", "check_on_input", "checked", "judged", "CONTACT_DISTANCE"]
 
 #: A contact may lie at most this many fit tolerances from the outline.
 CONTACT_DISTANCE = 3.0
@@ -75,7 +75,7 @@ def checked(contour, s, alpha: float, theta=None) -> tuple:
     """:func:`check_on_input` as the tuple of :class:`InputCheck`'s fields."""
     s = np.asarray(s, dtype=float)
     if s.ndim != 2:
-        s = np.atleast_2d(s)
+        s = s[None] if s.ndim == 1 else np.atleast_2d(s)
     outline = contour.outline
     if outline is None:
         th = np.zeros(s.shape) if theta is None else np.asarray(theta, dtype=float)
@@ -84,10 +84,19 @@ def checked(contour, s, alpha: float, theta=None) -> tuple:
     th = out[:, :2]
     dist = out[:, 2:]
     limit = CONTACT_DISTANCE * contour.fit_tolerance
-    if out.shape[0] == 1:  # the usual question, one pair: in floats (NaN holds nowhere)
-        t1, t2, d1, d2 = out[0].tolist()
-        holds = np.array([t1 <= alpha and t2 <= alpha and d1 <= limit and d2 <= limit])
-    else:
-        holds = ((np.maximum(th[:, 0], th[:, 1]) <= alpha)
-                 & (np.maximum(dist[:, 0], dist[:, 1]) <= limit))
+    if out.shape[0] == 1:  # the usual question, one pair
+        return (np.array([judged(contour, alpha, *out[0].tolist())[0]]), th, dist,
+                float(limit))
+    holds = ((np.maximum(th[:, 0], th[:, 1]) <= alpha)
+             & (np.maximum(dist[:, 0], dist[:, 1]) <= limit))
     return holds, th, dist, float(limit)
+
+
+def judged(contour, alpha: float, theta1: float, theta2: float, distance1: float,
+           distance2: float) -> tuple:
+    """One pair's check on the input outline from its errors there and its contacts'
+    distances (a row of :meth:`fcgrasp.geometry.outline.Outline.check`): whether it holds
+    (NaN holds nowhere) and the limit on the distances."""
+    limit = float(CONTACT_DISTANCE * contour.fit_tolerance)
+    return (theta1 <= alpha and theta2 <= alpha and distance1 <= limit
+            and distance2 <= limit), limit
