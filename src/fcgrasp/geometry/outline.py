@@ -125,6 +125,7 @@ class Outline:
         self._noise = noise_level(pts) if noise is None else float(noise)
         self._bins = None
         self._polygon = None
+        self._window = None  # (contour scale, window): the last asked
 
     @property
     def points(self) -> np.ndarray:
@@ -203,6 +204,14 @@ class Outline:
         ``noise / tan(NORMAL_TILT)``, at most ``R / 4``. A clean outline (noise far below
         a sample spacing) gets no window: each contact is judged by its own edge's normal,
         exact for the polygon, and never blended across a corner."""
+        last = self._window
+        if last is not None and last[0] == contour_scale:
+            return last[1]
+        w = self._window_at(contour_scale)
+        self._window = (contour_scale, w)
+        return w
+
+    def _window_at(self, contour_scale: float) -> float:
         w = self._noise / math.tan(NORMAL_TILT)
         if w < _NORMAL_SPACING * self.spacing and self._noise < _CLEAN * self.spacing:
             return 0.0

@@ -104,6 +104,8 @@ def start_fractions(start, starts) -> np.ndarray:
         if fractions.shape[0] != 1:
             raise ValueError(f"start: wrong shape {np.shape(start)}, expected (2,)")
         return fractions
+    if type(starts) is int and starts >= 1:  # checked
+        return _spread(starts)
     if starts is None or isinstance(starts, (int, np.integer)) and not isinstance(starts, bool):
         return _spread(DEFAULT_STARTS if starts is None else checks.integer(starts, "starts"))
     return check_start_fractions(starts, "starts")

@@ -61,7 +61,7 @@ def _mask_bits(mask: np.ndarray, k: int) -> np.ndarray:
     return (m[..., None] >> np.arange(k)) & 1 == 1
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class StartsResult:
     """Final states of a batch of starts run together.
 
@@ -98,6 +98,14 @@ class StartsResult:
     status: np.ndarray
     iterations: np.ndarray
 
+    def __init__(self, start, s, theta, opening, quality, force_closure, violations,
+                 constraint_names, status, iterations):
+        # all fields in one assignment (a generated frozen __init__ sets them one by one)
+        object.__setattr__(self, "__dict__", {
+            "start": start, "s": s, "theta": theta, "opening": opening, "quality": quality,
+            "force_closure": force_closure, "violations": violations,
+            "constraint_names": constraint_names, "status": status, "iterations": iterations})
+
     @property
     def status_names(self) -> list[str]:
         """list of str: the status of each start by name."""
@@ -120,13 +128,10 @@ def _run_batch(contour, problem: Problem, s0: np.ndarray, kp=None):
     rows, status, iters, state = run_assess(np.ascontiguousarray(s0, dtype=float),
                                             contour.curve, kp)
     theta = state[:, :2]
-    return StartsResult(start=s0, s=np.ascontiguousarray(rows[:, 0]), theta=theta,
-                        opening=state[:, 2],
-                        quality=problem.quality(np.maximum(theta[:, 0], theta[:, 1])),
-                        force_closure=state[:, 4] == 1.0,
-                        violations=_mask_bits(state[:, 3], len(problem.hard)),
-                        constraint_names=problem.hard_names, status=status,
-                        iterations=iters), rows
+    return StartsResult(s0, np.ascontiguousarray(rows[:, 0]), theta, state[:, 2],
+                        problem.quality(np.maximum(theta[:, 0], theta[:, 1])),
+                        state[:, 4] == 1.0, _mask_bits(state[:, 3], len(problem.hard)),
+                        problem.hard_names, status, iters), rows
 
 
 def run_starts(contour, *, mu: float, starts, law=None,
@@ -168,11 +173,11 @@ def _best(contour, problem, batch, grasps, tolerance) -> int:
     """The best of a batch's grasps (indices ``grasps``, ascending): by quality (to
     ``tolerance``), then preferences, then opening."""
     quality = batch.quality[grasps]
-    tied = grasps[quality >= quality.max() - tolerance]
+    tied = grasps[quality >= np.maximum.reduce(quality) - tolerance]
     if problem.soft:
         cost = _soft_cost(contour, problem, batch.s[tied])
         tied = tied[cost <= cost.min() + SOFT_TOLERANCE]
-    return int(tied[np.argmin(batch.opening[tied])])
+    return int(tied[batch.opening[tied].argmin()])
 
 
 def _others(batch, grasps, first) -> np.ndarray:
@@ -220,15 +225,16 @@ def _blocking(contour, problem, fractions, batch) -> tuple[str, tuple, str]:
 def _choose(contour, problem, batch, tolerance):
     """The start to report: the best-ranked grasp that holds on the input outline (else the
     best-ranked grasp), or the run closest to a grasp; and what the input check found."""
-    grasps = np.flatnonzero(batch.force_closure)
+    grasps = batch.force_closure.nonzero()[0]
     if not grasps.size:
         return _pick_failure(contour, problem, batch), None
     # the best first: it usually holds, and the others need no check (nor ranking) then
     first = _best(contour, problem, batch, grasps, tolerance)
     n = int(grasps.size)
-    check = check_on_input(contour, batch.s[[first]], alpha=problem.alpha,
-                           theta=batch.theta[[first]])
-    if not check.holds[0] and n > 1:
+    holds, theta, distance, limit = checked(
+        contour, batch.s[first:first + 1], problem.alpha,
+        batch.theta[[first]] if contour.outline is None else None)
+    if not holds[0] and n > 1:
         others = _others(batch, grasps, first)
         rest = check_on_input(contour, batch.s[others], alpha=problem.alpha,
                               theta=batch.theta[others])
@@ -236,7 +242,7 @@ def _choose(contour, problem, batch, tolerance):
         if held.size:
             k = int(held[0])
             return int(others[k]), (True, rest.theta[k], rest.distance[k], rest.limit, n)
-    return first, (bool(check.holds[0]), check.theta[0], check.distance[0], check.limit, n)
+    return first, (bool(holds[0]), theta[0], distance[0], limit, n)
 
 
 def _explain(contour, problem, fractions, batch, s, st, it, theta, theta_max, violated, fc,
@@ -402,20 +408,12 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         force_closure=bool(fc and status_name != "fails_on_input"), status=status_name,
         reason=reason, violated=violated, law=problem.law.name,
         target_quality=problem.target_quality, n_starts=n,
-        total_iterations=int(it if batch is None else batch.iterations.sum()),
+        total_iterations=int(it if batch is None else np.add.reduce(batch.iterations)),
         constraints=tuple(c.report(contour, s) for c in problem.constraints)
         if problem.constraints else (), hard_constraints=problem.hard_names,
         input_theta=input_theta)
     fields["elapsed_s"] = time.perf_counter() - t0
     return Grasp._of(fields)
-
-
-def _rows_fields(rows: np.ndarray, start_s: np.ndarray) -> dict:
-    """The fields of a reported pair from its rows (6, 2) of :func:`run_one`, read-only."""
-    rows.setflags(write=False)
-    start_s.setflags(write=False)
-    return {"s": rows[0], "points": rows[1:3], "normals": rows[3:5], "theta": rows[5],
-            "start": start_s}
 
 
 def _run_single(contour, problem, run, pair):
@@ -432,11 +430,15 @@ def _run_single(contour, problem, run, pair):
             outline.window(contour.scale))
     else:
         st, it, mask, fc = run_one(a, b, contour.curve, run.kernel(contour), traj, rows)
-    fields = _rows_fields(rows, np.array([a, b]))
-    fields["trajectory"], fields["trajectory_theta"], fields["trajectory_active"] = (
-        _trajectory_fields(traj, it, len(problem.hard)))
-    fields.update(status=st, iterations=int(it), force_closure=fc, violated=tuple(
-        n for i, n in enumerate(problem.hard_names) if mask >> i & 1))
+    rows.setflags(write=False)
+    start_s = np.array([a, b])
+    start_s.setflags(write=False)
+    # the trajectory is recorded; its read-only fields are cut from the buffer on first use
+    fields = {"s": rows[0], "points": rows[1:3], "normals": rows[3:5], "theta": rows[5],
+              "start": start_s, "status": st, "iterations": int(it),
+              "_trajectory": functools.partial(_trajectory_fields, traj, it, len(problem.hard)),
+              "force_closure": fc, "violated": tuple(
+                  n for i, n in enumerate(problem.hard_names) if mask >> i & 1) if mask else ()}
     on_input = None
     if fc and outline is not None:
         holds, limit = judged(contour, problem.alpha, t1, t2, d1, d2)
@@ -455,10 +457,15 @@ def _run_multi(contour, problem, run, fractions, quality_tolerance):
     batch, all_rows = _run_batch(contour, run, fractions * contour.length, kp)
     pick, on_input = _choose(contour, problem, batch, quality_tolerance)
     start_s = batch.start[pick].copy()
-    fields = _rows_fields(all_rows[pick].copy(), start_s)
+    rows = all_rows[pick].copy()
+    rows.setflags(write=False)
+    start_s.setflags(write=False)
+    fields = {"s": rows[0], "points": rows[1:3], "normals": rows[3:5], "theta": rows[5],
+              "start": start_s}
     fields.update(status=int(batch.status[pick]), iterations=int(batch.iterations[pick]),
                   force_closure=bool(batch.force_closure[pick]), violated=tuple(
-                      n for n, v in zip(problem.hard_names, batch.violations[pick]) if v))
+                      n for n, v in zip(problem.hard_names, batch.violations[pick]) if v)
+                  if problem.hard_names else ())
     # deterministic: the run again from its start is the batch's run, step for step
     fields["_trajectory"] = functools.partial(_trajectory, start_s, contour.curve, kp,
                                               problem.max_iter, len(problem.hard))
