@@ -9,7 +9,9 @@ H = 16, 32, 64):
 3. the multi-start best grasp against a brute-force search over all pairs of N = 256 and
    1024 arc-length samples, with the speed ratio;
 4. the same under the maximal-opening constraint on the pen of Fig. 6 (10 x 1, d_max = 3),
-   against the unconstrained run and the brute force filtered by opening.
+   against the unconstrained run and the brute force filtered by opening;
+5. the in-process cost of one ``fcgrasp.synthesize`` call (single start, 32 starts, the
+   default search) next to its compiled kernels alone, on the H = 32 phone and the ellipse.
 The paper's figure is 1/2500 s = 400 us per iteration (Matlab, Intel i3 2.13 GHz).
 Timings are wall-clock medians on this machine (in process, compiled kernels warmed up).
 """
@@ -22,9 +24,11 @@ import time
 import numpy as np
 
 import fcgrasp
-from fcgrasp._kernels.law import CONVERGED, run_batch, run_pair, with_fields
+from fcgrasp._kernels.grasp import run_assess, run_checked, run_one
+from fcgrasp._kernels.law import CONVERGED, TRAJECTORY_COLUMNS, run_batch, run_pair, with_fields
 from fcgrasp.closure.constraints import MaxOpening
 from fcgrasp.closure.problem import Problem
+from fcgrasp.synthesis.synthesize import REFINE_THETA, SEEDED_SPREAD, shape_seeds, spread_starts
 from fcgrasp.shapes import ellipse, pen, phone_outline
 
 MU = 0.364
@@ -62,19 +66,58 @@ def polygons():
                         40))}
 
 
-def call_cost(c, repeats):
-    """Microseconds of one in-process ``synthesize`` call (best of ``repeats`` loops)."""
-    out = {}
-    for label, kw in (("single start", {"start": (0.1, 0.6)}), ("multi-start", {})):
-        fcgrasp.synthesize(c, mu=MU, **kw)
-        best = np.inf
-        for _ in range(repeats):
-            t = time.perf_counter()
-            for _ in range(50):
-                fcgrasp.synthesize(c, mu=MU, **kw)
-            best = min(best, (time.perf_counter() - t) / 50 * 1e6)
-        out[label] = best
-    return out
+#: The calls of section 5: label, keywords of ``synthesize``, target (us, H = 32 phone).
+CALLS = (("single start (0.1, 0.6)", {"start": (0.1, 0.6)}, 15.0),
+         ("32 starts", {"starts": 32}, 100.0),
+         ("default (16 + seeds)", {}, None))
+
+
+def median_us(fn, loops, inner=20):
+    """Median over ``loops`` of the mean microseconds of ``inner`` calls of ``fn``."""
+    fn()
+    times = np.empty(loops)
+    for k in range(loops):
+        t = time.perf_counter()
+        for _ in range(inner):
+            fn()
+        times[k] = (time.perf_counter() - t) / inner * 1e6
+    return float(np.median(times))
+
+
+def kernels_only(c, kw):
+    """The compiled calls ``synthesize(c, mu=MU, **kw)`` makes, as a function: the run(s)
+    and the check of the reported pair on the input outline (if any; one call with the run
+    for a single start)."""
+    base = Problem.build(mu=MU)
+    outline, curve, length = c.outline, c.curve, c.length
+    window = outline.window(c.scale) if outline is not None else 0.0
+    if "start" in kw:
+        kp = base.kernel(c)
+        traj = np.empty((base.max_iter + 1, TRAJECTORY_COLUMNS))
+        rows = np.empty((6, 2))
+        a, b = np.asarray(kw["start"]) * length
+
+        if outline is None:
+            return lambda: run_one(a, b, curve, kp, traj, rows)
+        polygon = outline.polygon()
+        return lambda: run_checked(a, b, curve, kp, traj, rows, polygon, window)
+    kp = base.refined(REFINE_THETA * base.alpha).kernel(c)
+    fractions = (spread_starts(kw["starts"]) if "starts" in kw else
+                 np.vstack([spread_starts(SEEDED_SPREAD), shape_seeds(c, base)]))
+    s0 = np.ascontiguousarray(fractions * length)
+
+    def batch():
+        rows = run_assess(s0, curve, kp)[0]
+        if outline is not None:
+            outline.check(c, rows[:1, 0], window)
+    return batch
+
+
+def call_cost(c, loops):
+    """Per call of :data:`CALLS`: median microseconds in process and of its kernels alone."""
+    return {label: (median_us(lambda: fcgrasp.synthesize(c, mu=MU, **kw), loops),
+                    median_us(kernels_only(c, kw), loops), target)
+            for label, kw, target in CALLS}
 
 
 def per_iteration(c, rng, n_batch):
@@ -205,14 +248,18 @@ def main():
           "input check); 'on input': the reported grasp holds on the polygon itself")
 
     print()
-    print("5. In-process cost of one fcgrasp.synthesize call (us; H = 32 phone fitted to points, "
-          "with the input check)")
-    print(f"{'contour':22s} {'single start':>13s} {'multi-start':>12s}")
-    for name, c in (("phone EFD H=32", shapes["phone EFD H=32"]),
-                    ("ellipse 3x2 (exact)", shapes["ellipse 3x2 (exact)"])):
-        cost = call_cost(c, reps)
-        print(f"{name:22s} {cost['single start']:13.1f} {cost['multi-start']:12.1f}")
-    print("   target: single start <= 15 us, multi-start <= 100 us (H = 32)")
+    print("5. In-process cost of one fcgrasp.synthesize(contour, mu=0.364, ...) call (us, "
+          "median), against its compiled kernels alone (the run(s) and the input check)")
+    print(f"{'contour':22s} {'call':24s} {'in process':>11s} {'kernels':>8s} {'Python':>7s} "
+          f"{'target':>7s}")
+    loops = 40 if args.quick else 200
+    for name in ("phone EFD H=32", "ellipse 3x2 (exact)"):
+        for label, (full, kern, target) in call_cost(shapes[name], loops).items():
+            goal = f"{target:7.0f}" if target is not None and name.startswith("phone") else ""
+            print(f"{name:22s} {label:24s} {full:11.1f} {kern:8.1f} {full - kern:7.1f} {goal:>7s}")
+    print("   target (H = 32 phone): single start <= 15 us, 32 starts <= 100 us; the kernels "
+          "of 32 starts run on all cores")
+    print()
 
     exact_pen = pen(10.0, 1.0)
     pens = {f"exact pen (H={exact_pen.harmonics})": exact_pen,
