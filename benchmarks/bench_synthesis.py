@@ -28,7 +28,8 @@ from fcgrasp._kernels.grasp import run_assess, run_checked, run_one
 from fcgrasp._kernels.law import CONVERGED, TRAJECTORY_COLUMNS, run_batch, run_pair, with_fields
 from fcgrasp.closure.constraints import MaxOpening
 from fcgrasp.closure.problem import Problem
-from fcgrasp.synthesis.synthesize import REFINE_THETA, SEEDED_SPREAD, shape_seeds, spread_starts
+from fcgrasp.synthesis.starts import default_starts, spread_starts
+from fcgrasp.synthesis.synthesize import REFINE_THETA
 from fcgrasp.shapes import ellipse, pen, phone_outline
 
 MU = 0.364
@@ -102,8 +103,7 @@ def kernels_only(c, kw):
         polygon = outline.polygon()
         return lambda: run_checked(a, b, curve, kp, traj, rows, polygon, window)
     kp = base.refined(REFINE_THETA * base.alpha).kernel(c)
-    fractions = (spread_starts(kw["starts"]) if "starts" in kw else
-                 np.vstack([spread_starts(SEEDED_SPREAD), shape_seeds(c, base)]))
+    fractions = spread_starts(kw["starts"]) if "starts" in kw else default_starts(c, base)
     s0 = np.ascontiguousarray(fractions * length)
 
     def batch():

@@ -15,7 +15,8 @@ from .. import checks
 from .._kernels.brute import seed_pairs
 from .._kernels.curve import frames_batch
 
-__all__ = ["spread_starts", "shape_seeds", "check_start_fractions", "start_fractions",
+__all__ = ["spread_starts", "shape_seeds", "default_starts", "check_start_fractions",
+           "start_fractions",
            "DEFAULT_STARTS", "SEEDED_SPREAD", "SEED_SAMPLES", "SEED_COUNT", "SEED_GAP"]
 
 #: Number of spread starts when neither ``start`` nor ``starts`` is given.
@@ -142,6 +143,27 @@ def shape_seeds(contour, problem, *, samples: int = SEED_SAMPLES,
     ndarray of shape (m, 2)
         Fractions of the perimeter, ``m <= count``.
     """
+    return _seeds(contour, int(samples), int(count), *_opening_limits(contour, problem)).copy()
+
+
+def default_starts(contour, problem) -> np.ndarray:
+    """The default search's starts: :data:`SEEDED_SPREAD` spread starts, then the
+    :func:`shape_seeds`; computed once per contour and opening limits (read-only)."""
+    lo, hi = _opening_limits(contour, problem)
+    memo = _memo(contour)
+    key = ("default", lo, hi)
+    out = memo.get(key)
+    if out is None:
+        out = np.vstack([_spread(SEEDED_SPREAD), _seeds(contour, SEED_SAMPLES, SEED_COUNT,
+                                                        lo, hi)])
+        out.setflags(write=False)
+        if len(memo) < 16:
+            memo[key] = out
+    return out
+
+
+def _opening_limits(contour, problem) -> tuple:
+    """The smallest and largest opening of a grasp of ``problem`` on ``contour``."""
     lo = problem.min_distance(contour)
     hi = np.inf
     for c in problem.hard:
@@ -149,18 +171,23 @@ def shape_seeds(contour, problem, *, samples: int = SEED_SAMPLES,
             hi = c.d_max
         elif c.name == "min_opening":
             lo = max(lo, c.d_min)
-    return _seeds(contour, int(samples), int(count), float(lo), float(hi)).copy()
+    return float(lo), float(hi)
 
 
 #: Shape seeds by contour (a contour does not change), then by what they depend on.
 _SEEDS = weakref.WeakKeyDictionary()
 
 
-def _seeds(contour, samples: int, count: int, lo: float, hi: float) -> np.ndarray:
-    """:func:`shape_seeds` of its checked values, computed once per contour (read-only)."""
+def _memo(contour) -> dict:
     memo = _SEEDS.get(contour)
     if memo is None:
         memo = _SEEDS[contour] = {}
+    return memo
+
+
+def _seeds(contour, samples: int, count: int, lo: float, hi: float) -> np.ndarray:
+    """:func:`shape_seeds` of its checked values, computed once per contour (read-only)."""
+    memo = _memo(contour)
     key = (samples, count, lo, hi)
     out = memo.get(key)
     if out is None:

@@ -21,7 +21,7 @@ from ..closure.constraints import build_constraints, constraint_terms
 from ..closure.problem import DEFAULT_TARGET_QUALITY, MIN_OPENING, STALL_STEP, Problem
 from ..geometry.contour import Contour
 from .result import Grasp
-from .starts import (DEFAULT_STARTS, SEEDED_SPREAD, _plain_start, _spread, check_start_fractions,
+from .starts import (DEFAULT_STARTS, _plain_start, check_start_fractions, default_starts,
                      shape_seeds, spread_starts, start_fractions)
 from .verify import check_on_input, checked, judged
 
@@ -376,7 +376,7 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     if pair is not None:  # one start of two plain numbers, already checked
         fractions = None
     elif start is None and starts is None:  # the default search: spread starts and seeds
-        fractions = np.vstack([_spread(SEEDED_SPREAD), shape_seeds(contour, problem)])
+        fractions = default_starts(contour, problem)
     else:
         fractions = start_fractions(start, starts)
         if fractions.shape[0] == 1:
