@@ -231,10 +231,16 @@ def _choose(contour, problem, batch, tolerance):
     # the best first: it usually holds, and the others need no check (nor ranking) then
     first = _best(contour, problem, batch, grasps, tolerance)
     n = int(grasps.size)
-    holds, theta, distance, limit = checked(
-        contour, batch.s[first:first + 1], problem.alpha,
-        batch.theta[[first]] if contour.outline is None else None)
-    if not holds[0] and n > 1:
+    outline = contour.outline
+    if outline is not None:  # one pair on the outline, as a single start's check
+        row = outline.check(contour, batch.s[first:first + 1], outline.window(contour.scale))[0]
+        holds, limit = judged(contour, problem.alpha, *row.tolist())
+        theta, distance = row[:2], row[2:]
+    else:
+        holds, theta, distance, limit = checked(contour, batch.s[first:first + 1],
+                                                problem.alpha, batch.theta[[first]])
+        holds, theta, distance = bool(holds[0]), theta[0], distance[0]
+    if not holds and n > 1:
         others = _others(batch, grasps, first)
         rest = check_on_input(contour, batch.s[others], alpha=problem.alpha,
                               theta=batch.theta[others])
@@ -242,7 +248,7 @@ def _choose(contour, problem, batch, tolerance):
         if held.size:
             k = int(held[0])
             return int(others[k]), (True, rest.theta[k], rest.distance[k], rest.limit, n)
-    return first, (bool(holds[0]), theta[0], distance[0], limit, n)
+    return first, (holds, theta, distance, limit, n)
 
 
 def _explain(contour, problem, fractions, batch, s, st, it, theta, theta_max, violated, fc,
