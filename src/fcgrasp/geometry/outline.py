@@ -152,6 +152,8 @@ class Outline:
         self._cum, self._length = polygon_length(pts)
         self._noise = noise_level(pts) if noise is None else float(noise)
         self._bins = None
+        self._polygon = None
+        self._window = None  # (contour scale, window): the last asked
 
     @property
     def points(self) -> np.ndarray:
@@ -215,11 +217,29 @@ class Outline:
                            self._cum, self._length, origin, cell, side, start, edges,
                            float(half_width))
 
+    def polygon(self) -> tuple:
+        """The polygon as the compiled checks take it, a plain tuple: ``(xy, cum, length,
+        origin, cell, side, start, edges)`` (vertices, arc length at each, perimeter, the
+        edge grid of :func:`fcgrasp._kernels.polygon.bin_edges`); built once."""
+        if self._polygon is None:
+            side, origin, cell, start, edges = self._grid()
+            self._polygon = (self._pts, self._cum, self._length, origin, cell, side, start,
+                             edges)
+        return self._polygon
+
     def window(self, contour_scale: float) -> float:
         """float: half-width (arc length) of the local normal fit, from the noise scale:
         ``noise / tan(NORMAL_TILT)``, at most ``R / 4``. A clean outline (noise far below
         a sample spacing) gets no window: each contact is judged by its own edge's normal,
         exact for the polygon, and never blended across a corner."""
+        last = self._window
+        if last is not None and last[0] == contour_scale:
+            return last[1]
+        w = self._window_at(contour_scale)
+        self._window = (contour_scale, w)
+        return w
+
+    def _window_at(self, contour_scale: float) -> float:
         w = self._noise / math.tan(NORMAL_TILT)
         if w < _NORMAL_SPACING * self.spacing and self._noise < _CLEAN * self.spacing:
             return 0.0

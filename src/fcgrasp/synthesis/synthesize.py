@@ -1,6 +1,6 @@
 """Grasp synthesis by control: one start, or the best of a batch of starts.
 
-The runs themselves are compiled (:func:`fcgrasp._kernels.law.run_batch`), on
+The runs themselves are compiled (:func:`fcgrasp._kernels.grasp.run_assess`), on
 the problem of :class:`fcgrasp.closure.problem.Problem`; this module chooses
 the starts, picks the best grasp and explains a failure. Conventions:
 ``docs/conventions.md``.
@@ -8,37 +8,27 @@ the starts, picks the best grasp and explains a failure. Conventions:
 
 from __future__ import annotations
 
-import math
+import functools
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from .. import checks
-from .._kernels.brute import seed_pairs
-from .._kernels.curve import frames_batch
-from .._kernels.grasp import assess, run_one
-from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS, run_batch
+from .._kernels.grasp import assess, run_assess, run_checked, run_one
+from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS
 from ..closure.constraints import build_constraints, constraint_terms
 from ..closure.problem import DEFAULT_TARGET_QUALITY, MIN_OPENING, STALL_STEP, Problem
 from ..geometry.contour import Contour
 from .result import Grasp
-from .verify import check_on_input
+from .starts import (DEFAULT_STARTS, _plain_start, check_start_fractions, default_starts,
+                     shape_seeds, spread_starts, start_fractions)
+from .verify import check_on_input, checked, judged
 
 __all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "shape_seeds",
            "check_start_fractions",
            "DEFAULT_STARTS", "DEFAULT_TARGET_QUALITY", "MIN_OPENING", "STALL_STEP"]
 
-#: Number of spread starts when neither ``start`` nor ``starts`` is given.
-DEFAULT_STARTS = 32
-#: The default search runs this many spread starts and the shape's own seeds
-#: (:func:`shape_seeds`): the best pairs of this many samples ...
-SEEDED_SPREAD = 16
-SEED_SAMPLES = 64
-#: ... at most this many of them ...
-SEED_COUNT = 16
-#: ... each at least this many samples from the others.
-SEED_GAP = 2
 #: With ``refine``, runs go on past the target quality until
 #: ``max theta <= REFINE_THETA * alpha``, or until a step fails to halve V
 #: (linear convergence: degenerate grasps, fixed-step laws).
@@ -50,51 +40,6 @@ PREFERENCE_TOLERANCE = 0.05
 #: Soft costs (dimensionless V of the preferences) within this of the best tie:
 #: 0.005 is a midpoint 0.1 R farther from the centroid, or |kappa| R 0.1 larger.
 SOFT_TOLERANCE = 0.005
-
-_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
-
-
-def spread_starts(n: int) -> np.ndarray:
-    """``n`` start pairs spread over the torus of contact fractions.
-
-    ``f1 = (i + 1/2) / n`` and ``f2 = f1 + 1/4 + frac(i * golden) / 2``: every
-    part of the contour is a first contact once, the second contact is across
-    the contour, and no two pairs are symmetric (symmetric starts can sit on
-    saddles of ``V``).
-
-    Parameters
-    ----------
-    n : int
-
-    Returns
-    -------
-    ndarray of shape (n, 2)
-        Fractions of the perimeter in ``[0, 1)``.
-    """
-    i = np.arange(checks.integer(n, "starts"))
-    f1 = (i + 0.5) / n
-    f2 = f1 + 0.25 + 0.5 * np.mod(i * _GOLDEN + 0.5 / n, 1.0)
-    return np.mod(np.column_stack([f1, f2]), 1.0)
-
-
-def check_start_fractions(value, name: str) -> np.ndarray:
-    """Start pairs as fractions of the perimeter: ``(2,)`` or ``(B, 2)`` in ``[0, 1)``,
-    the two contacts of each pair apart. Returns ``(B, 2)``."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected fractions of the perimeter in [0, 1)") from None
-    if arr.ndim == 1:
-        arr = arr[None, :]
-    if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1:
-        raise ValueError(f"{name}: wrong shape {np.shape(value)}, expected (2,) or (B, 2)")
-    if not np.isfinite(arr).all() or arr.min() < 0.0 or arr.max() >= 1.0:
-        raise ValueError(f"{name}: fractions must lie in [0, 1)")
-    gap = np.abs(arr[:, 0] - arr[:, 1])
-    if np.minimum(gap, 1.0 - gap).min() < 1e-9:
-        raise ValueError(f"{name}: the two contacts of a start must differ")
-    return arr
-
 
 def _describe(problem: Problem, status: str, theta_max: float, quality: float,
               iters: int) -> str:
@@ -110,11 +55,13 @@ def _describe(problem: Problem, status: str, theta_max: float, quality: float,
 
 
 def _mask_bits(mask: np.ndarray, k: int) -> np.ndarray:
+    if k == 0:
+        return np.zeros(mask.shape + (0,), dtype=bool)
     m = np.asarray(mask).astype(np.int64)
     return (m[..., None] >> np.arange(k)) & 1 == 1
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class StartsResult:
     """Final states of a batch of starts run together.
 
@@ -151,6 +98,14 @@ class StartsResult:
     status: np.ndarray
     iterations: np.ndarray
 
+    def __init__(self, start, s, theta, opening, quality, force_closure, violations,
+                 constraint_names, status, iterations):
+        # all fields in one assignment (a generated frozen __init__ sets them one by one)
+        object.__setattr__(self, "__dict__", {
+            "start": start, "s": s, "theta": theta, "opening": opening, "quality": quality,
+            "force_closure": force_closure, "violations": violations,
+            "constraint_names": constraint_names, "status": status, "iterations": iterations})
+
     @property
     def status_names(self) -> list[str]:
         """list of str: the status of each start by name."""
@@ -163,15 +118,20 @@ class StartsResult:
 
 
 def _batch(contour, problem: Problem, s0: np.ndarray, kp=None) -> StartsResult:
-    curve = contour.curve
+    return _run_batch(contour, problem, s0, kp)[0]
+
+
+def _run_batch(contour, problem: Problem, s0: np.ndarray, kp=None):
+    """The batch's :class:`StartsResult` and its final rows ``(B, 6, 2)`` (arc lengths,
+    points, normals, errors: :func:`fcgrasp._kernels.grasp.run_assess`)."""
     kp = problem.kernel(contour) if kp is None else kp
-    final, status, iters = run_batch(np.ascontiguousarray(s0, dtype=float), curve, kp)
-    state = assess(final, curve, kp)
-    return StartsResult(start=s0, s=final, theta=state[:, :2], opening=state[:, 2],
-                        quality=problem.quality(state[:, :2].max(axis=1)),
-                        force_closure=state[:, 4] == 1.0,
-                        violations=_mask_bits(state[:, 3], len(problem.hard)),
-                        constraint_names=problem.hard_names, status=status, iterations=iters)
+    rows, status, iters, state = run_assess(np.ascontiguousarray(s0, dtype=float),
+                                            contour.curve, kp)
+    theta = state[:, :2]
+    return StartsResult(s0, np.ascontiguousarray(rows[:, 0]), theta, state[:, 2],
+                        problem.quality(np.maximum(theta[:, 0], theta[:, 1])),
+                        state[:, 4] == 1.0, _mask_bits(state[:, 3], len(problem.hard)),
+                        problem.hard_names, status, iters), rows
 
 
 def run_starts(contour, *, mu: float, starts, law=None,
@@ -198,49 +158,7 @@ def run_starts(contour, *, mu: float, starts, law=None,
     checks.instance(contour, "contour", Contour)
     problem = Problem.from_options(mu=mu, law=law, target_quality=target_quality,
                                    max_iter=max_iter, **constraint_options)
-    return _batch(contour, problem, _start_fractions(None, starts) * contour.length)
-
-
-def _start_fractions(start, starts) -> np.ndarray:
-    if start is not None and starts is not None:
-        raise ValueError("start: give either start or starts, not both")
-    if start is not None:
-        fractions = check_start_fractions(start, "start")
-        if fractions.shape[0] != 1:
-            raise ValueError(f"start: wrong shape {np.shape(start)}, expected (2,)")
-        return fractions
-    if starts is None or isinstance(starts, (int, np.integer)) and not isinstance(starts, bool):
-        return spread_starts(DEFAULT_STARTS if starts is None else checks.integer(starts, "starts"))
-    return check_start_fractions(starts, "starts")
-
-
-def shape_seeds(contour, problem: Problem, *, samples: int = SEED_SAMPLES,
-                count: int = SEED_COUNT) -> np.ndarray:
-    """Start pairs from the shape: the best pairs of a coarse all-pairs pass.
-
-    The ``samples (samples - 1) / 2`` pairs of ``samples`` points uniform in
-    arc length are ranked by their worse friction-cone angle, within the
-    problem's opening limits; the best ``count`` that lie in different basins
-    (each suppresses the pairs within :data:`SEED_GAP` samples of it) become
-    starts, so that the control law refines the grasps a brute-force search
-    would find instead of hoping to fall into their basins.
-
-    Returns
-    -------
-    ndarray of shape (m, 2)
-        Fractions of the perimeter, ``m <= count``.
-    """
-    lo = problem.min_distance(contour)
-    hi = np.inf
-    for c in problem.hard:
-        if c.name == "max_opening":
-            hi = c.d_max
-        elif c.name == "min_opening":
-            lo = max(lo, c.d_min)
-    frac = np.arange(samples) / samples
-    frames = frames_batch(frac * contour.length, contour.curve)
-    idx = seed_pairs(frames, lo, hi, count, SEED_GAP)
-    return frac[idx]
+    return _batch(contour, problem, start_fractions(None, starts) * contour.length)
 
 
 def _soft_cost(contour, problem, s) -> np.ndarray:
@@ -251,20 +169,21 @@ def _soft_cost(contour, problem, s) -> np.ndarray:
     return cost
 
 
-def _ranked(contour, problem, batch, tolerance) -> np.ndarray:
-    """The grasps of a batch, best first: the best by quality (to ``tolerance``), then
-    preferences, then opening; then the others by quality."""
-    score = np.where(batch.force_closure, batch.quality, -np.inf)
-    grasps = np.nonzero(batch.force_closure)[0]
-    if grasps.size == 0:
-        return grasps
-    tied = np.nonzero(score >= score.max() - tolerance)[0]
+def _best(contour, problem, batch, grasps, tolerance) -> int:
+    """The best of a batch's grasps (indices ``grasps``, ascending): by quality (to
+    ``tolerance``), then preferences, then opening."""
+    quality = batch.quality[grasps]
+    tied = grasps[quality >= np.maximum.reduce(quality) - tolerance]
     if problem.soft:
         cost = _soft_cost(contour, problem, batch.s[tied])
         tied = tied[cost <= cost.min() + SOFT_TOLERANCE]
-    first = int(tied[np.argmin(batch.opening[tied])])
+    return int(tied[batch.opening[tied].argmin()])
+
+
+def _others(batch, grasps, first) -> np.ndarray:
+    """The grasps but ``first``, by quality (then opening)."""
     rest = grasps[np.lexsort((batch.opening[grasps], -batch.quality[grasps]))]
-    return np.concatenate([[first], rest[rest != first]]).astype(int)
+    return rest[rest != first]
 
 
 def _pick_failure(contour, problem, batch) -> int:
@@ -306,27 +225,36 @@ def _blocking(contour, problem, fractions, batch) -> tuple[str, tuple, str]:
 def _choose(contour, problem, batch, tolerance):
     """The start to report: the best-ranked grasp that holds on the input outline (else the
     best-ranked grasp), or the run closest to a grasp; and what the input check found."""
-    ranked = _ranked(contour, problem, batch, tolerance)
-    if not ranked.size:
+    grasps = batch.force_closure.nonzero()[0]
+    if not grasps.size:
         return _pick_failure(contour, problem, batch), None
-    # the best first: it usually holds, and the others need no check then
-    n = int(ranked.size)
-    check = check_on_input(contour, batch.s[ranked[:1]], alpha=problem.alpha,
-                           theta=batch.theta[ranked[:1]])
-    if not check.holds[0] and n > 1:
-        rest = check_on_input(contour, batch.s[ranked[1:]], alpha=problem.alpha,
-                              theta=batch.theta[ranked[1:]])
+    # the best first: it usually holds, and the others need no check (nor ranking) then
+    first = _best(contour, problem, batch, grasps, tolerance)
+    n = int(grasps.size)
+    outline = contour.outline
+    if outline is not None:  # one pair on the outline, as a single start's check
+        row = outline.check(contour, batch.s[first:first + 1], outline.window(contour.scale))[0]
+        holds, limit = judged(contour, problem.alpha, *row.tolist())
+        theta, distance = row[:2], row[2:]
+    else:
+        holds, theta, distance, limit = checked(contour, batch.s[first:first + 1],
+                                                problem.alpha, batch.theta[[first]])
+        holds, theta, distance = bool(holds[0]), theta[0], distance[0]
+    if not holds and n > 1:
+        others = _others(batch, grasps, first)
+        rest = check_on_input(contour, batch.s[others], alpha=problem.alpha,
+                              theta=batch.theta[others])
         held = np.nonzero(rest.holds)[0]
         if held.size:
             k = int(held[0])
-            return int(ranked[1 + k]), (True, rest.theta[k], rest.distance[k], rest.limit, n)
-    return int(ranked[0]), (bool(check.holds[0]), check.theta[0], check.distance[0],
-                            check.limit, n)
+            return int(others[k]), (True, rest.theta[k], rest.distance[k], rest.limit, n)
+    return first, (holds, theta, distance, limit, n)
 
 
-def _explain(contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input):
-    """Status, reason, violated constraints and the input's errors of the reported pair."""
-    theta_max = float(theta.max())
+def _explain(contour, problem, fractions, batch, s, st, it, theta, theta_max, violated, fc,
+             on_input):
+    """Status, reason, violated constraints and the input's errors of the reported pair
+    (``theta_max``: ``theta.max()``; ``fractions``: None for a single start)."""
     status_name = STATUS_NAMES[st]
     reason = _describe(problem, status_name, theta_max, float(problem.quality(theta_max)), it)
     if on_input is None:
@@ -346,7 +274,8 @@ def _explain(contour, problem, fractions, batch, s, st, it, theta, violated, fc,
         reason = f"{reason}; violates {', '.join(violated)}"
         if not fc:
             status_name = "violated"
-    if not fc and fractions.shape[0] > 1 and status_name != "fails_on_input":
+    if not fc and fractions is not None and fractions.shape[0] > 1 and (
+            status_name != "fails_on_input"):
         counts = {name: int(np.sum(batch.status == k)) for k, name in enumerate(STATUS_NAMES)}
         parts = ", ".join(f"{v} {k}" for k, v in counts.items() if v)
         status_name, why = "no_force_closure", ""
@@ -439,60 +368,132 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     """
     t0 = time.perf_counter()
     checks.instance(contour, "contour", Contour)
-    cons = build_constraints(constraints=constraints, max_opening=max_opening,
-                             opening_goal=opening_goal, min_opening=min_opening,
-                             prefer_center=prefer_center, prefer_flat=prefer_flat, avoid=avoid)
+    if (constraints is None and max_opening is None and opening_goal is None
+            and min_opening is None and avoid is None and not prefer_center and not prefer_flat):
+        cons = ()  # what build_constraints gives for no constraint keyword
+    else:
+        cons = build_constraints(constraints=constraints, max_opening=max_opening,
+                                 opening_goal=opening_goal, min_opening=min_opening,
+                                 prefer_center=prefer_center, prefer_flat=prefer_flat,
+                                 avoid=avoid)
     problem = Problem.build(mu=mu, law=law, target_quality=target_quality, max_iter=max_iter,
                             constraints=cons)
-    if start is None and starts is None:  # the default search: spread starts and seeds
-        fractions = np.vstack([spread_starts(SEEDED_SPREAD), shape_seeds(contour, problem)])
+    pair = _plain_start(start) if starts is None and start is not None else None
+    if pair is not None:  # one start of two plain numbers, already checked
+        fractions = None
+    elif start is None and starts is None:  # the default search: spread starts and seeds
+        fractions = default_starts(contour, problem)
     else:
-        fractions = _start_fractions(start, starts)
-    refine = fractions.shape[0] > 1 if refine is None else checks.boolean(refine, "refine")
+        fractions = start_fractions(start, starts)
+        if fractions.shape[0] == 1:
+            pair, fractions = tuple(fractions[0].tolist()), None
+    n = 1 if fractions is None else int(fractions.shape[0])
+    refine = n > 1 if refine is None else checks.boolean(refine, "refine")
     if quality_tolerance is None:
         quality_tolerance = PREFERENCE_TOLERANCE if problem.soft else QUALITY_TOLERANCE
     else:
         quality_tolerance = checks.in_range(quality_tolerance, "quality_tolerance", 0.0, 1.0,
                                             closed="both")
     run = problem.refined(REFINE_THETA * problem.alpha) if refine else problem
-    curve = contour.curve
-    kp = run.kernel(contour)
-    if fractions.shape[0] == 1:  # one start: its run is the result
-        batch, start_s, on_input = None, fractions[0] * contour.length, None
+    if fractions is None:
+        fields, batch, on_input = _run_single(contour, problem, run, pair)
     else:
-        batch = _batch(contour, run, fractions * contour.length, kp)
-        pick, on_input = _choose(contour, problem, batch, quality_tolerance)
-        start_s = batch.start[pick]
-
-    # run the chosen start, recording its trajectory (deterministic: as in the batch)
-    traj = np.empty((problem.max_iter + 1, TRAJECTORY_COLUMNS))
-    rows = np.empty((6, 2))
-    st, it, mask, fc = run_one(start_s[0], start_s[1], curve, kp, traj, rows)
-    rows.setflags(write=False)
-    s, theta = rows[0], rows[5]
-    theta_max = float(max(theta[0], theta[1]))
-    q = float(problem.quality(theta_max))
-    violated = tuple(n for i, n in enumerate(problem.hard_names) if mask >> i & 1)
-    if batch is None and fc:
-        check = check_on_input(contour, s, alpha=problem.alpha, theta=theta[None])
-        on_input = (bool(check.holds[0]), check.theta[0], check.distance[0], check.limit, 1)
+        fields, batch, on_input = _run_multi(contour, problem, run, fractions, quality_tolerance)
+    s, theta, st, it, fc = (fields["s"], fields["theta"], fields["status"],
+                            fields["iterations"], fields["force_closure"])
+    t1, t2 = theta.tolist()
+    theta_max = max(t1, t2)
     if refine and st != CONVERGED and theta_max <= problem.target and fc:
         st = CONVERGED  # refined as far as it went, past the target
     status_name, reason, violated, input_theta = _explain(
-        contour, problem, fractions, batch, s, st, it, theta, violated, fc, on_input)
-    fc = fc and status_name != "fails_on_input"
-    trajectory = traj[:it + 1]
-    if traj.shape[0] > 4 * (it + 1):
-        trajectory = trajectory.copy()  # do not keep a long cap's buffer alive
-    trajectory.setflags(write=False)
-    return Grasp(
-        contour=contour, mu=problem.mu, s=s, points=rows[1:3], normals=rows[3:5],
-        theta=theta, quality=q, force_closure=bool(fc), status=status_name, reason=reason,
-        violated=violated, iterations=int(it), law=problem.law.name, start=start_s,
-        trajectory=trajectory[:, :2], trajectory_theta=trajectory[:, 2:4],
-        trajectory_active=_mask_bits(trajectory[:, 4], len(problem.hard)),
-        target_quality=problem.target_quality, n_starts=int(fractions.shape[0]),
-        total_iterations=int(it if batch is None else batch.iterations.sum()),
-        elapsed_s=time.perf_counter() - t0,
-        constraints=tuple(c.report(contour, s) for c in problem.constraints),
-        hard_constraints=problem.hard_names, input_theta=input_theta)
+        contour, problem, fractions, batch, s, st, it, theta,
+        t1 if t1 >= t2 or t1 != t1 else t2,  # theta.max(): NaN if either is
+        fields["violated"], fc, on_input)
+    fields.update(
+        contour=contour, mu=problem.mu, quality=float(problem.quality(theta_max)),
+        force_closure=bool(fc and status_name != "fails_on_input"), status=status_name,
+        reason=reason, violated=violated, law=problem.law.name,
+        target_quality=problem.target_quality, n_starts=n,
+        total_iterations=int(it if batch is None else np.add.reduce(batch.iterations)),
+        constraints=tuple(c.report(contour, s) for c in problem.constraints)
+        if problem.constraints else (), hard_constraints=problem.hard_names,
+        input_theta=input_theta)
+    fields["elapsed_s"] = time.perf_counter() - t0
+    return Grasp._of(fields)
+
+
+def _run_single(contour, problem, run, pair):
+    """One start (two fractions): its run is the result, trajectory recorded; and the input
+    check of a grasp. Returns the fields so far, no batch and what the input check found."""
+    length = contour.length
+    a, b = pair[0] * length, pair[1] * length
+    traj = np.empty((problem.max_iter + 1, TRAJECTORY_COLUMNS))
+    rows = np.empty((6, 2))
+    outline = contour.outline
+    if outline is not None:  # the run and the input check of a grasp in one call
+        st, it, mask, fc, t1, t2, d1, d2 = run_checked(
+            a, b, contour.curve, run.kernel(contour), traj, rows, outline.polygon(),
+            outline.window(contour.scale))
+    else:
+        st, it, mask, fc = run_one(a, b, contour.curve, run.kernel(contour), traj, rows)
+    rows.setflags(write=False)
+    start_s = np.array([a, b])
+    start_s.setflags(write=False)
+    # the trajectory is recorded; its read-only fields are cut from the buffer on first use
+    fields = {"s": rows[0], "points": rows[1:3], "normals": rows[3:5], "theta": rows[5],
+              "start": start_s, "status": st, "iterations": int(it),
+              "_trajectory": functools.partial(_trajectory_fields, traj, it, len(problem.hard)),
+              "force_closure": fc, "violated": tuple(
+                  n for i, n in enumerate(problem.hard_names) if mask >> i & 1) if mask else ()}
+    on_input = None
+    if fc and outline is not None:
+        holds, limit = judged(contour, problem.alpha, t1, t2, d1, d2)
+        on_input = (holds, np.array([t1, t2]), np.array([d1, d2]), limit, 1)
+    elif fc:
+        holds, theta, distance, limit = checked(contour, fields["s"], problem.alpha,
+                                                fields["theta"][None])
+        on_input = (bool(holds[0]), theta[0], distance[0], limit, 1)
+    return fields, None, on_input
+
+
+def _run_multi(contour, problem, run, fractions, quality_tolerance):
+    """A batch: the chosen start's final state from it, its trajectory on first use.
+    Returns the fields so far, the batch and what the input check found."""
+    kp = run.kernel(contour)
+    batch, all_rows = _run_batch(contour, run, fractions * contour.length, kp)
+    pick, on_input = _choose(contour, problem, batch, quality_tolerance)
+    start_s = batch.start[pick].copy()
+    rows = all_rows[pick].copy()
+    rows.setflags(write=False)
+    start_s.setflags(write=False)
+    fields = {"s": rows[0], "points": rows[1:3], "normals": rows[3:5], "theta": rows[5],
+              "start": start_s}
+    fields.update(status=int(batch.status[pick]), iterations=int(batch.iterations[pick]),
+                  force_closure=bool(batch.force_closure[pick]), violated=tuple(
+                      n for n, v in zip(problem.hard_names, batch.violations[pick]) if v)
+                  if problem.hard_names else ())
+    # deterministic: the run again from its start is the batch's run, step for step
+    fields["_trajectory"] = functools.partial(_trajectory, start_s, contour.curve, kp,
+                                              problem.max_iter, len(problem.hard))
+    return fields, batch, on_input
+
+
+def _trajectory(start_s, curve, kp, max_iter: int, k: int) -> tuple:
+    """The trajectory fields of the run from ``start_s`` (arc lengths) on the kernel
+    problem ``kp``, with ``k`` hard constraints: run again, recorded."""
+    traj = np.empty((max_iter + 1, TRAJECTORY_COLUMNS))
+    _, it, _, _ = run_one(start_s[0], start_s[1], curve, kp, traj, np.empty((6, 2)))
+    return _trajectory_fields(traj, it, k)
+
+
+def _trajectory_fields(traj: np.ndarray, it: int, k: int) -> tuple:
+    """``trajectory``, ``trajectory_theta`` and ``trajectory_active`` of a recorded run of
+    ``it`` iterations (read-only)."""
+    rows = it + 1
+    if traj.shape[0] > max(4 * rows, 1024):
+        traj = traj[:rows].copy()  # do not keep a long cap's buffer alive
+    traj.setflags(write=False)
+    active = (np.zeros((rows, 0), dtype=bool) if k == 0 else
+              _mask_bits(traj[:rows, 4], k))
+    active.setflags(write=False)
+    return traj[:rows, :2], traj[:rows, 2:4], active
