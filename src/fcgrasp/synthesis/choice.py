@@ -39,8 +39,8 @@ from ..geometry.contour import Contour
 from ..gripper import (Gripper, axis_distance, boundary_samples, finger_fit, lift_force,
                        squeeze_stable)
 from ..gripper.model import PARALLEL_JAW
-from .synthesize import (REFINE_THETA, SEEDED_SPREAD, _batch, _start_fractions, shape_seeds,
-                         spread_starts, synthesize)
+from .starts import SEEDED_SPREAD, shape_seeds, spread_starts, start_fractions
+from .synthesize import REFINE_THETA, _batch, synthesize
 from .verify import CONTACT_DISTANCE, check_on_input
 
 __all__ = ["grasp_for_gripper", "Execution", "RANKS", "contact_tolerance", "centroid_chords"]
@@ -249,7 +249,7 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
                                              / CHORD_SEEDS))
         fractions = np.vstack(fractions)
     else:
-        fractions = _start_fractions(None, starts)
+        fractions = start_fractions(None, starts)
     run = problem.refined(REFINE_THETA * problem.alpha)
     batch = _batch(contour, run, fractions * contour.length)
     refined = np.ones(fractions.shape[0], dtype=bool)

@@ -147,7 +147,8 @@ class Grasp:
     def __init__(self, contour, mu, s, points, normals, theta, quality, force_closure, status,
                  reason, iterations, law, start, trajectory, trajectory_theta, target_quality,
                  n_starts=1, total_iterations=0, elapsed_s=0.0, trajectory_active=None,
-                 constraints=(), hard_constraints=(), violated=(), input_theta=None):
+                 constraints=(), hard_constraints=(), violated=(), input_theta=None,
+                 execution=None):
         # all fields in one assignment (a generated frozen __init__ sets them one by one)
         values = {
             "contour": contour, "mu": mu, "s": s, "points": points, "normals": normals,
@@ -158,7 +159,7 @@ class Grasp:
             "total_iterations": total_iterations, "elapsed_s": elapsed_s,
             "trajectory_active": trajectory_active, "constraints": constraints,
             "hard_constraints": hard_constraints, "violated": violated,
-            "input_theta": input_theta}
+            "input_theta": input_theta, "execution": execution}
         _read_only(values, _ARRAYS)
         if trajectory_active is None:
             values["trajectory_active"] = np.zeros((values["trajectory"].shape[0],
