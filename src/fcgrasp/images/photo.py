@@ -437,8 +437,11 @@ def _colour_cue(img, gray, rs, cs, colour_threshold, colour_floor):
         strong = obj > thr
         return strong, strong, ~strong
     # against the paper's smooth shading, over the whole view: what lies outside the
-    # paper (a wall, padding, an object cut by the frame) is a candidate too
-    resid, noise = _deshade(obj, paper)
+    # paper (a wall, padding, an object cut by the frame) is a candidate too. The shading
+    # is fitted on the paper's own pixels (below the Otsu threshold), not on the objects
+    # its hole filling took in: a large object (a quarter of a crop) would pull a fit
+    # started on it and inflate the noise past the object's contrast
+    resid, noise = _deshade(obj, paper & (obj <= thr))
     strong = resid > max(colour_threshold * noise, colour_floor)
     weak = resid > max(0.5 * colour_threshold * noise, 0.5 * colour_floor)
     return strong, weak, resid < 2.0 * noise
