@@ -344,8 +344,11 @@ def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
     return _fill_holes(big)
 
 
-def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
+def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000, start=None):
     """``obj`` minus a quadratic surface fitted robustly over ``region``, and its noise.
+
+    The trimmed fit starts from the samples of ``start`` (default: all of
+    ``region``) and then trims over all of ``region``.
 
     The paper's lighting makes a smooth gradient in any colour channel; a thin
     or pale object is only visible against it once it is removed.
@@ -359,7 +362,9 @@ def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000):
     y = yy / rows - 0.5
     basis = np.column_stack([np.ones_like(x), x, y, x * x, x * y, y * y])
     z = obj[yy, xx]
-    keep = np.ones(z.size, dtype=bool)
+    keep = np.ones(z.size, dtype=bool) if start is None else start[yy, xx]
+    if keep.sum() < basis.shape[1] * 10:
+        keep = np.ones(z.size, dtype=bool)
     for _ in range(3):  # trimmed least squares: the object is an outlier
         coef = np.linalg.lstsq(basis[keep], z[keep], rcond=None)[0]
         r = z - basis @ coef
@@ -437,11 +442,11 @@ def _colour_cue(img, gray, rs, cs, colour_threshold, colour_floor):
         strong = obj > thr
         return strong, strong, ~strong
     # against the paper's smooth shading, over the whole view: what lies outside the
-    # paper (a wall, padding, an object cut by the frame) is a candidate too. The shading
-    # is fitted on the paper's own pixels (below the Otsu threshold), not on the objects
-    # its hole filling took in: a large object (a quarter of a crop) would pull a fit
-    # started on it and inflate the noise past the object's contrast
-    resid, noise = _deshade(obj, paper & (obj <= thr))
+    # paper (a wall, padding, an object cut by the frame) is a candidate too. The robust
+    # fit of the shading starts from the paper's own pixels (below the Otsu threshold), not
+    # from the objects its hole filling took in: a large object (a quarter of a crop) pulls
+    # a fit started on it and inflates the noise past its own contrast
+    resid, noise = _deshade(obj, paper, start=obj <= thr)
     strong = resid > max(colour_threshold * noise, colour_floor)
     weak = resid > max(0.5 * colour_threshold * noise, 0.5 * colour_floor)
     return strong, weak, resid < 2.0 * noise
