@@ -1,0 +1,572 @@
+"""Force closure of ``n >= 2`` point contacts, compiled: wrenches, the Ferrari-Canny quality,
+its soft-min and the control law on ``n`` arc lengths.
+
+Each contact ``p`` with unit tangent ``tau`` and inward normal ``nu = (-tau_y, tau_x)``
+(eq. (3)) gives the two edges of its friction cone, unit forces
+``f = cos(alpha) nu + sigma sin(alpha) tau`` (``sigma = +-1``), as the wrenches::
+
+    w = (f_x, f_y, ((p - c) x f) / R)                                        (W1)
+
+about the contour's centroid ``c``, with ``R = L / 2 pi``. With ``dtau/ds = kappa nu`` and
+``dnu/ds = -kappa tau``::
+
+    df/ds = kappa (-cos(alpha) tau + sigma sin(alpha) nu)
+    d((p - c) x f)/ds = tau x f + (p - c) x df/ds                            (W2)
+
+The ``2n`` wrenches span a hull ``{x : a_f . x <= b_f}`` (``|a_f| = 1``), enumerated here as
+every triple of wrenches whose plane has all the others on one side. The quality is::
+
+    epsilon = min_f b_f                                                      (Q1)
+
+the radius of the largest ball about the origin inside the hull when the origin is strictly
+inside (force closure: ``epsilon > 0``), and ``<= 0`` otherwise (Ferrari-Canny, L1, unit
+contact forces). The control law climbs its soft-min at temperature ``T``::
+
+    Q_T = min_f b_f - T log sum_f exp(-(b_f - min_f b_f) / T)  (<= epsilon)  (Q2)
+
+whose gradient needs ``db_f/dw_k = lambda_k a_f`` (``lambda``: barycentric coordinates of
+the plane's foot point ``b_f a_f`` in the facet's triangle; the envelope theorem on the
+minimal-norm point of the plane). The Lyapunov function is ``V = (1 - Q_T)**2 / 2``
+(``Q_T < 1``: the ball's projection on the force plane lies in the unit disk).
+Conventions: ``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numba
+import numpy as np
+
+from .curve import TWO_PI, Curve, frame, wrap
+
+__all__ = ["MultiProblem", "GRADIENT", "LM", "CONVERGED", "STALLED", "MAX_ITER", "COLLAPSED",
+           "VIOLATED", "STATUS_NAMES", "COLLAPSED_BIT", "MIN_SPACING_BIT", "MAX_SPAN_BIT",
+           "AVOID_BIT", "MULTI_COLUMNS", "wrenches_from_frames", "hull_quality",
+           "soft_quality", "epsilon_batch", "soft_batch", "violation", "violation_batch",
+           "run_fingers", "run_fingers_batch", "best_tuple", "top_tuples"]
+
+GRADIENT = 0
+LM = 2
+CONVERGED = 0
+STALLED = 1
+MAX_ITER = 2
+COLLAPSED = 3
+VIOLATED = 4
+#: Status names by code.
+STATUS_NAMES = ("converged", "stalled", "max_iter", "collapsed", "violated")
+#: Bits of a violation mask: two contacts closer than the minimal opening (collapsed), closer
+#: than the minimal spacing, farther apart than the span, a contact in avoided arc ``j``
+#: (bit ``AVOID_BIT + j``).
+COLLAPSED_BIT = 1
+MIN_SPACING_BIT = 2
+MAX_SPAN_BIT = 4
+AVOID_BIT = 3
+#: A wrench off a facet's plane by more than this is on one side of it.
+PLANE_TOL = 1e-12
+#: Halvings of a gradient step before the stage ends.
+MAX_HALVINGS = 30
+
+#: What a run of the ``n``-finger law solves. ``law``: GRADIENT or LM; ``step``: the gradient
+#: law's ``eta`` (the step is ``eta R**2 (1 - Q) grad Q``); ``nu0``, ``nu_min``, ``nu_max``:
+#: the LM damping (dimensionless); ``max_step`` (times ``R``); ``temps`` (k,): the soft-min's
+#: temperatures, one stage each; ``alpha`` (radians); ``min_opening``, ``stall`` (times ``R``);
+#: ``min_spacing``, ``max_span`` (lengths, 0 and inf for none); ``arcs`` (k, 2): avoided arcs
+#: as start and span in arc length; ``target``: stop once ``epsilon >= target``; ``slow``: an
+#: accepted step lowering ``V`` by less than this fraction ends a stage; ``max_iter``.
+MultiProblem = namedtuple("MultiProblem", ["law", "step", "nu0", "nu_min", "nu_max",
+                                           "max_step", "temps", "alpha", "min_opening",
+                                           "stall", "min_spacing", "max_span", "arcs",
+                                           "target", "slow", "max_iter"])
+#: Columns of a recorded trajectory after the ``n`` arc lengths: epsilon, V, stage.
+MULTI_COLUMNS = 3
+
+
+@numba.njit(cache=True)
+def wrenches_from_frames(fr, cx, cy, alpha, inv_r, w, dw):
+    """Edge wrenches (W1) of contacts ``fr`` (n, 5: x, y, tau_x, tau_y, kappa) into ``w``
+    (2n, 3) and their derivatives (W2) along the own contact's arc length into ``dw``."""
+    ca = math.cos(alpha)
+    sa = math.sin(alpha)
+    for i in range(fr.shape[0]):
+        x = fr[i, 0] - cx
+        y = fr[i, 1] - cy
+        tx = fr[i, 2]
+        ty = fr[i, 3]
+        k = fr[i, 4]
+        for e in range(2):
+            sg = 1.0 if e == 0 else -1.0
+            fx = -ca * ty + sg * sa * tx
+            fy = ca * tx + sg * sa * ty
+            dfx = k * (-ca * tx - sg * sa * ty)
+            dfy = k * (-ca * ty + sg * sa * tx)
+            r = 2 * i + e
+            w[r, 0] = fx
+            w[r, 1] = fy
+            w[r, 2] = (x * fy - y * fx) * inv_r
+            dw[r, 0] = dfx
+            dw[r, 1] = dfy
+            dw[r, 2] = (tx * fy - ty * fx + x * dfy - y * dfx) * inv_r
+
+
+@numba.njit(cache=True, inline="always")
+def _plane(w, i, j, l):
+    """Unit normal, offset and ``|N|`` of the plane through wrenches ``i, j, l``."""
+    ux = w[j, 0] - w[i, 0]
+    uy = w[j, 1] - w[i, 1]
+    uz = w[j, 2] - w[i, 2]
+    vx = w[l, 0] - w[i, 0]
+    vy = w[l, 1] - w[i, 1]
+    vz = w[l, 2] - w[i, 2]
+    nx = uy * vz - uz * vy
+    ny = uz * vx - ux * vz
+    nz = ux * vy - uy * vx
+    nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if nn < 1e-14:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    nx /= nn
+    ny /= nn
+    nz /= nn
+    return nx, ny, nz, nx * w[i, 0] + ny * w[i, 1] + nz * w[i, 2], nn
+
+
+@numba.njit(cache=True, inline="always")
+def _sides(w, ax, ay, az, b):
+    """``(any wrench above the plane, any below)`` beyond :data:`PLANE_TOL`."""
+    above = False
+    below = False
+    for k in range(w.shape[0]):
+        h = ax * w[k, 0] + ay * w[k, 1] + az * w[k, 2] - b
+        if h > PLANE_TOL:
+            above = True
+        elif h < -PLANE_TOL:
+            below = True
+    return above, below
+
+
+@numba.njit(cache=True)
+def hull_quality(w):
+    """The quality (Q1) of wrenches ``w`` (m, 3): ``min_f b_f`` over the hull's facets; -1.0
+    when the wrenches span no plane."""
+    m = w.shape[0]
+    q = np.inf
+    for i in range(m):
+        for j in range(i + 1, m):
+            for l in range(j + 1, m):
+                ax, ay, az, b, nn = _plane(w, i, j, l)
+                if nn == 0.0:
+                    continue
+                above, below = _sides(w, ax, ay, az, b)
+                if not above:
+                    q = min(q, b)
+                if not below:
+                    q = min(q, -b)
+    return q if q < np.inf else -1.0
+
+
+@numba.njit(cache=True, inline="always")
+def _bary(w, i, j, l, ax, ay, az, b, r):
+    """Barycentric coordinate, for vertex ``i``, of the foot point ``b a`` in triangle
+    ``(i, j, l)``, oriented by ``a`` (the ratio of signed areas)."""
+    px = b * ax
+    py = b * ay
+    pz = b * az
+    ux = w[j, 0] - px
+    uy = w[j, 1] - py
+    uz = w[j, 2] - pz
+    vx = w[l, 0] - px
+    vy = w[l, 1] - py
+    vz = w[l, 2] - pz
+    return (ax * (uy * vz - uz * vy) + ay * (uz * vx - ux * vz) + az * (ux * vy - uy * vx)) / r
+
+
+@numba.njit(cache=True)
+def soft_quality(w, dw, temp, grad):
+    """The soft-min (Q2) of wrenches ``w`` (2n, 3) at temperature ``temp``, and its gradient
+    along the ``n`` arc lengths into ``grad`` (n,) from ``dw`` (2n, 3).
+
+    Returns ``(Q_T, epsilon)``.
+    """
+    eps = hull_quality(w)
+    for c in range(grad.shape[0]):
+        grad[c] = 0.0
+    m = w.shape[0]
+    total = 0.0
+    for i in range(m):
+        for j in range(i + 1, m):
+            for l in range(j + 1, m):
+                ax, ay, az, b, nn = _plane(w, i, j, l)
+                if nn == 0.0:
+                    continue
+                above, below = _sides(w, ax, ay, az, b)
+                for o in range(2):
+                    if (o == 0 and above) or (o == 1 and below):
+                        continue
+                    sg = 1.0 if o == 0 else -1.0
+                    bx = sg * ax
+                    by = sg * ay
+                    bz = sg * az
+                    bf = sg * b
+                    wt = math.exp(-(bf - eps) / temp)
+                    total += wt
+                    r = sg * nn  # a . N of the triangle (i, j, l)
+                    li = _bary(w, i, j, l, bx, by, bz, bf, r)
+                    lj = _bary(w, j, l, i, bx, by, bz, bf, r)
+                    ll = 1.0 - li - lj
+                    for k, lam in ((i, li), (j, lj), (l, ll)):
+                        grad[k // 2] += wt * lam * (bx * dw[k, 0] + by * dw[k, 1]
+                                                    + bz * dw[k, 2])
+    if total == 0.0:
+        return eps, eps
+    for c in range(grad.shape[0]):
+        grad[c] /= total
+    return eps - temp * math.log(total), eps
+
+
+@numba.njit(cache=True)
+def violation(s, fr, length, min_d, min_spacing, max_span, arcs):
+    """The violation mask of contacts at arc lengths ``s`` (n,) with frames ``fr`` (n, 5):
+    :data:`COLLAPSED_BIT`, :data:`MIN_SPACING_BIT`, :data:`MAX_SPAN_BIT`, ``AVOID_BIT + j``."""
+    mask = 0
+    n = fr.shape[0]
+    for i in range(n):
+        for j in range(i + 1, n):
+            d = math.hypot(fr[j, 0] - fr[i, 0], fr[j, 1] - fr[i, 1])
+            if d < min_d:
+                mask |= COLLAPSED_BIT
+            if d < min_spacing:
+                mask |= MIN_SPACING_BIT
+            if d > max_span:
+                mask |= MAX_SPAN_BIT
+        for a in range(arcs.shape[0]):
+            if (s[i] - arcs[a, 0]) % length < arcs[a, 1]:
+                mask |= 1 << (AVOID_BIT + a)
+    return mask
+
+
+@numba.njit(cache=True)
+def _frames(s, curve, fr):
+    for i in range(s.shape[0]):
+        x, y, tx, ty, k = frame(s[i], curve)
+        fr[i, 0] = x
+        fr[i, 1] = y
+        fr[i, 2] = tx
+        fr[i, 3] = ty
+        fr[i, 4] = k
+
+
+@numba.njit(cache=True)
+def epsilon_batch(s, curve, centroid, alpha):
+    """The quality (Q1) of each row of contacts ``s`` (B, n): ``(B,)``."""
+    curve = Curve(*curve)
+    n = s.shape[1]
+    fr = np.empty((n, 5))
+    w = np.empty((2 * n, 3))
+    dw = np.empty((2 * n, 3))
+    out = np.empty(s.shape[0])
+    inv_r = TWO_PI / curve.length
+    for b in range(s.shape[0]):
+        _frames(s[b], curve, fr)
+        wrenches_from_frames(fr, centroid[0], centroid[1], alpha, inv_r, w, dw)
+        out[b] = hull_quality(w)
+    return out
+
+
+@numba.njit(cache=True)
+def soft_batch(s, curve, centroid, alpha, temp):
+    """``Q_T`` (Q2) ``(B,)`` and its gradient ``(B, n)`` at each row of ``s`` (B, n)."""
+    curve = Curve(*curve)
+    n = s.shape[1]
+    fr = np.empty((n, 5))
+    w = np.empty((2 * n, 3))
+    dw = np.empty((2 * n, 3))
+    q = np.empty(s.shape[0])
+    g = np.empty((s.shape[0], n))
+    inv_r = TWO_PI / curve.length
+    for b in range(s.shape[0]):
+        _frames(s[b], curve, fr)
+        wrenches_from_frames(fr, centroid[0], centroid[1], alpha, inv_r, w, dw)
+        q[b], _ = soft_quality(w, dw, temp, g[b])
+    return q, g
+
+
+@numba.njit(cache=True)
+def violation_batch(s, curve, problem):
+    """The violation mask of each row of ``s`` (B, n) under ``problem``: ``(B,)``."""
+    curve = Curve(*curve)
+    problem = MultiProblem(*problem)
+    n = s.shape[1]
+    fr = np.empty((n, 5))
+    out = np.empty(s.shape[0], dtype=np.int64)
+    scale = curve.length / TWO_PI
+    for b in range(s.shape[0]):
+        _frames(s[b], curve, fr)
+        out[b] = violation(s[b], fr, curve.length, problem.min_opening * scale,
+                           problem.min_spacing, problem.max_span, problem.arcs)
+    return out
+
+
+@numba.njit(cache=True)
+def _evaluate(s, curve, centroid, problem, temp, fr, w, dw, grad):
+    """``(V, epsilon, mask)`` at contacts ``s``, the gradient of ``Q_T`` into ``grad``."""
+    scale = curve.length / TWO_PI
+    _frames(s, curve, fr)
+    mask = violation(s, fr, curve.length, problem.min_opening * scale, problem.min_spacing,
+                     problem.max_span, problem.arcs)
+    wrenches_from_frames(fr, centroid[0], centroid[1], problem.alpha, 1.0 / scale, w, dw)
+    q, eps = soft_quality(w, dw, temp, grad)
+    return 0.5 * (1.0 - q) * (1.0 - q), 1.0 - q, eps, mask
+
+
+@numba.njit(cache=True)
+def _record(traj, row, s, eps, v, stage):
+    if row < traj.shape[0]:
+        n = s.shape[0]
+        for i in range(n):
+            traj[row, i] = s[i]
+        traj[row, n] = eps
+        traj[row, n + 1] = v
+        traj[row, n + 2] = stage
+
+
+@numba.njit(cache=True)
+def run_fingers(start, curve, centroid, problem, traj, out):
+    """Run one ``n``-tuple of contacts up ``Q_T`` (Q2), stage by stage of temperature.
+
+    Parameters
+    ----------
+    start : ndarray of shape (n,)
+        Start arc lengths (wrapped here).
+    curve : Curve
+    centroid : ndarray of shape (2,)
+    problem : MultiProblem
+    traj : ndarray of shape (T, n + 3)
+        Filled per iteration with the arc lengths, epsilon, V and the stage while rows last
+        (row 0 is the start); ``(0, n + 3)`` not to record.
+    out : ndarray of shape (n,)
+        The final arc lengths.
+
+    Returns
+    -------
+    status, iterations, epsilon, mask
+
+    Notes
+    -----
+    The gradient law steps ``ds = eta R**2 (1 - Q_T) grad Q_T = -eta R**2 grad V`` halved
+    until ``V`` decreases; the LM law takes the damped Gauss-Newton step on the residual
+    ``e = 1 - Q_T``, ``ds = R e k / (|k|**2 + nu)`` with ``k = R grad Q_T`` (the
+    Sherman-Morrison form of ``(k k^T + nu I)^-1 k e``), ``nu`` shrinking on an accepted
+    step and growing fourfold on a rejected one. Both clip the step to ``max_step R`` and
+    accept a trial only if ``V`` decreases and no contacts collapse or break a hard
+    constraint, so ``V`` decreases along every stage and a feasible run stays feasible. A
+    stage ends when the step stalls; the run ends after the last stage (converged when
+    force closure, else stalled), once ``epsilon >= target``, or at ``max_iter``.
+    """
+    curve = Curve(*curve)
+    problem = MultiProblem(*problem)
+    n = start.shape[0]
+    length = curve.length
+    scale = length / TWO_PI
+    fr = np.empty((n, 5))
+    w = np.empty((2 * n, 3))
+    dw = np.empty((2 * n, 3))
+    grad = np.empty(n)
+    tgrad = np.empty(n)
+    trial = np.empty(n)
+    s = np.empty(n)
+    for i in range(n):
+        s[i] = wrap(start[i], length)
+    temps = problem.temps
+    v, e, eps, mask = _evaluate(s, curve, centroid, problem, temps[0], fr, w, dw, grad)
+    _record(traj, 0, s, eps, v, 0.0)
+    it = 0
+    status = CONVERGED
+    if mask & COLLAPSED_BIT:
+        status = COLLAPSED
+    elif mask != 0:
+        status = VIOLATED
+    stage = 0
+    while status == CONVERGED and stage < temps.shape[0]:
+        temp = temps[stage]
+        v, e, eps, mask = _evaluate(s, curve, centroid, problem, temp, fr, w, dw, grad)
+        nu = problem.nu0
+        halve = 1.0
+        while True:
+            if eps >= problem.target:
+                stage = temps.shape[0]
+                break
+            if it >= problem.max_iter:
+                status = MAX_ITER
+                break
+            norm = 0.0
+            if problem.law == LM:
+                gg = 0.0
+                for i in range(n):
+                    gg += (scale * grad[i]) ** 2
+                c = scale * scale * e / (gg + nu)
+            else:
+                c = halve * problem.step * scale * scale * e
+            for i in range(n):
+                norm += (c * grad[i]) ** 2
+            norm = math.sqrt(norm)
+            if norm < problem.stall * scale:
+                break
+            clip = min(1.0, problem.max_step * scale / norm)
+            for i in range(n):
+                trial[i] = wrap(s[i] + clip * c * grad[i], length)
+            vt, et, epst, maskt = _evaluate(trial, curve, centroid, problem, temp, fr, w, dw,
+                                            tgrad)
+            if vt < v and maskt == 0:
+                it += 1
+                slow = v - vt < problem.slow * v
+                for i in range(n):
+                    s[i] = trial[i]
+                    grad[i] = tgrad[i]
+                v, e, eps = vt, et, epst
+                _record(traj, it, s, eps, v, float(stage))
+                nu = max(nu / 3.0, problem.nu_min)
+                halve = min(1.0, 2.0 * halve)
+                if slow:
+                    break
+            elif problem.law == LM:
+                nu *= 4.0
+                if nu > problem.nu_max:
+                    break
+            else:
+                halve *= 0.5
+                if halve < 0.5 ** MAX_HALVINGS:
+                    break
+        stage += 1
+    for i in range(n):
+        out[i] = s[i]
+    _frames(s, curve, fr)
+    mask = violation(s, fr, length, problem.min_opening * scale, problem.min_spacing,
+                     problem.max_span, problem.arcs)
+    wrenches_from_frames(fr, centroid[0], centroid[1], problem.alpha, 1.0 / scale, w, dw)
+    eps = hull_quality(w)
+    if status == CONVERGED and not eps > 0.0:
+        status = STALLED
+    return status, it, eps, mask
+
+
+@numba.njit(cache=True, parallel=True)
+def run_fingers_batch(starts, curve, centroid, problem):
+    """:func:`run_fingers` from each row of ``starts`` (B, n) on all cores; returns the
+    final arc lengths (B, n), status, iterations, epsilon and violation mask (B,) each."""
+    b = starts.shape[0]
+    n = starts.shape[1]
+    final = np.empty((b, n))
+    status = np.empty(b, dtype=np.int64)
+    iters = np.empty(b, dtype=np.int64)
+    eps = np.empty(b)
+    mask = np.empty(b, dtype=np.int64)
+    for r in numba.prange(b):
+        empty = np.empty((0, n + MULTI_COLUMNS))
+        st, it, e, m = run_fingers(starts[r], curve, centroid, problem, empty, final[r])
+        status[r] = st
+        iters[r] = it
+        eps[r] = e
+        mask[r] = m
+    return final, status, iters, eps, mask
+
+
+@numba.njit(cache=True)
+def _tuple_quality(idx, frames, ok, cx, cy, alpha, inv_r, min_d, min_spacing, max_span,
+                   fr, w, dw):
+    n = idx.shape[0]
+    for a in range(n):
+        if not ok[idx[a]]:
+            return -np.inf
+        for c in range(5):
+            fr[a, c] = frames[idx[a], c]
+    for a in range(n):
+        for c in range(a + 1, n):
+            d = math.hypot(fr[c, 0] - fr[a, 0], fr[c, 1] - fr[a, 1])
+            if d < min_d or d < min_spacing or d > max_span:
+                return -np.inf
+    wrenches_from_frames(fr, cx, cy, alpha, inv_r, w, dw)
+    return hull_quality(w)
+
+
+@numba.njit(cache=True)
+def _next_tuple(idx, lo, hi):
+    """Advance ``idx[lo:]`` to the next increasing tuple below ``hi``; False when done."""
+    n = idx.shape[0]
+    p = n - 1
+    while p >= lo and idx[p] == hi - n + p:
+        p -= 1
+    if p < lo:
+        return False
+    idx[p] += 1
+    for q in range(p + 1, n):
+        idx[q] = idx[q - 1] + 1
+    return True
+
+
+@numba.njit(cache=True, parallel=True)
+def best_tuple(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span):
+    """The best ``n``-tuple of rows of ``frames`` (N, 5) by the quality (Q1), every tuple
+    ``i1 < ... < in`` tried, rows with ``ok`` False and tuples breaking the spacing or the
+    span skipped. Returns the indices ``(n,)``, the quality (``-inf``: none qualifies) and
+    the number of tuples."""
+    m = frames.shape[0]
+    best_q = np.full(m, -np.inf)
+    best_idx = np.zeros((m, n), dtype=np.int64)
+    count = np.zeros(m, dtype=np.int64)
+    for first in numba.prange(m - n + 1):
+        idx = np.empty(n, dtype=np.int64)
+        fr = np.empty((n, 5))
+        w = np.empty((2 * n, 3))
+        dw = np.empty((2 * n, 3))
+        idx[0] = first
+        for a in range(1, n):
+            idx[a] = first + a
+        go = True
+        while go:
+            q = _tuple_quality(idx, frames, ok, cx, cy, alpha, inv_r, min_d, min_spacing,
+                               max_span, fr, w, dw)
+            count[first] += 1
+            if q > best_q[first]:
+                best_q[first] = q
+                best_idx[first] = idx
+            go = _next_tuple(idx, 1, m)
+    k = np.argmax(best_q)
+    return best_idx[k].copy(), best_q[k], count.sum()
+
+
+@numba.njit(cache=True)
+def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span, k):
+    """Up to ``k`` best ``n``-tuples of rows of ``frames`` (N, 5), at most one per first
+    index (so that they differ), best first: ``(m, n)`` indices and ``(m,)`` qualities."""
+    m = frames.shape[0]
+    q_first = np.full(m, -np.inf)
+    idx_first = np.zeros((m, n), dtype=np.int64)
+    idx = np.empty(n, dtype=np.int64)
+    fr = np.empty((n, 5))
+    w = np.empty((2 * n, 3))
+    dw = np.empty((2 * n, 3))
+    for first in range(m - n + 1):
+        idx[0] = first
+        for a in range(1, n):
+            idx[a] = first + a
+        go = True
+        while go:
+            q = _tuple_quality(idx, frames, ok, cx, cy, alpha, inv_r, min_d, min_spacing,
+                               max_span, fr, w, dw)
+            if q > q_first[first]:
+                q_first[first] = q
+                idx_first[first] = idx
+            go = _next_tuple(idx, 1, m)
+    order = np.argsort(-q_first)
+    cnt = 0
+    for r in range(m):
+        if q_first[order[r]] > -np.inf:
+            cnt += 1
+    cnt = min(cnt, k)
+    out = np.empty((cnt, n), dtype=np.int64)
+    qs = np.empty(cnt)
+    for r in range(cnt):
+        out[r] = idx_first[order[r]]
+        qs[r] = q_first[order[r]]
+    return out, qs
