@@ -28,6 +28,7 @@ from .common import (EXIT_GRASP, EXIT_NO_GRASP, MAX_STARTS, PLOT_SUFFIXES, Usage
                      add_law_options, add_segmentation_options, arc, check_outputs,
                      expand_inputs, fractions, gain, integer_in, json_text, jsonl_output,
                      number, positive_int, roi, write_json)
+from .fingers import add_fingers_option, pair_epsilon, run_fingers
 from .gripper import add_gripper_options, gripper_from_args
 from .objects import add_object_options, frame_constraints, object_kwargs, objects_report
 
@@ -75,6 +76,7 @@ def register(p, name: str) -> None:
     add_constraint_options(p)
     add_gripper_options(p)
     add_law_options(p)
+    add_fingers_option(p)
     p.add_argument("--jsonl", metavar="PATH",
                    help="write one JSON line per input ('-': stdout); needed for several inputs "
                    "to be written")
@@ -159,6 +161,8 @@ def image_report(traced, grasp, scale=None) -> dict:
 
 def _payload(grasp, traced, scale, compile_ms) -> dict:
     payload = grasp.to_dict()
+    payload["fingers"] = 2
+    payload["epsilon"] = pair_epsilon(grasp)
     payload["compile_ms"] = float(compile_ms)
     if traced is not None:
         payload.update(image_report(traced, grasp, scale))
@@ -327,6 +331,8 @@ class _Runner:
 def run_synth(args) -> int:
     from .compiling import compile_notice
 
+    if args.fingers != 2:
+        return run_fingers(args, constraints_from_args(args))
     inputs = expand_inputs(args.input)
     batch = args.jsonl is not None or len(inputs) > 1
     for flag, value in (("--json", args.json), ("--plot", args.plot), ("--depth", args.depth)):
