@@ -17,6 +17,7 @@ Timings are wall-clock medians on this machine (in process, compiled kernels war
 from __future__ import annotations
 
 import argparse
+import math
 import time
 
 import numpy as np
@@ -242,6 +243,47 @@ def main():
                             (f"brute force N=1024, opening < {d_max:g}", b1024, t1024)):
             print(f"{label:40s} {g.quality:10.6f} {g.opening:8.4f} {t * 1e3:9.3f} "
                   f"{t1024 / t:14.1f}")
+    fingers_section(rng, 100 if args.quick else 400, reps)
+
+
+def fingers_section(rng, n, reps):
+    """6. Three fingers (issue 16): random start to force closure, the multi-start best grasp
+    and the brute force over all triples of N = 128 samples beside it."""
+    from fcgrasp._kernels.multi import CONVERGED as FC, run_fingers
+    from fcgrasp.closure.fingers import FingerProblem
+    from fcgrasp.synthesis.multi import synthesize_fingers
+    from fcgrasp.synthesis.multi_brute import brute_force_fingers
+    from fcgrasp.shapes import star
+
+    shapes = {"phone EFD H=32": fcgrasp.Contour.from_points(phone_outline(), harmonics=32),
+              "triangle, 180 points": polygons()["triangle, 180 points"],
+              "star 5 lobes": star(amplitude=0.2, lobes=5)}
+    print()
+    print(f"6. Three fingers, mu = {MU}: Ferrari-Canny epsilon (L1, unit forces, torque / R)")
+    print(f"{'contour':22s} {'to FC: success':>14s} {'median us':>10s} {'median it':>10s} "
+          f"{'multi eps':>10s} {'ms':>7s} {'BF128 eps':>10s} {'ms':>8s} {'BF / multi':>11s}")
+    for name, c in shapes.items():
+        p = FingerProblem.build(fingers=3, mu=MU, target=1e-9)  # stop at force closure
+        kp = p.kernel(c)
+        cen = np.ascontiguousarray(c.centroid)
+        out = np.empty(3)
+        empty = np.empty((0, 6))
+        times, oks, its = [], [], []
+        for s0 in rng.uniform(0.0, c.length, (n, 3)):
+            t = time.perf_counter()
+            st, it, eps, mask = run_fingers(s0, c.curve, cen, kp, empty, out)
+            times.append(time.perf_counter() - t)
+            oks.append(st == FC and eps > 0 and mask == 0)
+            its.append(it)
+        oks = np.array(oks)
+        multi, tm = best_of(lambda: synthesize_fingers(c, fingers=3, mu=MU), reps)
+        brute, tb = best_of(lambda: brute_force_fingers(c, fingers=3, mu=MU, samples=128),
+                            max(1, reps // 5))
+        print(f"{name:22s} {oks.mean():14.1%} {1e6 * np.median(np.array(times)[oks]):10.1f} "
+              f"{np.median(np.array(its)[oks]):10.0f} {multi.epsilon:10.4f} {1e3 * tm:7.2f} "
+              f"{brute.epsilon:10.4f} {1e3 * tb:8.1f} {tb / tm:11.1f}")
+    print(f"   brute force: all C(128, 3) = {math.comb(128, 3)} triples; target: multi eps >= "
+          "BF128 eps and >= 100x faster")
 
 
 if __name__ == "__main__":

@@ -30,7 +30,7 @@ __all__ = ["KERNELS", "cold_kernels", "module_cached"]
 #: it on a contour file and compares); a module that does not exist is skipped (``outline``:
 #: the compiled outline queries, being added).
 KERNELS = {
-    "synth": ("brute", "curve", "grasp", "law", "outline", "polygon"),
+    "synth": ("brute", "curve", "grasp", "law", "multi", "outline", "polygon"),
     "track": ("brute", "curve", "grasp", "law", "outline", "polygon", "track", "nearest"),
 }
 KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"], reach=KERNELS["track"])

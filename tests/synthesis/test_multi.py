@@ -1,0 +1,109 @@
+"""N-finger synthesis: every grasp force closure by an independent hull, as good as brute
+force, V decreasing, collapse never a grasp, constraints held, bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fcgrasp
+from fcgrasp._kernels.multi import CONVERGED, run_fingers_batch
+from fcgrasp.closure.fingers import FingerProblem
+from fcgrasp.shapes import ellipse, star
+from fcgrasp.synthesis.multi import spread_tuples, synthesize_fingers
+from fcgrasp.synthesis.multi_brute import brute_force_fingers
+
+from ..closure.test_wrenches import HULL_ATOL, independent_epsilon
+from ..common import MU
+
+
+def shapes():
+    return {"disk": ellipse(1.0, 1.0), "ellipse": ellipse(3.0, 2.0, angle=0.4),
+            "rounded_triangle": star(amplitude=0.08, lobes=3),  # convex: 9 a < 1
+            "star": star(amplitude=0.2, lobes=5)}
+
+
+def _on_exact_curve(g):
+    f = g.contour.evaluate(g.s)
+    return independent_epsilon(f.points, f.normals, g.contour.centroid, g.contour.scale)
+
+
+@pytest.mark.parametrize("name", list(shapes()))
+def test_three_fingers_force_closure_and_as_good_as_brute_force(name):
+    c = shapes()[name]
+    g = synthesize_fingers(c, fingers=3, mu=MU)
+    assert g.force_closure and g.status == "converged", g.reason
+    ref = _on_exact_curve(g)
+    assert ref is not None and ref > 0.0
+    assert g.epsilon == pytest.approx(ref, abs=HULL_ATOL)
+    b = brute_force_fingers(c, fingers=3, mu=MU, samples=128)
+    assert g.epsilon >= b.epsilon - 1e-9, (g.epsilon, b.epsilon)
+    if name == "disk":
+        assert g.epsilon == pytest.approx(0.342, abs=1e-3)
+
+
+def test_v_decreases_within_every_stage():
+    g = synthesize_fingers(star(), fingers=3, mu=MU, start=[0.05, 0.1, 0.2])
+    v, stage = g.trajectory_v, g.trajectory_stage
+    assert v.shape[0] > 5
+    same = stage[1:] == stage[:-1]
+    assert (np.diff(v)[same] < 0).all()
+
+
+@pytest.mark.parametrize("law", ["lm", "gradient"])
+def test_single_starts_reach_force_closure_on_convex_shapes(law):
+    for name in ("disk", "ellipse", "rounded_triangle"):
+        c = shapes()[name]
+        p = FingerProblem.build(fingers=3, mu=MU, law=law)
+        rng = np.random.default_rng(5)
+        s0 = rng.uniform(0.0, c.length, (200, 3))
+        s0 = s0[np.min(np.abs(np.diff(np.sort(s0, axis=1), axis=1)), axis=1) > 0.01 * c.length]
+        _, st, _, eps, mask = run_fingers_batch(s0, c.curve, c.centroid.copy(), p.kernel(c))
+        ok = (st == CONVERGED) & (eps > 0) & (mask == 0)
+        assert ok.mean() >= 0.99, (name, law, ok.mean())
+
+
+def test_collapsed_start_is_never_a_grasp():
+    c = ellipse(3.0, 2.0)
+    g = synthesize_fingers(c, fingers=3, mu=MU, start=[0.1, 0.1, 0.6])
+    assert g.status == "collapsed" and not g.force_closure
+
+
+def test_constraints_hold_and_capacity():
+    c = ellipse(3.0, 2.0)
+    g = synthesize_fingers(c, fingers=3, mu=MU, max_opening=4.5, min_opening=1.0,
+                           avoid=[(0.9, 0.1)])
+    assert g.force_closure
+    assert all(r["holds"] for r in g.constraints)
+    assert g.opening <= 4.5
+    f = g.fractions
+    assert not (np.mod(f - 0.9, 1.0) < 0.2).any()
+    none = synthesize_fingers(c, fingers=4, mu=MU, min_opening=c.length / 3)
+    assert none.status == "violated" and not none.force_closure
+    assert "cannot be held" in none.reason
+
+
+def test_brute_force_on_a_disk_finds_120_degrees():
+    b = brute_force_fingers(ellipse(1.0, 1.0), fingers=3, mu=MU, samples=12)
+    assert b.tuples == math.comb(12, 3)
+    assert b.epsilon == pytest.approx(0.342, abs=5e-4)
+
+
+def test_spread_tuples():
+    f = spread_tuples(16, 3)
+    assert f.shape == (16, 3) and f.min() >= 0.0 and f.max() < 1.0
+
+
+def test_bad_input():
+    c = ellipse(1.0, 1.0)
+    with pytest.raises(ValueError, match="^fingers:"):
+        synthesize_fingers(c, fingers=1, mu=MU)
+    with pytest.raises(ValueError, match="^law:"):
+        synthesize_fingers(c, fingers=3, mu=MU, law="tanh")
+    with pytest.raises(ValueError, match="^constraints:"):
+        synthesize_fingers(c, fingers=3, mu=MU, constraints=[
+            fcgrasp.closure.constraints.NearCenter()])
+    with pytest.raises(ValueError, match="^start:"):
+        synthesize_fingers(c, fingers=3, mu=MU, start=[0.1, 0.2])
