@@ -279,7 +279,7 @@ def test_silhouettes_have_force_closure_grasps():
 def test_otsu_from_a_counted_histogram_matches_scikit_image():
     from skimage.filters import threshold_otsu
 
-    from fcgrasp.images.photo import _otsu
+    from fcgrasp.images.silhouette import _otsu
 
     rng = np.random.default_rng(3)
     for k in range(4):

@@ -35,10 +35,13 @@ def add_fingers_option(p) -> None:
                    "than 2: the Ferrari-Canny quality epsilon, contacts on N points")
 
 
-def pair_epsilon(grasp) -> float:
-    """The Ferrari-Canny quality of a two-finger grasp's contacts."""
+def pair_epsilon(grasp) -> float | None:
+    """The Ferrari-Canny quality of a two-finger grasp's contacts on one contour; ``None``
+    for a grasp across a rim or inside a hole (its contacts on other curves)."""
     from ..closure.wrenches import epsilon
 
+    if getattr(grasp, "kind", "external") != "external":
+        return None
     return float(epsilon(grasp.contour, grasp.s, mu=grasp.mu))
 
 
