@@ -19,6 +19,7 @@ Modules, from the bottom up:
 ``nearest``      the nearest point of a contour to a world point
 ``track``        one tracking frame: carry, then control
 ``brute``        the all-pairs baseline
+``capsule``      segments against a polygon: the clearance of an arm-hand
 
 Conventions (shapes, orientation, units, the named tuples): ``docs/conventions.md``,
 section "The compiled kernels".

@@ -13,7 +13,10 @@ in the object's units, angles in degrees (``docs/conventions.md``)::
       "joint_limits_deg": [[-170, 170], ...],     # one [low, high] per joint (null: no
                                                   #   bound); default none
       "initial_posture_deg": [70, -135, 65, 35, -35, -35, 35],
-      "max_joint_speed_deg_s": 115                # default 2 rad/s
+      "max_joint_speed_deg_s": 115,               # default 2 rad/s
+      "link_radius": 0.12,                        # capsules of links, palm, fingers;
+                                                  #   default 0.1 of the shortest finger link
+      "fingertip_radius": 0.15                    # default the link radius
     }
 
 The joints are ordered ``[arm, finger 1, finger 2]`` (eq. (22)). A missing,
@@ -36,7 +39,7 @@ __all__ = ["load_robot", "robot_from_dict", "ROBOT_KEYS", "ROBOT_SUFFIXES"]
 #: Keys a robot file may have.
 ROBOT_KEYS = ("arm_lengths", "finger_lengths", "palm_width", "palm_offsets", "base",
               "base_angle_deg", "joint_limits_deg", "initial_posture_deg",
-              "max_joint_speed_deg_s")
+              "max_joint_speed_deg_s", "link_radius", "fingertip_radius")
 #: Suffixes read as robot files.
 ROBOT_SUFFIXES = (".json", ".toml")
 
@@ -140,12 +143,16 @@ def robot_from_dict(doc, *, source: str = "robot") -> ArmHand:
                       base=[base[0], base[1], math.radians(angle)],
                       joint_limits=limits,
                       initial_posture=doc.get("initial_posture_deg"),
-                      max_joint_speed=speed, names=_NAMES, scale=math.pi / 180.0)
+                      max_joint_speed=speed, link_radius=doc.get("link_radius"),
+                      fingertip_radius=doc.get("fingertip_radius"),
+                      names=_NAMES, scale=math.pi / 180.0)
     return ArmHand(fields["arm_lengths"], fields["finger_lengths"],
                    palm_offsets=fields["palm_offsets"], base=fields["base"],
                    joint_limits=fields["joint_limits"],
                    initial_posture=fields["initial_posture"],
-                   max_joint_speed=fields["max_joint_speed"])
+                   max_joint_speed=fields["max_joint_speed"],
+                   link_radius=fields["link_radius"],
+                   fingertip_radius=fields["fingertip_radius"])
 
 
 def load_robot(path) -> ArmHand:

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["link_points", "fingertips", "fingertip_jacobians", "stacked_jacobian"]
+__all__ = ["link_points", "fingertips", "fingertip_jacobians", "stacked_jacobian", "widest_opening"]
 
 
 def _unit(phi: np.ndarray) -> np.ndarray:
@@ -146,3 +146,72 @@ def stacked_jacobian(q, arm_lengths, finger_lengths, palm_offsets, base) -> np.n
     """
     jac = fingertip_jacobians(q, arm_lengths, finger_lengths, palm_offsets, base)
     return jac.reshape(jac.shape[:-3] + (4, jac.shape[-1]))
+
+
+def _tips_in_palm(q, lengths, offset):
+    """Fingertip positions in the palm frame for joint angles ``q (..., m)``."""
+    psi = np.cumsum(q, axis=-1)
+    return offset + np.sum(np.asarray(lengths)[:, None] * _unit(psi), axis=-2)
+
+
+def _grid(limits, per_joint):
+    lo = np.maximum(limits[:, 0], -np.pi)
+    hi = np.minimum(limits[:, 1], np.pi)
+    axes = [np.linspace(a, b, per_joint) for a, b in zip(lo, hi)]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes))
+
+
+def widest_opening(finger_lengths, palm_offsets, finger_limits, *, samples: int = 1500):
+    """The widest the hand opens: ``max |f1 - f2|`` over the finger joints within their limits.
+
+    The arm does not move the fingertips apart (both hang from the palm), so this is a
+    question in the palm frame. A grid of each finger's joints (about ``samples`` postures
+    a finger) gives the start, a pattern search on all finger joints (steps halved down to
+    ``1e-9`` rad, clipped to the limits) the maximum.
+
+    Parameters
+    ----------
+    finger_lengths : tuple of two ndarrays of shapes (m1,), (m2,)
+    palm_offsets : ndarray of shape (2, 2)
+    finger_limits : tuple of two ndarrays of shapes (m1, 2), (m2, 2)
+        ``[low, high]`` per finger joint, radians (infinite bounds allowed).
+
+    Returns
+    -------
+    opening : float
+        The largest fingertip distance.
+    q : ndarray of shape (m1 + m2,)
+        Finger joint angles where it is reached.
+    """
+    sets, grids = [], []
+    for i in range(2):
+        lim = np.asarray(finger_limits[i], dtype=float)
+        per = max(3, int(samples ** (1.0 / lim.shape[0])))
+        g = _grid(lim, per)
+        grids.append(g)
+        sets.append(_tips_in_palm(g, finger_lengths[i], palm_offsets[i]))
+    d = np.linalg.norm(sets[0][:, None, :] - sets[1][None, :, :], axis=-1)
+    i, j = np.unravel_index(int(np.argmax(d)), d.shape)
+    m1 = grids[0].shape[1]
+    q = np.concatenate([grids[0][i], grids[1][j]])
+    lim = np.vstack([finger_limits[0], finger_limits[1]])
+
+    def opening(x):
+        return float(np.linalg.norm(_tips_in_palm(x[:m1], finger_lengths[0], palm_offsets[0])
+                                    - _tips_in_palm(x[m1:], finger_lengths[1],
+                                                    palm_offsets[1])))
+
+    best = opening(q)
+    step = 2.0 * np.pi / 8.0
+    while step > 1e-9:
+        moved = False
+        for k in range(q.shape[0]):
+            for sgn in (1.0, -1.0):
+                x = q.copy()
+                x[k] = np.clip(x[k] + sgn * step, lim[k, 0], lim[k, 1])
+                v = opening(x)
+                if v > best:
+                    q, best, moved = x, v, True
+        if not moved:
+            step *= 0.5
+    return best, q

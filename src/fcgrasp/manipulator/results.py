@@ -20,8 +20,8 @@ from .robot import ArmHand
 __all__ = ["ReachRun", "ReachResult", "REACH_STATUSES"]
 
 #: Status values of a reach.
-REACH_STATUSES = ("reached", "unreachable", "joint_limits", "singular", "stalled", "timeout",
-                  "no_grasp")
+REACH_STATUSES = ("reached", "unreachable", "joint_limits", "collision", "singular", "stalled",
+                  "timeout", "no_grasp")
 
 
 @dataclass(frozen=True)
@@ -74,6 +74,18 @@ class ReachRun:
         caught up.
     outlines : ndarray of shape (T, N, 2) or None
         The object's outline at every tick, for a moving object.
+    clearance : ndarray of shape (T,) or None
+        The smallest clearance of the links, palm, fingers and (until they
+        close on their contacts) fingertips at every tick
+        (:mod:`~fcgrasp.manipulator.clearance`); ``inf`` without collision terms.
+    clearance_capsule : tuple of str or None
+        The capsule of that smallest clearance, per tick.
+    approach_offset : ndarray of shape (T,) or None
+        How far outside its contact (along the normal) each fingertip's target stood.
+    pre_contact : float
+        The approach length: the pre-contact points stand this far out.
+    approach_start_s : float or None
+        When both fingertips were at their pre-contact points and began to close.
     """
 
     scheme: str
@@ -95,10 +107,16 @@ class ReachRun:
     fingers: tuple = (0, 1)
     max_tracking_error: float | None = None
     outlines: np.ndarray | None = field(default=None, repr=False)
+    clearance: np.ndarray | None = field(default=None, repr=False)
+    clearance_capsule: tuple | None = field(default=None, repr=False)
+    approach_offset: np.ndarray | None = field(default=None, repr=False)
+    pre_contact: float = 0.0
+    approach_start_s: float | None = None
 
     def __post_init__(self):
         for name in ("t", "q", "fingertips", "references", "goals", "V", "tracking_error",
-                     "grasp_error", "saturated", "frozen", "outlines"):
+                     "grasp_error", "saturated", "frozen", "outlines", "clearance",
+                     "approach_offset"):
             value = getattr(self, name)
             if value is None:
                 continue
@@ -115,6 +133,25 @@ class ReachRun:
     def fingertips_final(self) -> np.ndarray:
         """ndarray of shape (2, 2): the fingertips at the end, in contact order."""
         return self.fingertips[-1]
+
+    @property
+    def q_final(self) -> np.ndarray:
+        """ndarray of shape (nq,): the joint angles at the end (radians, robot order)."""
+        return self.q[-1]
+
+    @property
+    def min_clearance(self) -> float | None:
+        """float or None: the smallest clearance over the run (``None``: no collision terms)."""
+        if self.clearance is None or not np.isfinite(self.clearance).any():
+            return None
+        return float(np.min(self.clearance))
+
+    @property
+    def min_clearance_capsule(self) -> str | None:
+        """str or None: the capsule of :attr:`min_clearance`."""
+        if self.min_clearance is None or not self.clearance_capsule:
+            return None
+        return self.clearance_capsule[int(np.argmin(self.clearance))]
 
 
 @dataclass(frozen=True)
@@ -143,6 +180,10 @@ class ReachResult:
     law : ReachingLaw
     final_frame : object or None
         The tracker's last frame, for a moving object.
+    rejected : tuple of dict
+        The grasps the reach did not go for, and why (``fractions``, ``reason``):
+        beyond the hand's opening, not fitting its fingertips, not force closure
+        on the input, or reached later (or not at all) by the arm.
     """
 
     status: str
@@ -156,6 +197,7 @@ class ReachResult:
     tolerance: float
     law: ReachingLaw = field(repr=False)
     final_frame: object = field(default=None, repr=False)
+    rejected: tuple = field(default=(), repr=False)
 
     @property
     def reached(self) -> bool:

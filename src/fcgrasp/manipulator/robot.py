@@ -33,7 +33,10 @@ DEFAULT_MAX_JOINT_SPEED = 2.0
 _FIELD_NAMES = {"arm_lengths": "arm_lengths", "finger_lengths": "finger_lengths",
                 "palm_offsets": "palm_offsets", "palm_width": "palm_width", "base": "base",
                 "joint_limits": "joint_limits", "initial_posture": "initial_posture",
-                "max_joint_speed": "max_joint_speed"}
+                "max_joint_speed": "max_joint_speed", "link_radius": "link_radius",
+                "fingertip_radius": "fingertip_radius"}
+#: Default link radius, as a fraction of the shortest finger link.
+DEFAULT_LINK_RADIUS = 0.1
 
 
 def _readonly(a) -> np.ndarray:
@@ -62,7 +65,7 @@ def _lengths(value, name) -> np.ndarray:
 
 def validate(arm_lengths, finger_lengths, *, palm_offsets=None, palm_width=None, base=(0, 0, 0),
              joint_limits=None, initial_posture=None, max_joint_speed=DEFAULT_MAX_JOINT_SPEED,
-             names=None, scale=1.0):
+             link_radius=None, fingertip_radius=None, names=None, scale=1.0):
     """Check and normalise the description of an arm-hand; see :class:`ArmHand`.
 
     ``names`` maps the argument names to the names the messages use (robot
@@ -146,15 +149,35 @@ def validate(arm_lengths, finger_lengths, *, palm_offsets=None, palm_width=None,
         raise ValueError(f"{nm['initial_posture']}: joint {k + 1} at {q0[k] / scale:.6g} is "
                          f"outside its limits [{limits[k, 0] / scale:.6g}, "
                          f"{limits[k, 1] / scale:.6g}]")
+    rl, rt = _radii(link_radius, fingertip_radius, fingers, nm)
     ratio = singularity(kin.stacked_jacobian(q0, arm, fingers, offsets, base))
     if ratio < SINGULAR_RTOL:
         which = "the default posture" if initial_posture is None else "the posture"
         raise ValueError(f"{nm['initial_posture']}: {which} is singular (sigma_min / sigma_max "
                          f"of the fingertip Jacobian [J1; J2] is {ratio:.2g}; a straight arm "
                          "with straight fingers is); bend a joint")
+    widest, _ = kin.widest_opening(fingers, offsets, (limits[n:n + m1], limits[n + m1:]))
+    if widest <= 2.0 * rt:
+        raise ValueError(f"{nm['finger_lengths']}: the fingers cannot open: their tips are at "
+                         f"most {widest:.4g} apart within the finger joint limits, no more than "
+                         f"two fingertip radii ({2.0 * rt:.4g})")
     return {"arm_lengths": arm, "finger_lengths": fingers, "palm_offsets": offsets,
             "base": base, "joint_limits": limits, "initial_posture": q0,
-            "max_joint_speed": float(speed)}
+            "max_joint_speed": float(speed), "link_radius": rl, "fingertip_radius": rt,
+            "max_opening": float(widest)}
+
+
+def _radii(link_radius, fingertip_radius, fingers, nm):
+    """The capsules' radius and the fingertips' (default: the link radius), checked."""
+    if link_radius is None:
+        link_radius = DEFAULT_LINK_RADIUS * float(min(f.min() for f in fingers))
+    rl = checks.non_negative(link_radius, nm["link_radius"])
+    rt = rl if fingertip_radius is None else checks.non_negative(fingertip_radius,
+                                                                 nm["fingertip_radius"])
+    if rt < rl:
+        raise ValueError(f"{nm['fingertip_radius']}: {rt:g} is smaller than the link radius "
+                         f"{rl:g}; the fingertip is what touches the object")
+    return rl, rt
 
 
 def _default_posture(n, m1, m2) -> np.ndarray:
@@ -233,14 +256,19 @@ class ArmHand:
     joint_limits: np.ndarray = None
     initial_posture: np.ndarray = None
     max_joint_speed: float = DEFAULT_MAX_JOINT_SPEED
+    link_radius: float | None = None
+    fingertip_radius: float | None = None
     palm_width: InitVar[float | None] = None
     _scale: float = field(default=0.0, init=False, repr=False, compare=False)
+    _opening: float = field(default=0.0, init=False, repr=False, compare=False)
 
     def __post_init__(self, palm_width):
         fields = validate(self.arm_lengths, self.finger_lengths, palm_offsets=self.palm_offsets,
                           palm_width=palm_width, base=self.base, joint_limits=self.joint_limits,
                           initial_posture=self.initial_posture,
-                          max_joint_speed=self.max_joint_speed)
+                          max_joint_speed=self.max_joint_speed, link_radius=self.link_radius,
+                          fingertip_radius=self.fingertip_radius)
+        object.__setattr__(self, "_opening", fields.pop("max_opening"))
         for key, value in fields.items():
             if key == "finger_lengths":
                 value = tuple(_readonly(v) for v in value)
@@ -259,7 +287,9 @@ class ArmHand:
                              "initial_posture")) \
             and all(np.array_equal(a, b) for a, b in zip(self.finger_lengths,
                                                           other.finger_lengths)) \
-            and self.max_joint_speed == other.max_joint_speed
+            and self.max_joint_speed == other.max_joint_speed \
+            and self.link_radius == other.link_radius \
+            and self.fingertip_radius == other.fingertip_radius
 
     __hash__ = None
 
@@ -302,9 +332,15 @@ class ArmHand:
 
     @property
     def max_opening(self) -> float:
-        """float: the widest the hand opens, ``|f1 - f2|`` at most."""
-        return float(np.linalg.norm(self.palm_offsets[0] - self.palm_offsets[1])
-                     + self.finger_lengths[0].sum() + self.finger_lengths[1].sum())
+        """float: the widest the hand opens, ``|f1 - f2|`` at most within the finger joint
+        limits (:func:`~fcgrasp.manipulator.kinematics.widest_opening`)."""
+        return self._opening
+
+    @property
+    def contact_opening(self) -> float:
+        """float: the widest contact distance the hand can close on: ``max_opening`` less
+        the two fingertip radii (the fingertips' centres stand ``fingertip_radius`` off)."""
+        return self._opening - 2.0 * self.fingertip_radius
 
     # ----------------------------------------------------------- kinematics
     def _args(self):
@@ -364,7 +400,8 @@ class ArmHand:
         kw = {"arm_lengths": self.arm_lengths, "finger_lengths": self.finger_lengths,
               "palm_offsets": self.palm_offsets, "base": self.base,
               "joint_limits": self.joint_limits, "initial_posture": self.initial_posture,
-              "max_joint_speed": self.max_joint_speed}
+              "max_joint_speed": self.max_joint_speed, "link_radius": self.link_radius,
+              "fingertip_radius": self.fingertip_radius}
         kw.update(changes)
         if "palm_width" in changes:
             kw.pop("palm_offsets")
@@ -386,7 +423,9 @@ class ArmHand:
                "palm_offsets": [fl(o) for o in self.palm_offsets],
                "base": fl(self.base[:2]), "base_angle_deg": math.degrees(self.base[2]),
                "initial_posture_deg": [math.degrees(v) for v in self.initial_posture],
-               "max_joint_speed_deg_s": math.degrees(self.max_joint_speed)}
+               "max_joint_speed_deg_s": math.degrees(self.max_joint_speed),
+               "link_radius": float(self.link_radius),
+               "fingertip_radius": float(self.fingertip_radius)}
         if limits is not None:
             out["joint_limits_deg"] = limits
         return out
@@ -399,15 +438,17 @@ def default_robot(contour=None, *, size: float | None = None, center=None) -> Ar
     bounding box) and placed below it (``-y``; for an image in pixels, whose
     ``y`` grows downwards, that is above it on the screen): the base ``2 D``
     under the box's centre, facing ``+y``; arm links ``0.9, 0.75, 0.4 D``, palm
-    width ``0.2 D``, finger links ``0.25, 0.2 D``. It starts bent with the hand
-    open (joint angles 70, -135, 65 deg; fingers 35, -35 and -35, 35 deg), the
-    fingertips about ``0.55 D`` below the centre, under the object. Each
-    fingertip reaches ``2.6 D`` from the base (every point of the bounding box
-    is within ``2.55 D``) and the hand opens ``1.1 D``, so any pair of contacts
-    on the object passes the workspace bounds of :meth:`ArmHand.unreachable`;
-    postures that need a finger to wrap over the object can still meet the
-    limits (arm joints +-170 deg, finger joints +-160 deg). The same object in
-    other units or moved gives the same robot in those units, moved with it.
+    width ``0.2 D``, finger links ``0.4, 0.35 D`` -- fingers as long as the
+    object is wide, so that the hand can straddle it with the palm outside;
+    capsule radius ``0.01 D``, fingertip radius ``0.025 D``. It starts with the
+    palm facing the object ``1.15 D`` under its centre and the hand spread open
+    (joint angles 56.25, -150.07, 93.82 deg; fingers 80, -60 and -80, 60 deg),
+    the fingertips ``0.75 D`` below the centre and ``0.61 D`` to either side,
+    clear of the bounding box. The hand opens ``1.7 D`` (fingertip centres);
+    each fingertip reaches ``2.9 D`` from the base (every point of the bounding
+    box is within ``2.55 D``). Joint limits: arm +-170 deg, fingers +-160 deg.
+    The same object in other units or moved gives the same robot in those
+    units, moved with it.
 
     Parameters
     ----------
@@ -435,9 +476,10 @@ def default_robot(contour=None, *, size: float | None = None, center=None) -> Ar
         c = checks.points(center, "center", shape=(2,))
     deg = math.radians
     arm = np.array([0.9, 0.75, 0.4]) * d
-    finger = np.array([0.25, 0.2]) * d
+    finger = np.array([0.4, 0.35]) * d
     limits = [[-170, 170]] * 3 + [[-160, 160]] * 4
-    q0 = [deg(70), deg(-135), deg(65), deg(35), deg(-35), deg(-35), deg(35)]
+    q0 = [deg(56.25), deg(-150.07), deg(93.82), deg(80), deg(-60), deg(-80), deg(60)]
     return ArmHand(arm, (finger, finger.copy()), palm_width=0.2 * d,
                    base=(c[0], c[1] - 2.0 * d, math.pi / 2),
-                   joint_limits=np.radians(limits), initial_posture=q0)
+                   joint_limits=np.radians(limits), initial_posture=q0,
+                   link_radius=0.01 * d, fingertip_radius=0.025 * d)

@@ -50,7 +50,11 @@ import math
 import numpy as np
 
 from .. import checks
-from .reaching import ReachingLaw, lyapunov
+from .avoidance import Avoidance
+from .grasps import candidates as hand_candidates
+from .grasps import hand_gripper
+from .loop import Source, pursue
+from .reaching import ReachingLaw
 from .results import ReachResult, ReachRun
 from .robot import ArmHand, default_robot
 
@@ -66,169 +70,10 @@ DEFAULT_MAX_TIME = 20.0
 #: Synthesis law of a reach: the tanh law of eq. (18), whose bounded step
 #: (``lambda dt = 0.05 R`` per iteration) gives smooth references.
 DEFAULT_LAW = "tanh"
-#: ``V_s`` falling by less than this fraction over :data:`STALL_TIME` is a stall.
-STALL_DECREASE = 1e-3
-#: Seconds over which a stall is judged.
-STALL_TIME = 1.0
-#: ``sigma_min / sigma_max`` of ``[J1; J2]`` below this at a stall: a singular posture.
-SINGULAR_STALL = 1e-2
-
 #: Quality at which a tracked grasp on a moving object is ready to close on.
 DEFAULT_READY_QUALITY = 0.5
 #: How the fingers are paired with the contacts (see :func:`reach`).
 PAIRINGS = ("final", "start")
-
-
-def _pairing(tips, contacts) -> tuple:
-    """The finger for contact 1 and contact 2: the pairing of smaller squared distance."""
-    straight = np.sum((tips - contacts) ** 2)
-    crossed = np.sum((tips[::-1] - contacts) ** 2)
-    return (0, 1) if straight <= crossed else (1, 0)
-
-
-class _Source:
-    """References ``p*_k``, goals and readiness per tick, computed once, in order."""
-
-    def __init__(self, reference, goal, ready, outline=None):
-        self._reference = reference
-        self._goal = goal
-        self._ready = ready
-        self._outline = outline
-
-    def reference(self, k):
-        return self._reference(k)
-
-    def goal(self, k):
-        return self._goal(k)
-
-    def ready(self, k):
-        return self._ready(k)
-
-    def outline(self, k):
-        return None if self._outline is None else self._outline(k)
-
-
-def _pursue(robot: ArmHand, law: ReachingLaw, source: _Source, *, dt: float, tolerance: float,
-            hold: bool, max_steps: int, scheme: str, pair_with=None) -> ReachRun:
-    """The loop of one scheme; see the module docstring.
-
-    ``pair_with`` (2, 2): the contacts the fingers are paired with; default
-    those known when the arm starts (the references of that tick).
-    """
-    q = robot.initial_posture.copy()
-    started = not hold
-    order = (0, 1)
-    if pair_with is not None:
-        order = _pairing(robot.fingertips(q), pair_with)
-    elif started:
-        order = _pairing(robot.fingertips(q), source.reference(0))
-    start_step = 0 if started else None
-    ready_step = None
-    window = max(int(round(STALL_TIME / dt)), 10)
-    rec = {k: [] for k in ("q", "tips", "ref", "goal", "V", "sat", "frozen", "outline")}
-    status, reason, reached_at = "timeout", "", None
-    k = 0
-    while True:
-        ref = source.reference(k)
-        goal = source.goal(k)
-        ready = source.ready(k)
-        if ready and ready_step is None:
-            ready_step = k
-        if not started and ready:
-            started, start_step = True, k
-            if pair_with is None:
-                order = _pairing(robot.fingertips(q), goal)
-        tips = robot.fingertips(q)[list(order)]
-        v = float(lyapunov(tips - ref))
-        rec["q"].append(q.copy())
-        rec["tips"].append(tips)
-        rec["ref"].append(ref)
-        rec["goal"].append(goal)
-        rec["V"].append(v)
-        rec["outline"].append(source.outline(k))
-        if ready and np.linalg.norm(tips - goal, axis=1).max() <= tolerance:
-            status, reached_at = "reached", k
-            rec["sat"].append(False)
-            rec["frozen"].append(np.zeros(robot.nq, dtype=bool))
-            break
-        if k >= max_steps:
-            rec["sat"].append(False)
-            rec["frozen"].append(np.zeros(robot.nq, dtype=bool))
-            break
-        if started and ready_step is not None and k - max(ready_step, start_step) >= window:
-            v_then = rec["V"][k - window]
-            if v > (1.0 - STALL_DECREASE) * v_then:
-                status = "stalled"
-                rec["sat"].append(False)
-                rec["frozen"].append(np.zeros(robot.nq, dtype=bool))
-                break
-        if started:
-            q, info = law.step(robot, q, ref, source.reference(k + 1), dt, order=order)
-            rec["sat"].append(info["saturated"])
-            rec["frozen"].append(info["frozen"])
-        else:
-            rec["sat"].append(False)
-            rec["frozen"].append(np.zeros(robot.nq, dtype=bool))
-        k += 1
-
-    t = dt * np.arange(k + 1)
-    tips = np.array(rec["tips"])
-    refs = np.array(rec["ref"])
-    goals = np.array(rec["goal"])
-    track = np.linalg.norm(tips - refs, axis=2)
-    grasp_err = np.linalg.norm(tips - goals, axis=2)
-    caught = np.nonzero(track.max(axis=1) <= tolerance)[0]
-    max_track = float(track[caught[0]:].max()) if caught.size else None
-    syn_step = ready_step
-    q_end = rec["q"][-1]
-    if status == "reached":
-        reason = (f"both fingertips within {tolerance:.3g} of the grasp at "
-                  f"t = {t[reached_at]:.3f} s")
-    else:
-        status, reason = _diagnose(robot, law, q_end, goals[-1], order, status, tolerance,
-                                   grasp_err[-1], t[-1], ready_step is not None)
-    outlines = None
-    if rec["outline"][0] is not None:
-        outlines = np.array(rec["outline"])
-    return ReachRun(
-        scheme=scheme, status=status, reason=reason,
-        time_to_grasp_s=None if reached_at is None else float(t[reached_at]),
-        synthesis_time_s=float(dt * syn_step) if syn_step is not None else float("nan"),
-        start_time_s=float(dt * start_step) if start_step is not None else float("nan"),
-        t=t, q=np.array(rec["q"]), fingertips=tips, references=refs, goals=goals,
-        V=np.array(rec["V"]), tracking_error=track, grasp_error=grasp_err,
-        saturated=np.array(rec["sat"], dtype=bool), frozen=np.array(rec["frozen"], dtype=bool),
-        fingers=tuple(int(i) for i in order), max_tracking_error=max_track, outlines=outlines)
-
-
-def _diagnose(robot, law, q, goal, order, stop, tolerance, error, t_end, ready):
-    """Status and reason of a run that did not reach the grasp."""
-    miss = f"fingertips {error[0]:.3g} and {error[1]:.3g} from the grasp (tolerance " \
-           f"{tolerance:.3g})"
-    if not ready:
-        return "timeout", f"the grasp was not ready by t = {t_end:.3f} s; {miss}"
-    why = robot.unreachable(goal)
-    if why:
-        return "unreachable", f"{why}; {miss}"
-    _, info = law.velocity(robot, q, goal, np.zeros((2, 2)), order=order)
-    frozen = info["frozen"]
-    if frozen.any():
-        names = robot.joint_names
-        parts = []
-        for j in np.nonzero(frozen)[0]:
-            lo, hi = robot.joint_limits[j]
-            side, value = ("lower", lo) if q[j] <= lo else ("upper", hi)
-            parts.append(f"{names[j]} at its {side} limit {math.degrees(value):.4g} deg")
-        verb = "blocks" if len(parts) == 1 else "block"
-        return "joint_limits", f"{', '.join(parts)} {verb} the reach; {miss}"
-    ratio = robot.singularity(q)
-    if ratio < SINGULAR_STALL:
-        return "singular", (f"stuck at a singular posture (sigma_min / sigma_max of [J1; J2] "
-                            f"= {ratio:.2g}): the contacts are likely not reachable at once; "
-                            f"{miss}")
-    if stop == "stalled":
-        return "stalled", f"V_s stopped decreasing; {miss}"
-    return "timeout", f"not reached by t = {t_end:.3f} s; {miss}"
 
 
 def _arm(contour, robot, controller, tolerance):
@@ -247,34 +92,63 @@ def _max_steps(dt, max_time, extra_steps):
     return int(extra_steps + math.ceil(max_time / dt))
 
 
-def _synthesis(contour, mu, law, options):
-    """The synthesis to play back: the best start of a multi-start search, run to the target.
+#: Pre-contact clearance of a reach, times ``R``.
+DEFAULT_CLEARANCE = 0.1
+#: Candidate grasps a reach simulates (the one reached first is kept).
+DEFAULT_CANDIDATES = 4
+#: Points of the object's polygon for the collision terms.
+POLYGON_POINTS = 512
 
-    A multi-start :func:`fcgrasp.synthesize` refines every run past the target
-    quality so that their grasps compare; the grasp is decided once the target
-    is reached, so the chosen start is run again without refinement (its
-    trajectory is a prefix of the refined one). An explicit ``refine`` is kept.
-    """
-    from ..synthesis import DEFAULT_STARTS, synthesize
 
-    if "start" not in options and "starts" not in options:
-        # spread starts without the shape's seeds: a seed starts at a grasp already, and
-        # the reach is the motion of the fingers from where the synthesis starts them
-        options = dict(options, starts=DEFAULT_STARTS)
-    best = synthesize(contour, mu=mu, law=law, **options)
-    if "refine" in options or best.n_starts == 1 or not best.force_closure:
-        return best
-    single = {k: v for k, v in options.items() if k not in ("start", "starts")}
-    start = tuple(float(v) for v in np.mod(best.start / contour.length, 1.0))
-    run = synthesize(contour, mu=mu, law=law, start=start, refine=False, **single)
-    return run if run.force_closure else best
+def _avoidance(avoid, contour):
+    if avoid is None or avoid is True:
+        return Avoidance(clearance=DEFAULT_CLEARANCE * contour.scale)
+    if avoid is False:
+        return None
+    return checks.instance(avoid, "avoid", Avoidance, "an Avoidance, True or False")
+
+
+def _static_source(contour, grasp, polygon, *, sequential: bool):
+    """References of a played-back synthesis (sequential: the final grasp throughout)."""
+    s = np.asarray(grasp.trajectory, dtype=float)
+    if sequential:
+        s = s[-1:]
+    f = contour.evaluate(s.reshape(-1))
+    path, normals = f.points.reshape(-1, 2, 2), f.normals.reshape(-1, 2, 2)
+    n_syn = np.asarray(grasp.trajectory).shape[0] - 1
+    last = path.shape[0] - 1
+
+    def at(arr):
+        return lambda k: arr[min(k, last)]
+
+    return Source(at(path), lambda k: path[-1], lambda k: k >= n_syn, normals=at(normals),
+                  goal_normals=lambda k: normals[-1], polygon=lambda k: polygon), n_syn
+
+
+def _simulate(contour, grasp, robot, controller, *, dt, tol, max_time, pairing, avoidance,
+              polygon, sequential):
+    """The synchronised run of one grasp, and its sequential baseline if asked."""
+    src, n_syn = _static_source(contour, grasp, polygon, sequential=False)
+    final = np.asarray(grasp.points, dtype=float)
+    common = dict(dt=dt, tolerance=tol, max_steps=_max_steps(dt, max_time, n_syn),
+                  avoidance=avoidance)
+    sync = pursue(robot, controller, src, hold=False, scheme="synchronised",
+                  pair_with=final if pairing == "final" else None, **common)
+    seq = None
+    if sequential:
+        src, _ = _static_source(contour, grasp, polygon, sequential=True)
+        seq_src = Source(src.reference, src.goal, lambda k: k >= n_syn, normals=src.normals,
+                         goal_normals=src.goal_normals, polygon=lambda k: polygon)
+        seq = pursue(robot, controller, seq_src, hold=True, scheme="sequential",
+                     pair_with=final, **common)
+    return sync, seq
 
 
 def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=None,
           controller: ReachingLaw | None = None, dt: float = DEFAULT_DT,
           tolerance: float | None = None, max_time: float | None = None,
-          sequential: bool = True, pairing: str = "final",
-          **synthesis_options) -> ReachResult:
+          sequential: bool = True, pairing: str = "final", avoid=None,
+          candidates: int = DEFAULT_CANDIDATES, **synthesis_options) -> ReachResult:
     """Synthesise a grasp while the arm-hand reaches for it (Section VII).
 
     Parameters
@@ -331,32 +205,50 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
     dt = checks.positive(dt, "dt")
     checks.one_of(pairing, "pairing", PAIRINGS, what="pairing")
     robot, controller, tol = _arm(contour, robot, controller, tolerance)
-    if grasp is None:
-        grasp = _synthesis(contour, mu, DEFAULT_LAW if law is None else law, synthesis_options)
-    elif synthesis_options or law is not None:
-        raise ValueError("grasp: give either a grasp or synthesis options, not both")
-    path = contour.point(grasp.trajectory.reshape(-1)).reshape(-1, 2, 2)
-    n_syn = path.shape[0] - 1
-    final = path[-1].copy()
-    max_steps = _max_steps(dt, max_time, n_syn)
-
-    def ref_sync(k):
-        return path[min(k, n_syn)]
-
-    def final_goal(k):
-        return final
-
-    def ready(k):
-        return k >= n_syn
-
-    sync = _pursue(robot, controller, _Source(ref_sync, final_goal, ready), dt=dt,
-                   tolerance=tol, hold=False, max_steps=max_steps, scheme="synchronised",
-                   pair_with=final if pairing == "final" else None)
-    seq = None
+    avoidance = _avoidance(avoid, contour)
+    count = checks.integer(candidates, "candidates", low=1)
+    law = DEFAULT_LAW if law is None else law
+    polygon = contour.sample(POLYGON_POINTS) if avoidance is not None else None
+    clearance = 0.0 if avoidance is None else avoidance.clearance
+    kw = dict(dt=dt, tol=tol, max_time=max_time, pairing=pairing, avoidance=avoidance,
+              polygon=polygon)
+    rejected, choice = [], None
+    if grasp is not None:
+        if synthesis_options:
+            raise ValueError("grasp: give either a grasp or synthesis options, not both")
+        pool = (grasp,)
+    else:
+        found = hand_candidates(contour, robot, mu=mu, law=law, clearance=clearance,
+                                count=count, options=synthesis_options)
+        rejected = list(found.rejected)
+        pool = found.grasps
+        choice = found
+    if not pool:
+        # nothing the hand can execute: aim at the gripper model's verdict, say why
+        g = choice.failure
+        sync, seq = _simulate(contour, g, robot, controller, sequential=sequential, **kw)
+        reason = (f"no force-closure grasp the hand can execute: its widest opening "
+                  f"{robot.max_opening:.4g} (fingertip radius {robot.fingertip_radius:.4g}, "
+                  f"pre-contact clearance {clearance:.4g}) leaves a contact opening of "
+                  f"{choice.cap:.4g}; {g.reason}")
+        return ReachResult(status="unreachable", reason=reason, grasp=g, robot=robot,
+                           contour=contour, synchronised=sync, sequential=seq, dt=dt,
+                           tolerance=tol, law=controller, rejected=tuple(rejected))
+    runs = []
+    for g in pool:
+        sync, _ = _simulate(contour, g, robot, controller, sequential=False, **kw)
+        runs.append((g, sync))
+    reached = [i for i, (_, r) in enumerate(runs) if r.reached]
+    best = min(reached, key=lambda i: runs[i][1].time_to_grasp_s) if reached else 0
+    for i, (g, r) in enumerate(runs):
+        if i != best:
+            why = (f"reached at t = {r.time_to_grasp_s:.3f} s, later than the chosen grasp"
+                   if r.reached else f"{r.status}: {r.reason}")
+            rejected.append({"fractions": [float(v) for v in g.fractions], "reason": why})
+    grasp = runs[best][0]
+    sync, seq = runs[best][1], None
     if sequential:
-        seq = _pursue(robot, controller, _Source(final_goal, final_goal, ready), dt=dt,
-                      tolerance=tol, hold=True, max_steps=max_steps, scheme="sequential",
-                      pair_with=final)
+        _, seq = _simulate(contour, grasp, robot, controller, sequential=True, **kw)
     status, reason = sync.status, sync.reason
     if not grasp.force_closure:
         status = "no_grasp"
@@ -365,7 +257,7 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
                   f"{sync.reason}")
     return ReachResult(status=status, reason=reason, grasp=grasp, robot=robot, contour=contour,
                        synchronised=sync, sequential=seq, dt=dt, tolerance=tol,
-                       law=controller)
+                       law=controller, rejected=tuple(rejected))
 
 
 def reach_targets(robot: ArmHand, targets, *, controller: ReachingLaw | None = None,
@@ -397,7 +289,9 @@ def reach_targets(robot: ArmHand, targets, *, controller: ReachingLaw | None = N
     def fixed(k):
         return goal
 
-    return _pursue(robot, controller, _Source(fixed, fixed, lambda k: True), dt=dt,
+    zero = np.zeros((2, 2))
+    src = Source(fixed, fixed, lambda k: True, normals=lambda k: zero, goal_normals=lambda k: zero)
+    return pursue(robot, controller, src, dt=dt,
                    tolerance=tol, hold=False, max_steps=_max_steps(dt, max_time, 0),
                    scheme="sequential", pair_with=goal)
 
@@ -408,7 +302,7 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
                  ready_quality: float = DEFAULT_READY_QUALITY,
                  controller: ReachingLaw | None = None, dt: float = DEFAULT_DT,
                  tolerance: float | None = None, sequential: bool = True,
-                 outline_points: int = 200, **tracker_options) -> ReachResult:
+                 outline_points: int = 200, avoid=None, **tracker_options) -> ReachResult:
     """Reach for grasping points synthesised and tracked on a moving object (Sections VI-VII).
 
     At every tick the object is observed (``object_at(t)``), the tracker
@@ -483,6 +377,10 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
             return contours[min(k, len(contours) - 1)]
     first = contour_at(0)
     robot, controller, tol = _arm(first, robot, controller, tolerance)
+    avoidance = _avoidance(avoid, first)
+    # the hand's widest contact opening is a hard constraint of the tracked synthesis too
+    cap = hand_gripper(robot, 0.0 if avoidance is None else avoidance.clearance).contact_opening
+    max_opening = cap if max_opening is None else min(float(max_opening), cap)
     target_quality = DEFAULT_TARGET_QUALITY if target_quality is None else target_quality
     ready_quality = checks.in_range(ready_quality, "ready_quality", 0.0, 1.0)
     law = DEFAULT_LAW if law is None else law
@@ -498,12 +396,14 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
                       law=law, max_opening=max_opening, target_quality=target_quality,
                       **options)
     frames, outlines = [tracker.frame], [first.sample(outline_points)]
+    polygons = [first.sample(POLYGON_POINTS)]
 
     def frame(k):
         while len(frames) <= k:
             c = contour_at(len(frames))
             frames.append(tracker.update(c))
             outlines.append(c.sample(outline_points))
+            polygons.append(c.sample(POLYGON_POINTS))
         return frames[k]
 
     def reference(k):
@@ -518,12 +418,20 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
         return outlines[k]
 
     max_steps = int(math.ceil(duration / dt))
-    source = _Source(reference, reference, ready, outline)
-    sync = _pursue(robot, controller, source, dt=dt, tolerance=tol, hold=False,
+    def normals(k):
+        return np.asarray(frame(k).normals, dtype=float)
+
+    def polygon(k):
+        frame(k)
+        return polygons[k]
+
+    source = Source(reference, reference, ready, normals=normals, goal_normals=normals,
+                    polygon=polygon, outline=outline)
+    sync = pursue(robot, controller, source, dt=dt, tolerance=tol, hold=False, avoidance=avoidance,
                    max_steps=max_steps, scheme="synchronised")
     seq = None
     if sequential:
-        seq = _pursue(robot, controller, source, dt=dt, tolerance=tol, hold=True,
+        seq = pursue(robot, controller, source, dt=dt, tolerance=tol, hold=True, avoidance=avoidance,
                       max_steps=max_steps, scheme="sequential")
     last = frames[sync.t.shape[0] - 1]
     status, reason = sync.status, sync.reason
