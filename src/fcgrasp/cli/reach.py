@@ -4,8 +4,9 @@ Without ``--robot`` a default robot (:func:`fcgrasp.manipulator.default_robot`:
 a 3-link arm with two 2-link fingers) is sized by the object's bounding box and
 placed below it, so that ``fcgrasp reach outline.csv`` works on any outline in
 any units. Exit codes: 0 the fingertips reached a force-closure grasp; 1 the
-run was fine but did not reach one (unreachable, joint limits, singular, no
-grasp: the JSON is still written, the reason in ``status``); 2 bad input.
+run was fine but did not reach one (unreachable, joint limits, collision,
+singular, no grasp: the JSON is still written, the reason in ``status``); 2 bad
+input (a robot file whose fingers cannot open, a negative radius, ...).
 """
 
 from __future__ import annotations
@@ -83,6 +84,9 @@ def register(p, _name: str = "reach") -> None:
                    "paper's identity (Jacobian transpose)")
     r.add_argument("--pairing", choices=PAIRINGS, default="final",
                    help="pair the fingers with the final grasp (default) or the start contacts")
+    r.add_argument("--trajectory", metavar="PATH",
+                   help="write the synchronised run's joint angles (radians, robot file order) "
+                   "and fingertip centres per tick (.csv or .npz)")
     r.add_argument("--no-sequential", action="store_true",
                    help="skip the sequential baseline")
     r.add_argument("--fps", type=integer_in(1, MAX_FPS), default=25, metavar="N",
@@ -119,6 +123,11 @@ def reach_summary(result, title: str) -> str:
                      f"(tolerance {result.tolerance:.4g})")
     fingers = ", ".join(f"finger {f + 1} on contact {i + 1}" for i, f in enumerate(sync.fingers))
     lines.append(f"  {fingers}")
+    if sync.min_clearance is not None:
+        lines.append(f"  min clearance over the run: {sync.min_clearance:.4g} "
+                     f"({sync.min_clearance_capsule})")
+    if result.rejected:
+        lines.append(f"  {len(result.rejected)} other grasps not gone for (JSON: rejected)")
     for i, p in enumerate(result.fingertips_final):
         lines.append(f"  fingertip on contact {i + 1} at the end: ({p[0]:.6g}, {p[1]:.6g})")
     return "\n".join(lines)
@@ -144,13 +153,19 @@ def run(args) -> int:
     from ..io.inputs import load_contour
     from ..io.video import OUTPUT_VIDEO_SUFFIXES
     from ..manipulator import ReachingLaw, default_robot, load_robot, reach
+    from ..manipulator.export import TRAJECTORY_SUFFIXES, write_trajectory
     from .compiling import compile_notice
 
     inputs = [args.input] + ([args.robot] if args.robot else [])
     check_outputs([("--json", args.json, {}),
                    ("--plot", args.plot, {"stdout": False, "suffixes": PLOT_SUFFIXES}),
                    ("--animation", args.animation,
-                    {"stdout": False, "suffixes": OUTPUT_VIDEO_SUFFIXES})], inputs=inputs)
+                    {"stdout": False, "suffixes": OUTPUT_VIDEO_SUFFIXES}),
+                  ("--trajectory", args.trajectory,
+                   {"stdout": False, "suffixes": TRAJECTORY_SUFFIXES})], inputs=inputs)
+    if args.trajectory is not None and \
+            os.path.splitext(args.trajectory)[1].lower() not in TRAJECTORY_SUFFIXES:
+        raise UsageError(f"--trajectory: expected a .csv or .npz file, got {args.trajectory!r}")
     if args.animation is not None and \
             os.path.splitext(args.animation)[1].lower() not in OUTPUT_VIDEO_SUFFIXES:
         raise UsageError(f"--animation: expected a .gif or .mp4 file, got {args.animation!r}")
@@ -189,6 +204,8 @@ def run(args) -> int:
         from ..plots.manipulator import plot_reach
 
         save_figure(plot_reach(result), args.plot)
+    if args.trajectory:
+        write_trajectory(result, args.trajectory)
     if args.animation:
         from ..plots.manipulator import save_animation
 
@@ -199,7 +216,8 @@ def run(args) -> int:
             b = robot.base
             print(f"  robot: default, arm {', '.join(f'{v:.4g}' for v in robot.arm_lengths)}, "
                   f"base at ({b[0]:.4g}, {b[1]:.4g}) facing {math.degrees(b[2]):.0f} deg")
-        for name, path in (("figure", args.plot), ("animation", args.animation)):
+        for name, path in (("figure", args.plot), ("animation", args.animation),
+                           ("trajectory", args.trajectory)):
             if path:
                 print(f"  {name}: {path}")
     return EXIT_GRASP if result.reached else EXIT_NO_GRASP

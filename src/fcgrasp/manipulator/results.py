@@ -234,7 +234,16 @@ class ReachResult:
         ``max_tracking_error`` (``null`` when not reached / never caught up),
         ``synthesis_time_s``, ``time_saved_s``, ``tracking_error_at_synthesis_end``,
         ``sequential_status``, ``fingers`` (finger 1 or 2 on contact 1 and 2),
-        ``dt_s``, ``tolerance``, ``reaching_law`` and ``robot`` (as a robot file).
+        ``dt_s``, ``tolerance``, ``reaching_law``, ``robot`` (as a robot file),
+        ``joints_final_deg`` (the final joint angles in the robot file's joint order,
+        ``joint_names``), ``min_clearance`` and ``min_clearance_link`` (the smallest
+        clearance of the links, palm, fingers and closing fingertips over the
+        synchronised run, and where), ``approach`` (per contact: ``finger``,
+        ``pre_contact``, ``length``, ``start_s``, ``normal_distance`` -- the fingertip
+        surface's distance from the contact along the normal at the end -- and
+        ``direction_error_deg`` of the closing motion from the inward normal) and
+        ``rejected`` (the grasps not gone for, and why). ``fingertips_final`` are the
+        fingertips' centres, ``fingertip_radius`` off the contacts.
         """
         sync, seq = self.synchronised, self.sequential
 
@@ -270,7 +279,46 @@ class ReachResult:
             "reaching_law": {"metric": self.law.metric, "gain": self.law.rate,
                              "damping": float(self.law.damping)},
             "robot": self.robot.to_dict(),
+            "joints_final_deg": [math.degrees(float(v)) for v in sync.q_final],
+            "joint_names": list(self.robot.joint_names),
+            "min_clearance": num(sync.min_clearance),
+            "min_clearance_link": sync.min_clearance_capsule,
+            "sequential_min_clearance": None if seq is None else num(seq.min_clearance),
+            "approach": self._approach(),
+            "rejected": [dict(r) for r in self.rejected],
         }
+
+    def _approach(self) -> list:
+        """Per contact: the finger, its pre-contact point and how it arrived along the normal."""
+        sync = self.synchronised
+        if self.grasp is not None:
+            points, normals = self.grasp.points, self.grasp.normals
+        elif self.final_frame is not None:
+            points, normals = self.final_frame.points, self.final_frame.normals
+        else:
+            return []
+        points, normals = np.asarray(points, float), np.asarray(normals, float)
+        rt = self.robot.fingertip_radius
+        k0 = None if sync.approach_start_s is None else \
+            int(round(sync.approach_start_s / self.dt))
+        out = []
+        for i in range(2):
+            n, p = normals[i], points[i]
+            tip = sync.fingertips[-1, i]
+            item = {"finger": int(sync.fingers[i]) + 1, "length": float(sync.pre_contact),
+                    "pre_contact": [float(v) for v in p - (rt + sync.pre_contact) * n],
+                    "start_s": None if k0 is None else round(k0 * self.dt, 9),
+                    # the fingertip surface's distance from its contact along the normal
+                    "normal_distance": float(np.dot(p - tip, n) - rt),
+                    "direction_error_deg": None}
+            if k0 is not None and sync.reached:
+                move = tip - sync.fingertips[k0, i]
+                norm = float(np.linalg.norm(move))
+                if norm > 0:
+                    cosang = float(np.clip(np.dot(move, n) / norm, -1.0, 1.0))
+                    item["direction_error_deg"] = math.degrees(math.acos(cosang))
+            out.append(item)
+        return out
 
     def plot(self, **kwargs):
         """Scene, tracking errors, ``V_s``: :func:`fcgrasp.plots.manipulator.plot_reach`."""
