@@ -47,6 +47,8 @@ def test_reach_out_of_the_box(phone_csv, tmp_path):
     assert set(doc) >= KEYS and doc["status"] == "reached"
     assert doc["grasp"]["force_closure"] is True and len(doc["grasp"]["contacts"]) == 2
     contacts = np.array([c["point"] for c in doc["grasp"]["contacts"]])
+    normals = np.array([c["normal"] for c in doc["grasp"]["contacts"]])
+    contacts = contacts - doc["robot"]["fingertip_radius"] * normals  # the tips' centres
     tips = np.array(doc["fingertips_final"])
     assert np.linalg.norm(tips - contacts, axis=1).max() <= doc["tolerance"]
     assert doc["time_to_grasp_s"] < doc["sequential_time_to_grasp_s"]

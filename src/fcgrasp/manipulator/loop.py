@@ -8,9 +8,10 @@ not final and until both fingertips are at their pre-contact points,
 ``off = clearance``; then both close along the inward normal at the approach
 speed, ``off`` falling to 0 (the approach phase). The reaching law
 (:class:`~fcgrasp.manipulator.ReachingLaw`) is the tracking term; the dampers
-of :mod:`~fcgrasp.manipulator.avoidance` take priority over it. The fingertip
-disks are constrained until their approach starts, the links, the palm and
-the fingers throughout. A capsule at clearance ``<= 0`` ends the run with
+of :mod:`~fcgrasp.manipulator.avoidance` take priority over it, for every
+capsule throughout; while closing, the fingertips' and the distal links'
+``d_safe`` shrinks with ``off`` (to 0 at the contact), and the fingertips'
+clearance is left out of the reported minimum (they are meant to touch). A capsule at clearance ``<= 0`` ends the run with
 ``status = "collision"`` naming it, as does a fingertip entering the object by
 more than the tolerance while it closes.
 """
@@ -159,12 +160,10 @@ def pursue(robot, law, source: Source, *, dt: float, tolerance: float, hold: boo
             active = np.zeros(0 if names is None else len(names), dtype=bool)
             if clear is not None:
                 use = np.ones(len(names), dtype=bool)
-                if approaching:
-                    use[-2:] = False
                 grads = distance_gradients(on_seg, on_poly, piv, robot.nq)
                 safe = np.full(len(names), avoidance.safe)
-                if approaching:  # the distal links close with their fingertips
-                    safe[distal] *= off / c
+                if approaching:  # the fingertips and distal links close onto the contacts
+                    safe[distal + [len(names) - 2, len(names) - 1]] *= off / c
                 qd, act = damped_velocity(info["q_dot"], grads[use], clear[use],
                                           safe=safe[use], activation=avoidance.activation,
                                           gain=avoidance.gain, eps=(1e-3 * robot.scale) ** 2,

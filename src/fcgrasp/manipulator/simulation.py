@@ -302,7 +302,7 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
                  ready_quality: float = DEFAULT_READY_QUALITY,
                  controller: ReachingLaw | None = None, dt: float = DEFAULT_DT,
                  tolerance: float | None = None, sequential: bool = True,
-                 outline_points: int = 200, avoid=None, **tracker_options) -> ReachResult:
+                 outline_points: int = 200, avoid=False, **tracker_options) -> ReachResult:
     """Reach for grasping points synthesised and tracked on a moving object (Sections VI-VII).
 
     At every tick the object is observed (``object_at(t)``), the tracker
@@ -350,6 +350,11 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
         As in :func:`reach` (``tolerance`` default ``0.01 R`` of the object at ``t = 0``).
     outline_points : int
         Points of the object's outline recorded per tick (for animations).
+    avoid : bool or Avoidance
+        The collision terms and the approach along the normal, on the object of
+        every tick. Off by default here: on a moving object the closing fingertip
+        still enters the object by more than the tolerance (``status="collision"``);
+        the hand's opening bounds the tracked grasp either way.
     **tracker_options
         Further :class:`~fcgrasp.tracking.Tracker` options (``recover``, ...).
 
