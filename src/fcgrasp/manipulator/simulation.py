@@ -351,10 +351,8 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
     outline_points : int
         Points of the object's outline recorded per tick (for animations).
     avoid : bool or Avoidance
-        The collision terms and the approach along the normal, on the object of
-        every tick. Off by default here: on a moving object the closing fingertip
-        still enters the object by more than the tolerance (``status="collision"``);
-        the hand's opening bounds the tracked grasp either way.
+        Collision terms and approach on every tick's object; off by default here (the
+        closing fingertip still enters a moving object: ``"collision"``).
     **tracker_options
         Further :class:`~fcgrasp.tracking.Tracker` options (``recover``, ...).
 
