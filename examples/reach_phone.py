@@ -20,7 +20,8 @@ from fcgrasp.shapes import phone_outline
 
 def main(out="reach_phone.png"):
     contour = fcgrasp.Contour.from_points(phone_outline(), harmonics=32)
-    result = reach(contour, mu=0.364, start=(0.12, 0.55))
+    # no start: the reach simulates a few grasps the hand can execute and keeps the fastest
+    result = reach(contour, mu=0.364)
     sync, seq = result.synchronised, result.sequential
     g = result.grasp
     print(f"grasp: {g.status}, m = {g.quality:.3f}, opening {g.opening:.3f}, "
