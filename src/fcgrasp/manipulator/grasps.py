@@ -24,9 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..closure.constraints import MaxOpening, build_constraints
-from ..gripper import Gripper, boundary_samples, finger_fit
+from ..gripper import Gripper, finger_fit
 from ..synthesis import DEFAULT_STARTS, run_starts, synthesize
-from ..synthesis.choice import contact_tolerance, grasp_for_gripper
+from ..synthesis.choice import contact_samples, contact_tolerance, grasp_for_gripper
 from ..synthesis.verify import check_on_input
 
 __all__ = ["hand_gripper", "candidates", "Candidates", "DISTINCT"]
@@ -119,10 +119,8 @@ def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
         good = good[check.holds]
     if good.size:
         tol = contact_tolerance(contour)
-        pts = contour.outline.points if contour.outline is not None else \
-            contour.sample(int(min(20000, max(1024, np.ceil(contour.length / (0.5 * tol))))))
         f = contour.evaluate(batch.s[good].reshape(-1))
-        fits, intrusion, _ = finger_fit(gripper, boundary_samples(pts, 0.5 * tol),
+        fits, intrusion, _ = finger_fit(gripper, contact_samples(contour, tol),
                                         f.points.reshape(-1, 2, 2), f.normals.reshape(-1, 2, 2),
                                         tol=tol, alpha=alpha)
         for i, depth in zip(good[~fits.all(axis=1)], intrusion[~fits.all(axis=1)]):

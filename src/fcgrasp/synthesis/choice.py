@@ -43,7 +43,8 @@ from .starts import SEEDED_SPREAD, shape_seeds, spread_starts, start_fractions
 from .synthesize import REFINE_THETA, _batch, synthesize
 from .verify import CONTACT_DISTANCE, check_on_input
 
-__all__ = ["grasp_for_gripper", "Execution", "RANKS", "contact_tolerance", "centroid_chords"]
+__all__ = ["grasp_for_gripper", "Execution", "RANKS", "contact_tolerance", "contact_samples",
+           "centroid_chords"]
 
 RANKS = ("lift", "quality")
 
@@ -170,7 +171,14 @@ def _finite(v):
     return float(v) if np.isfinite(v) else None
 
 
-def _samples(contour, tol):
+def contact_samples(contour, tol: float) -> np.ndarray:
+    """The boundary a gripper's fit is checked on: the input outline (or, for an exact
+    shape, the contour) sampled at most ``tol / 2`` apart (:func:`boundary_samples`).
+
+    Returns
+    -------
+    ndarray of shape (M, 2)
+    """
     pts = contour.outline.points if contour.outline is not None else None
     if pts is None:
         n = int(min(20000, max(1024, np.ceil(contour.length / (0.5 * tol)))))
@@ -275,7 +283,7 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
                                theta=batch.theta[good])
         good, input_theta = good[check.holds], check.theta[check.holds]
     if good.size:
-        samples = _samples(contour, tol)
+        samples = contact_samples(contour, tol)
         arrays = _assess(contour, gripper, problem.mu, batch.s[good], batch.theta[good],
                          input_theta, samples, tol)
         points, fits, intrusion, length, opening, dist, lift, stable = arrays
@@ -317,7 +325,7 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
     free = synthesize(contour, constraints=build_constraints(constraints=constraints,
                                                              **constraint_options), **common)
     f = contour.evaluate(free.s)
-    fits, intrusion, length = finger_fit(gripper, _samples(contour, tol), f.points[None],
+    fits, intrusion, length = finger_fit(gripper, contact_samples(contour, tol), f.points[None],
                                          f.normals[None], tol=tol, alpha=problem.alpha)
     theta = np.maximum(free.theta, free.input_theta if free.input_theta is not None
                        else free.theta)
