@@ -191,3 +191,40 @@ def test_candidates_rank_and_strands():
     cable[60:78, 29:31] = True  # a cable, 2 px
     pruned = prune_strands(cable)
     assert not pruned[70:, :].any() and pruned[40, 60]
+
+
+def _reference_prune(region):
+    """prune_strands by scipy's binary opening and dilation with the disc itself."""
+    from scipy import ndimage
+
+    from fcgrasp.images.objects import STRAND_FRACTION
+
+    r = STRAND_FRACTION * float(ndimage.distance_transform_edt(np.pad(region, 1)).max())
+    if r < 1.5:
+        return region
+    k = int(round(r))
+    yy, xx = np.mgrid[-k:k + 1, -k:k + 1]
+    se = xx * xx + yy * yy <= k * k
+    n = se.shape[0]
+    opened = ndimage.binary_opening(np.pad(region, n), structure=se)[n:-n, n:-n]
+    lab, m = ndimage.label(opened)
+    if m == 0:
+        return region
+    core = lab == (int(np.argmax(np.bincount(lab.ravel())[1:])) + 1)
+    grown = ndimage.binary_dilation(core, structure=se) & region
+    lab, m = ndimage.label(grown)
+    if m > 1:
+        grown = lab == int(np.argmax(np.bincount(lab[core])))
+    return grown
+
+
+def test_prune_strands_is_the_opening_by_the_disc():
+    from fcgrasp.images.objects import prune_strands
+
+    rng = np.random.default_rng(5)
+    for k in range(6):
+        yy, xx = np.mgrid[:120, :160]
+        blob = (xx - 80) ** 2 / rng.uniform(300, 900) + (yy - 60) ** 2 / rng.uniform(200, 600) < 1
+        strand = (np.abs(yy - 60 - 0.3 * (xx - 80)) < rng.uniform(1, 3)) & (xx > 30)
+        region = blob | strand | (rng.random((120, 160)) < 0.002)
+        np.testing.assert_array_equal(prune_strands(region), _reference_prune(region))

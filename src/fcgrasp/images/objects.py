@@ -268,23 +268,39 @@ def prune_strands(region: np.ndarray) -> np.ndarray:
 
     An opening by a disc of that radius removes them; its largest piece, grown
     back by the radius within ``region``, keeps the rest's edges and corners.
-    Regions thinner than 3 px at their thickest are returned as they are.
+    Regions thinner than 3 px at their thickest are returned as they are. The
+    work is done on the region's bounding box (morphology is local): the same
+    answer, at the cost of the object, not of the image.
     """
+    box = ndimage.find_objects(region.astype(np.int8))
+    if not box or box[0] is None:
+        return region
+    (r0, r1), (c0, c1) = ((sl.start, sl.stop) for sl in box[0])
+    out = np.zeros_like(region)
+    out[r0:r1, c0:c1] = _prune(region[r0:r1, c0:c1])
+    return out
+
+
+def _prune(region: np.ndarray) -> np.ndarray:
     r_in = float(ndimage.distance_transform_edt(np.pad(region, 1)).max())
     r = STRAND_FRACTION * r_in
     if r < 1.5:
         return region
     k = int(round(r))
-    yy, xx = np.mgrid[-k:k + 1, -k:k + 1]
-    se = xx * xx + yy * yy <= k * k
-    opened = ndimage.binary_opening(np.pad(region, se.shape[0]), structure=se)
-    opened = opened[se.shape[0]:-se.shape[0], se.shape[0]:-se.shape[0]]
+    # the opening by the disc x^2 + y^2 <= k^2, by exact distance transforms: a pixel
+    # stays in the erosion when no background pixel is within k of it, and is in the
+    # dilation of a set when one of its pixels is (the same sets as binary_opening with
+    # that disc, in time linear in the pixels instead of their number times the disc's)
+    pad = k + 2
+    padded = np.pad(region, pad)
+    eroded = ndimage.distance_transform_edt(padded) > k
+    opened = (ndimage.distance_transform_edt(~eroded) <= k)[pad:-pad, pad:-pad]
     lab, n = ndimage.label(opened)
     if n == 0:
         return region
     sizes = np.bincount(lab.ravel())[1:]
     core = lab == (int(np.argmax(sizes)) + 1)
-    grown = ndimage.binary_dilation(core, structure=se, iterations=1) & region
+    grown = (ndimage.distance_transform_edt(~core) <= k) & region
     lab, n = ndimage.label(grown)
     if n > 1:  # the grown core hangs together; bits of strand beside it do not
         sizes = np.bincount(lab[core])
