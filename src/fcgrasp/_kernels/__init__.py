@@ -20,6 +20,10 @@ Modules, from the bottom up:
 ``track``        one tracking frame: carry, then control
 ``brute``        the all-pairs baseline
 ``capsule``      segments against a polygon: the clearance of an arm-hand
+``twocurves``    a pair with each contact on its own curve: rims of holes
+``multi``        n contacts: edge wrenches, Ferrari-Canny quality, the n-contact law
+``outline``      the input polygon: nearest edges, its own normals, the input check
+``cache``        what numba has cached (the compile notice)
 
 Conventions (shapes, orientation, units, the named tuples): ``docs/conventions.md``,
 section "The compiled kernels".
