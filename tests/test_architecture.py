@@ -31,6 +31,7 @@ LAYERS = {
     "fcgrasp.tracking": 6,
     "fcgrasp.manipulator": 7,
     "fcgrasp.evaluation": 7,
+    "fcgrasp.batch": 8,         # the per-item job of synth, run over data sets on Dask
     "fcgrasp.cli": 9,
     "fcgrasp": 10,              # the package namespace, fcgrasp.shapes, __main__
 }

@@ -42,16 +42,13 @@ def object_kwargs(args) -> dict:
 
 def frame_constraints(traced) -> list:
     """Hard avoid constraints on the arcs of the traced contour that lie on the frame."""
-    if traced is None or not getattr(traced, "frame_arcs", ()):
-        return []
-    from ..closure.constraints import AvoidArc
+    from ..batch.job import frame_constraints as library
 
-    return [AvoidArc(a, b) for a, b in traced.frame_arcs]
+    return library(traced)
 
 
 def objects_report(traced) -> dict:
     """The object fields of an image input's JSON ``image``."""
-    return {"objects": [o.to_json() for o in traced.objects], "object": int(traced.chosen),
-            "cut_by_frame": bool(traced.cut_by_frame),
-            "frame_arcs": [list(a) for a in traced.frame_arcs],
-            "table_residual": traced.table_residual}
+    from ..batch.job import objects_report as library
+
+    return library(traced)

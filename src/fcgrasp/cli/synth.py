@@ -29,7 +29,9 @@ from .common import (EXIT_GRASP, EXIT_NO_GRASP, MAX_STARTS, PLOT_SUFFIXES, Usage
                      expand_inputs, fractions, gain, integer_in, json_text, jsonl_output,
                      number, positive_int, roi, write_json)
 from .gripper import add_gripper_options, gripper_from_args
-from .objects import add_object_options, frame_constraints, object_kwargs, objects_report
+from ..batch.job import item_payload
+from .jobs import settings_from_args
+from .objects import add_object_options
 
 __all__ = ["COMMANDS", "register", "run_synth", "run_demo", "summary", "constraints_from_args",
            "depth_for", "check_synthesis_options", "LONG_INPUT"]
@@ -143,29 +145,7 @@ def summary(grasp, title: str, compile_ms: float = 0.0) -> str:
     return "\n".join(lines)
 
 
-def image_report(traced, grasp, scale=None) -> dict:
-    """The JSON fields of an image input: objects found, segmentation, millimetres."""
-    rows, cols = traced.image_shape
-    out = {"image": {"width": int(cols), "height": int(rows), "n_objects": int(traced.n_objects),
-                     "segmentation": traced.method,
-                     "fit_rms_px": float(grasp.contour.fit_residual or 0.0),
-                     **objects_report(traced)}}
-    if scale is not None:
-        out["scale_mm_per_px"] = float(scale)
-        out["opening_mm"] = grasp.opening * scale
-        out["contour_length_mm"] = grasp.contour.length * scale
-    return out
-
-
-def _payload(grasp, traced, scale, compile_ms) -> dict:
-    payload = grasp.to_dict()
-    payload["compile_ms"] = float(compile_ms)
-    if traced is not None:
-        payload.update(image_report(traced, grasp, scale))
-    elif scale is not None:
-        payload["scale_mm_per_px"] = float(scale)
-        payload["opening_mm"] = grasp.opening * scale
-    return payload
+_payload = item_payload  # the library's per-item JSON (fcgrasp.batch.job)
 
 
 def _write_outputs(args, payload: dict, draw) -> None:
@@ -274,14 +254,6 @@ def depth_for(photo: str, pattern: str) -> str:
     return photo[:-len(end)] + new
 
 
-def _load(path, args, depth):
-    from ..io.inputs import load_input
-
-    return load_input(path, harmonics=args.harmonics, depth=depth, roi=args.roi,
-                      height_threshold=args.height_threshold,
-                      colour_threshold=args.colour_threshold, **object_kwargs(args))
-
-
 class _Runner:
     """Load and synthesise one input at a time. While the kernels are cold (the first run after
     an install), the first input is done twice: the second time gives the grasp's own time and
@@ -290,29 +262,13 @@ class _Runner:
     def __init__(self, args, constraints, cold: bool, gripper=None):
         self.args, self.constraints, self.cold = args, constraints, cold
         self.gripper = gripper
+        self.settings = settings_from_args(args, constraints, gripper)
 
     def _once(self, path, depth):
-        import time
+        from ..batch.job import grasp_item  # the job fcgrasp batch runs too
 
-        from ..synthesis import synthesize
-
-        a = self.args
-        t0 = time.perf_counter()
-        contour, traced = _load(path, a, depth)
-        constraints = self.constraints + frame_constraints(traced)
-        if self.gripper is None:
-            grasp = synthesize(contour, mu=a.mu, start=a.start, starts=a.starts, law=a.law,
-                               target_quality=a.target_quality, max_iter=a.max_iter,
-                               constraints=constraints)
-        else:
-            from ..synthesis.choice import grasp_for_gripper
-
-            rank = a.rank if a.rank != "auto" else ("quality" if traced is None else "lift")
-            starts = [a.start] if a.start is not None else a.starts
-            grasp = grasp_for_gripper(contour, mu=a.mu, gripper=self.gripper, rank=rank,
-                                      starts=starts, law=a.law, target_quality=a.target_quality,
-                                      max_iter=a.max_iter, constraints=constraints)
-        return grasp, traced, time.perf_counter() - t0
+        done = grasp_item(path, self.settings, depth=depth)
+        return done.grasp, done.traced, done.total_s
 
     def __call__(self, path, depth=None):
         grasp, traced, first = self._once(path, depth)
