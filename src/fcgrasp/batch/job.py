@@ -14,6 +14,8 @@ import json
 import time
 from dataclasses import dataclass, field, replace
 
+from ..closure.problem import DEFAULT_TARGET_QUALITY
+
 __all__ = ["Settings", "ItemResult", "grasp_item", "item_payload", "image_report",
            "objects_report", "frame_constraints", "settings_hash"]
 
@@ -33,7 +35,7 @@ class Settings:
     start: tuple | None = None
     starts: int | None = None
     law: str = "lm"
-    target_quality: float | None = None
+    target_quality: float = DEFAULT_TARGET_QUALITY
     max_iter: int | None = None
     constraints: tuple = ()
     gripper: object = None
