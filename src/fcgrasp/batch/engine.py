@@ -31,7 +31,7 @@ from .local import fetch_local
 from .rows import ERROR, error_row, grasp_row, schema
 
 __all__ = ["run", "BatchResult", "run_chunk", "item_key", "warm_kernels",
-           "parts_folder", "default_chunk_size"]
+           "parts_folder", "default_chunk_size", "map_ordered", "local_client"]
 
 
 def parts_folder(out) -> str:
@@ -238,14 +238,42 @@ def _on_dask(client, chunks, settings, sink, bar):
         client.cancel([f for f in futures if not f.done()])
 
 
-def _local_cluster(workers: int):
+def _apply(function, chunk) -> list:
+    return [function(x) for x in chunk]
+
+
+def map_ordered(client, function, values, done=None, *, chunk_size: int | None = None) -> list:
+    """``[function(v) for v in values]`` on the ``client``'s workers, in chunks, in order;
+    ``done(n)`` as each chunk comes back (the evaluations' runner, see
+    :func:`fcgrasp.evaluation.evaluate_cornell`)."""
+    from distributed import as_completed
+
+    from .plugin import KernelWarmup
+
+    values = list(values)
+    client.register_plugin(KernelWarmup(), name=KernelWarmup.name)
+    n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+    chunks = _chunks(values, chunk_size or default_chunk_size(len(values), n_workers))
+    futures = {client.submit(_apply, function, c, pure=False): k for k, c in enumerate(chunks)}
+    out = [None] * len(chunks)
+    for future in as_completed(list(futures)):
+        out[futures[future]] = future.result()
+        if done is not None:
+            done(len(out[futures[future]]))
+    return [x for chunk in out for x in chunk]
+
+
+def local_client(workers: int):
+    """A ``Client`` on a new ``LocalCluster`` of ``workers`` processes (one thread each);
+    closing the client closes the cluster."""
     import logging
 
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
-    return Client(cluster), cluster
+    client = Client(n_workers=workers, threads_per_worker=1, processes=True,
+                    dashboard_address=None, silence_logs=logging.ERROR)
+    client.wait_for_workers(workers, timeout=120)
+    return client
 
 
 def run(items, *, client=None, workers: int | None = None, out=None, settings=None,
@@ -306,9 +334,7 @@ def run(items, *, client=None, workers: int | None = None, out=None, settings=No
     t0 = time.perf_counter()
     try:
         if client is None and workers is not None and todo:
-            client, cluster = _local_cluster(workers)
-            own = (client, cluster)
-            client.wait_for_workers(workers, timeout=120)
+            client = own = local_client(workers)
         if client is not None and todo:
             from .plugin import KernelWarmup
 
@@ -326,8 +352,7 @@ def run(items, *, client=None, workers: int | None = None, out=None, settings=No
         elapsed = time.perf_counter() - t0
     finally:
         if own is not None:
-            own[0].close()
-            own[1].close()
+            own.close()
     table = _collect([k for _, k, _ in keyed], folder, fresh)
     if out is not None:
         _write_table(table, out)

@@ -38,6 +38,9 @@ def register(ev, _name: str = "eval") -> None:
     add_segmentation_options(ev, prefix="cornell: ")
     ev.add_argument("--figures", metavar="DIR", help="write an overlay per image here")
     ev.add_argument("--json", metavar="PATH", help="write the report as JSON ('-': stdout)")
+    from .batch import add_engine_options
+
+    add_engine_options(ev)  # --scheduler / --workers: the images on Dask, as fcgrasp batch
     ev.set_defaults(handler=run, command_parser=ev)
 
 
@@ -99,6 +102,25 @@ def _warm_up(args) -> float:
     return 1e3 * (time.perf_counter() - t0)
 
 
+def _engine(args):
+    """``(client, runner)`` for ``--scheduler``/``--workers`` (:mod:`fcgrasp.cli.batch`), or
+    ``(None, None)``: the images in this process."""
+    import functools
+
+    from .batch import connect
+
+    client, _ = connect(args)
+    if client is None and args.workers is not None:
+        from ..batch.engine import local_client
+
+        client = local_client(args.workers)
+    if client is None:
+        return None, None
+    from ..batch.engine import map_ordered
+
+    return client, functools.partial(map_ordered, client)
+
+
 def run(args) -> int:
     from ..checks import positive
     from ..evaluation import evaluate_cornell, evaluate_silhouettes
@@ -123,19 +145,23 @@ def run(args) -> int:
         raise UsageError(f"DIR: no such folder {args.folder!r}")
     check_outputs([("--json", args.json, {})], inputs=_folder_files(args.folder))
     check_folder_output(args.figures, "--figures", inputs=[args.folder])
-    compile_ms = _warm_up(args) if compile_notice("eval") else 0.0
-    with _staged(args.figures) as figures:
+    client, runner = _engine(args)
+    compile_ms = _warm_up(args) if runner is None and compile_notice("eval") else 0.0
+    with contextlib.ExitStack() as stack, _staged(args.figures) as figures:
+        if client is not None:
+            stack.callback(client.close)
         if args.dataset == "cornell":
             thresholds = {k: v for k, v in (("height_threshold", args.height_threshold),
                                             ("colour_threshold", args.colour_threshold))
                           if v is not None}
             rank = "lift" if args.rank == "auto" else args.rank
             rep = evaluate_cornell(args.folder, mu=args.mu, gripper=gripper, rank=rank,
-                                   use_depth=not args.no_depth, figures=figures, **thresholds)
+                                   use_depth=not args.no_depth, figures=figures, runner=runner,
+                                   **thresholds)
         else:
             rank = "lift" if args.rank == "auto" else args.rank
             rep = evaluate_silhouettes(args.folder, mu=args.mu, gripper=gripper, rank=rank,
-                                       figures=figures)
+                                       figures=figures, runner=runner)
         if args.json:
             write_json(args.json, {**rep.to_dict(), "compile_ms": compile_ms})
     if args.json == "-":

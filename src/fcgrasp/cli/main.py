@@ -30,7 +30,7 @@ __all__ = ["main", "build_parser", "cli_message", "COMMANDS", "EXIT_INTERRUPTED"
 
 #: Subcommand modules, in the order of ``fcgrasp --help``; each lists its commands and their
 #: one-line help in ``COMMANDS`` and fills a command's parser with ``register(parser, name)``.
-COMMANDS = ("synth", "eval", "track", "reach")
+COMMANDS = ("synth", "batch", "eval", "track", "reach")
 
 #: Ctrl-C (128 + SIGINT), SIGTERM (128 + SIGTERM), a closed standard output (128 + SIGPIPE).
 EXIT_INTERRUPTED = 130

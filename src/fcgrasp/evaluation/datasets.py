@@ -8,6 +8,7 @@ set is shipped: point them at a folder (see ``../shared/data/README.md``).
 
 from __future__ import annotations
 
+import functools
 import glob
 import os
 import time
@@ -178,10 +179,58 @@ def _check_folder(folder, pattern, what):
     return files
 
 
+def _map(one, files, runner, bar) -> list:
+    """``[one(path) for path in files]``, through ``runner`` if given, counted on ``bar``."""
+    try:
+        if runner is not None:
+            return list(runner(one, files, lambda n: bar.update(n)))
+        out = []
+        for path in files:
+            bar.update(note=os.path.basename(path))
+            out.append(one(path))
+        return out
+    finally:
+        bar.close()
+
+
+def _cornell_image(path, *, mu, gripper, rank, use_depth, figures, thresholds) -> ImageResult:
+    """One Cornell photo of :func:`evaluate_cornell`."""
+    name = os.path.basename(path)[:-5]
+    labels_path = path[:-5] + "cpos.txt"
+    t0 = time.perf_counter()
+    try:
+        labels = read_rectangles(labels_path)
+        if labels.shape[0] == 0:
+            raise ValueError(f"labels: no positive rectangle in {labels_path}")
+        depth = path[:-5] + "d.tiff"
+        depth = depth if use_depth and os.path.isfile(depth) else None
+        traced = contour_from_image(path, depth=depth, **thresholds)
+        g = grasp_for_gripper(traced.contour, mu=mu, gripper=gripper, rank=rank)
+        elapsed = (time.perf_counter() - t0) * 1e3
+    except (ValueError, OSError) as exc:
+        return ImageResult(name=name, force_closure=False, status="error", correct=False,
+                           baseline_correct=False, error=str(exc),
+                           elapsed_ms=(time.perf_counter() - t0) * 1e3)
+    rect = g.execution.rectangle
+    ok, iou, ang = rectangle_match(rect, labels)
+    ok = bool(ok and g.force_closure)
+    base = bool(rectangle_match(principal_axis_rectangle(traced.mask, gripper), labels)[0])
+    _write_figure(figures, name, path, g, traced,
+                  f"{name}: {'correct' if ok else 'wrong'}, IoU {iou:.2f}, "
+                  f"angle {ang:.0f} deg, m = {g.quality:.2f}", labels=labels, rectangle=rect)
+    return ImageResult(
+        name=name, force_closure=g.force_closure, status=g.status, quality=g.quality,
+        opening=g.opening, harmonics=g.contour.harmonics, n_objects=traced.n_objects,
+        segmentation=traced.method, elapsed_ms=elapsed, correct=ok, iou=float(iou),
+        angle_deg=float(ang), baseline_correct=base, executable=g.execution.executable,
+        lift_force=float(g.execution.lift_force))
+
+
 def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = None,
                      rank: str = "lift", use_depth: bool = True, figures=None,
                      progress: bool | None = None, height_threshold: float = HEIGHT_THRESHOLD,
-                     colour_threshold: float = COLOUR_THRESHOLD) -> CornellReport:
+                     colour_threshold: float = COLOUR_THRESHOLD,
+                     runner=None) -> CornellReport:
     """Run the pipeline on every ``pcdNNNNr.png`` of a Cornell folder and score it.
 
     Each photo is segmented, fitted, and grasped as ``fcgrasp synth`` does for
@@ -208,6 +257,10 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
         Progress bar on standard error (default: when it is a terminal).
     height_threshold, colour_threshold : float
         The segmentation's thresholds (:func:`~fcgrasp.images.photo.segment_photo`).
+    runner : callable, optional
+        ``runner(function, paths, done)`` returns ``[function(p) for p in paths]``, calling
+        ``done(n)`` as results come (e.g. on Dask: :func:`fcgrasp.batch.engine.map_ordered`);
+        default a loop in this process.
 
     Returns
     -------
@@ -226,42 +279,12 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
     files = _check_folder(folder, "pcd*r.png", "Cornell photos")
     if figures is not None:
         os.makedirs(figures, exist_ok=True)
-    bar = Progress(len(files), label="cornell", unit="photos", enabled=progress)
-    results = []
-    for path in files:
-        name = os.path.basename(path)[:-5]
-        bar.update(note=name)
-        labels_path = path[:-5] + "cpos.txt"
-        t0 = time.perf_counter()
-        try:
-            labels = read_rectangles(labels_path)
-            if labels.shape[0] == 0:
-                raise ValueError(f"labels: no positive rectangle in {labels_path}")
-            depth = path[:-5] + "d.tiff"
-            depth = depth if use_depth and os.path.isfile(depth) else None
-            traced = contour_from_image(path, depth=depth, height_threshold=height_threshold,
-                                        colour_threshold=colour_threshold)
-            g = grasp_for_gripper(traced.contour, mu=mu, gripper=gripper, rank=rank)
-            elapsed = (time.perf_counter() - t0) * 1e3
-        except (ValueError, OSError) as exc:
-            results.append(ImageResult(name=name, force_closure=False, status="error",
-                                       correct=False, baseline_correct=False, error=str(exc),
-                                       elapsed_ms=(time.perf_counter() - t0) * 1e3))
-            continue
-        rect = g.execution.rectangle
-        ok, iou, ang = rectangle_match(rect, labels)
-        ok = bool(ok and g.force_closure)
-        base = bool(rectangle_match(principal_axis_rectangle(traced.mask, gripper), labels)[0])
-        results.append(ImageResult(
-            name=name, force_closure=g.force_closure, status=g.status, quality=g.quality,
-            opening=g.opening, harmonics=g.contour.harmonics, n_objects=traced.n_objects,
-            segmentation=traced.method, elapsed_ms=elapsed, correct=ok, iou=float(iou),
-            angle_deg=float(ang), baseline_correct=base, executable=g.execution.executable,
-            lift_force=float(g.execution.lift_force)))
-        _write_figure(figures, name, path, g, traced,
-                      f"{name}: {'correct' if ok else 'wrong'}, IoU {iou:.2f}, "
-                      f"angle {ang:.0f} deg, m = {g.quality:.2f}", labels=labels, rectangle=rect)
-    bar.close()
+    one = functools.partial(_cornell_image, mu=mu, gripper=gripper, rank=rank,
+                            use_depth=use_depth, figures=figures,
+                            thresholds={"height_threshold": height_threshold,
+                                        "colour_threshold": colour_threshold})
+    results = _map(one, files, runner, Progress(len(files), label="cornell", unit="photos",
+                                                enabled=progress))
     times = np.array([r.elapsed_ms for r in results if r.error is None] or [np.nan])
     ours = np.array([bool(r.correct) for r in results])
     base = np.array([bool(r.baseline_correct) for r in results])
@@ -277,9 +300,32 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
         difference_interval=bootstrap_interval(ours, paired=base))
 
 
+def _silhouette_image(path, *, mu, gripper, rank, figures) -> ImageResult:
+    """One silhouette of :func:`evaluate_silhouettes`."""
+    name = os.path.splitext(os.path.basename(path))[0]
+    t0 = time.perf_counter()
+    try:
+        traced = contour_from_image(path)
+        g = (synthesize(traced.contour, mu=mu) if gripper is None else
+             grasp_for_gripper(traced.contour, mu=mu, gripper=gripper, rank=rank))
+    except (ValueError, OSError) as exc:
+        return ImageResult(name=name, force_closure=False, status="error", error=str(exc),
+                           elapsed_ms=(time.perf_counter() - t0) * 1e3)
+    ex = g.execution
+    elapsed = (time.perf_counter() - t0) * 1e3
+    _write_figure(figures, name, path, g, traced, None)
+    return ImageResult(
+        name=name, force_closure=g.force_closure, status=g.status, quality=g.quality,
+        opening=g.opening, harmonics=g.contour.harmonics, n_objects=traced.n_objects,
+        segmentation=traced.method, elapsed_ms=elapsed,
+        error=None if g.force_closure else g.reason,
+        executable=None if ex is None else ex.executable,
+        lift_force=None if ex is None else float(ex.lift_force))
+
+
 def evaluate_silhouettes(folder, *, mu: float = 0.364, gripper: Gripper | None = None,
                          rank: str = "lift", figures=None,
-                         progress: bool | None = None) -> SilhouetteReport:
+                         progress: bool | None = None, runner=None) -> SilhouetteReport:
     """Run the pipeline on every image of a folder of silhouettes (GIF/PNG).
 
     Parameters
@@ -294,6 +340,8 @@ def evaluate_silhouettes(folder, *, mu: float = 0.364, gripper: Gripper | None =
         With a gripper: the grasp choice.
     figures : str or path-like, optional
     progress : bool, optional
+    runner : callable, optional
+        As in :func:`evaluate_cornell`.
 
     Returns
     -------
@@ -310,31 +358,10 @@ def evaluate_silhouettes(folder, *, mu: float = 0.364, gripper: Gripper | None =
         raise ValueError(f"DIR: no silhouettes (gif/png/bmp/tif) in {os.fspath(folder)!r}")
     if figures is not None:
         os.makedirs(figures, exist_ok=True)
-    bar = Progress(len(files), label="silhouettes", unit="images", enabled=progress)
-    results = []
-    for path in files:
-        name = os.path.splitext(os.path.basename(path))[0]
-        bar.update(note=name)
-        t0 = time.perf_counter()
-        try:
-            traced = contour_from_image(path)
-            g = (synthesize(traced.contour, mu=mu) if gripper is None else
-                 grasp_for_gripper(traced.contour, mu=mu, gripper=gripper, rank=rank))
-        except (ValueError, OSError) as exc:
-            results.append(ImageResult(name=name, force_closure=False, status="error",
-                                       error=str(exc),
-                                       elapsed_ms=(time.perf_counter() - t0) * 1e3))
-            continue
-        ex = g.execution
-        results.append(ImageResult(
-            name=name, force_closure=g.force_closure, status=g.status, quality=g.quality,
-            opening=g.opening, harmonics=g.contour.harmonics, n_objects=traced.n_objects,
-            segmentation=traced.method, elapsed_ms=(time.perf_counter() - t0) * 1e3,
-            error=None if g.force_closure else g.reason,
-            executable=None if ex is None else ex.executable,
-            lift_force=None if ex is None else float(ex.lift_force)))
-        _write_figure(figures, name, path, g, traced, None)
-    bar.close()
+    one = functools.partial(_silhouette_image, mu=mu, gripper=gripper, rank=rank,
+                            figures=figures)
+    results = _map(one, files, runner, Progress(len(files), label="silhouettes",
+                                                unit="images", enabled=progress))
     times = np.array([r.elapsed_ms for r in results if r.status != "error"] or [np.nan])
     settings = {"mu": mu}
     if gripper is not None:
