@@ -63,3 +63,20 @@ def test_cli_refuses_inputs_that_match_nothing(tmp_path, capsys, no_work):
     code, _, err = call_cli(capsys, "batch", str(tmp_path / "*.png"), "--out",
                             str(tmp_path / "r.parquet"))
     assert code == 2 and "INPUT: no file matches" in err, err
+
+
+def test_eval_silhouettes_on_the_engine_reports_what_the_loop_does(tmp_path, capsys):
+    from batch_inputs import silhouette
+
+    d = tmp_path / "sil"
+    d.mkdir()
+    for k, (a, b) in enumerate([(50, 30), (40, 35), (30, 20)]):
+        silhouette(d / f"s{k}.png", a, b)
+    reports = []
+    for extra in ([], ["--workers", "1"]):
+        out = tmp_path / f"rep{len(extra)}.json"
+        code, _, _ = call_cli(capsys, "eval", "silhouettes", str(d), "--json", str(out), *extra)
+        assert code == 0
+        rep = json.loads(out.read_text())
+        reports.append([(r["name"], r["status"], r["quality"]) for r in rep["images"]])
+    assert reports[0] == reports[1] and len(reports[0]) == 3

@@ -209,7 +209,7 @@ def test_every_parser_refuses_abbreviations():
 
     parser = build_parser()
     assert parser.allow_abbrev is False
-    assert set(parser.commands) == {"synth", "demo", "eval", "track", "reach"}
+    assert set(parser.commands) == {"synth", "batch", "demo", "eval", "track", "reach"}
     assert all(p.allow_abbrev is False for p in parser.commands.values())
 
 

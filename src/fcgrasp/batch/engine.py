@@ -30,7 +30,7 @@ from .job import Settings, settings_hash
 from .local import fetch_local
 from .rows import ERROR, error_row, grasp_row, schema
 
-__all__ = ["run", "BatchResult", "run_chunk", "item_key", "warm_kernels",
+__all__ = ["run", "BatchResult", "run_chunk", "item_key",
            "parts_folder", "default_chunk_size", "map_ordered", "local_client"]
 
 
@@ -45,22 +45,6 @@ def item_key(item: Item, settings: Settings) -> tuple[str, str]:
     h = settings_hash(s)
     text = "\0".join([item.input, item.depth or "", h, item.error or ""])
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:24], h
-
-
-def warm_kernels() -> float:
-    """Load (or compile) the kernels a batch runs, on a small ellipse; returns seconds."""
-    from ..geometry.contour import Contour
-    from ..geometry.shapes import ellipse
-    from ..gripper import Gripper
-    from ..synthesis import synthesize
-    from ..synthesis.choice import grasp_for_gripper
-
-    t0 = time.perf_counter()
-    contour = Contour.from_points(ellipse(3.0, 2.0).sample(64))
-    synthesize(contour, mu=0.364)
-    grasp_for_gripper(contour, mu=0.364, gripper=Gripper.parallel_jaw(
-        max_opening=5.0, jaw=0.5, clearance=0.2))
-    return time.perf_counter() - t0
 
 
 def _worker_name() -> str:

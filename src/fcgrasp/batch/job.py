@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 from ..closure.problem import DEFAULT_TARGET_QUALITY
 
 __all__ = ["Settings", "ItemResult", "grasp_item", "item_payload", "image_report",
-           "objects_report", "frame_constraints", "settings_hash"]
+           "objects_report", "frame_constraints", "settings_hash", "warm_kernels"]
 
 
 @dataclass(frozen=True)
@@ -172,3 +172,19 @@ def item_payload(grasp, traced, scale=None, compile_ms: float = 0.0) -> dict:
         payload["scale_mm_per_px"] = float(scale)
         payload["opening_mm"] = grasp.opening * scale
     return payload
+
+
+def warm_kernels() -> float:
+    """Load (or compile) the kernels a batch runs, on a small ellipse; returns seconds."""
+    from ..geometry.contour import Contour
+    from ..geometry.shapes import ellipse
+    from ..gripper import Gripper
+    from ..synthesis import synthesize
+    from ..synthesis.choice import grasp_for_gripper
+
+    t0 = time.perf_counter()
+    contour = Contour.from_points(ellipse(3.0, 2.0).sample(64))
+    synthesize(contour, mu=0.364)
+    grasp_for_gripper(contour, mu=0.364, gripper=Gripper.parallel_jaw(
+        max_opening=5.0, jaw=0.5, clearance=0.2))
+    return time.perf_counter() - t0

@@ -17,6 +17,6 @@ class KernelWarmup(WorkerPlugin):
     name = "fcgrasp-kernels"
 
     def setup(self, worker):
-        from .engine import warm_kernels
+        from .job import warm_kernels
 
         warm_kernels()

@@ -19,7 +19,7 @@ import os
 from .common import (EXIT_GRASP, EXIT_NO_GRASP, UsageError, check_outputs, json_text,
                      jsonl_output, positive_int)
 
-__all__ = ["COMMANDS", "register", "run", "add_engine_options", "connect"]
+__all__ = ["COMMANDS", "register", "run", "add_engine_options", "connect", "need_engine"]
 
 COMMANDS = {"batch": "grasps for a whole data set, on Dask, into a Parquet file (resumable)"}
 
@@ -60,6 +60,7 @@ def connect(args):
         raise UsageError("--workers: give either --scheduler or --workers, not both")
     if args.scheduler is None:
         return None, None
+    need_engine("--scheduler")
     from distributed import Client
 
     try:
@@ -69,9 +70,20 @@ def connect(args):
                          f"({type(exc).__name__})") from None
 
 
+def need_engine(flag: str) -> None:
+    """Exit 2 with one line when the ``batch`` extra (Dask, pyarrow, fsspec) is missing."""
+    import importlib.util
+
+    for module in ("distributed", "pyarrow", "fsspec"):
+        if importlib.util.find_spec(module) is None:
+            raise UsageError(f"{flag}: needs {module}; install the batch extra "
+                             "(python3 -m pip install 'fcgrasp[batch]')")
+
+
 def _check(args):
     from .synth import _check_depth_pattern
 
+    need_engine("batch")
     for flag, value in (("--json", args.json), ("--plot", args.plot), ("--depth", args.depth)):
         if value is not None:
             raise UsageError(f"{flag}: not for batch (rows go to --out and --jsonl"

@@ -112,7 +112,9 @@ def _engine(args):
     client, _ = connect(args)
     if client is None and args.workers is not None:
         from ..batch.engine import local_client
+        from .batch import need_engine
 
+        need_engine("--workers")
         client = local_client(args.workers)
     if client is None:
         return None, None

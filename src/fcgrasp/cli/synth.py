@@ -29,7 +29,6 @@ from .common import (EXIT_GRASP, EXIT_NO_GRASP, MAX_STARTS, PLOT_SUFFIXES, Usage
                      expand_inputs, fractions, gain, integer_in, json_text, jsonl_output,
                      number, positive_int, roi, write_json)
 from .gripper import add_gripper_options, gripper_from_args
-from ..batch.job import item_payload
 from .jobs import settings_from_args
 from .objects import add_object_options
 
@@ -145,7 +144,10 @@ def summary(grasp, title: str, compile_ms: float = 0.0) -> str:
     return "\n".join(lines)
 
 
-_payload = item_payload  # the library's per-item JSON (fcgrasp.batch.job)
+def _payload(grasp, traced, scale, compile_ms) -> dict:
+    from ..batch.job import item_payload  # the library's per-item JSON
+
+    return item_payload(grasp, traced, scale, compile_ms)
 
 
 def _write_outputs(args, payload: dict, draw) -> None:

@@ -1,0 +1,89 @@
+"""Items per second: a plain loop, ``batch --workers 1`` and ``--workers 2``, on 400 items.
+
+Run:  python3 benchmarks/bench_batch.py [DATA_DIR] [--items N]
+
+The items are the shared photos and silhouettes (DATA_DIR, default ../shared/data beside the
+repository; not shipped): the 50 Cornell photos with their depth images and the Cornell
+gripper, then cornell-crops photos with the crops' gripper, then MPEG-7 silhouettes with no
+gripper, 400 in all, given as one manifest (per-item depth and gripper). The plain loop is
+:func:`fcgrasp.batch.grasp_item` in this process (no engine, no Parquet); the engine rows
+time the work from the first task to the last part written (the cluster's start-up, printed
+apart, is paid once per run). Kernels are warm in every case.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "src"))
+
+
+def manifest(data, n, path):
+    cornell = sorted(f for f in os.listdir(os.path.join(data, "cornell")) if f.endswith("r.png"))
+    crops = sorted(f for f in os.listdir(os.path.join(data, "cornell-crops"))
+                   if f.endswith("r.png"))
+    sil = sorted(os.listdir(os.path.join(data, "mpeg7")))
+    rows = [(f"cornell/{f}", f"cornell/{f[:-5]}d.tiff", "cornell") for f in cornell]
+    rest = n - len(rows)
+    rows += [(f"cornell-crops/{f}", "", "cornell-crops") for f in crops[:rest // 3]]
+    rows += [(f"mpeg7/{f}", "", "") for f in sil[:n - len(rows)]]
+    with open(path, "w") as fh:
+        fh.write("input,depth,gripper\n")
+        for r in rows[:n]:
+            fh.write(",".join(os.path.join(data, x) if x and "/" in x else x for x in r) + "\n")
+    return len(rows[:n])
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("data", nargs="?", default=os.path.join(HERE, "..", "..", "shared", "data"))
+    ap.add_argument("--items", type=int, default=400)
+    a = ap.parse_args()
+    if not os.path.isdir(os.path.join(a.data, "mpeg7")):
+        print(f"skipped: no shared data in {a.data}")
+        return 0
+    from fcgrasp.batch import Settings, expand_items, grasp_item, run
+    from fcgrasp.batch.engine import local_client
+    from fcgrasp.batch.job import warm_kernels
+
+    tmp = tempfile.mkdtemp(prefix="bench-batch-")
+    path = os.path.join(tmp, "items.csv")
+    n = manifest(a.data, a.items, path)
+    items = expand_items([path])
+    settings = Settings()
+    warm_kernels()
+    t0 = time.perf_counter()
+    for item in items:
+        try:
+            grasp_item(item.input, settings.with_item(gripper=item.gripper), depth=item.depth)
+        except ValueError:
+            pass
+    plain = n / (time.perf_counter() - t0)
+    table = [("plain loop (this process)", plain, 1, 0.0)]
+    for workers in (1, 2):
+        t1 = time.perf_counter()
+        client = local_client(workers)
+        try:
+            start = time.perf_counter() - t1
+            res = run([path], client=client, settings=settings,
+                      out=os.path.join(tmp, f"w{workers}.parquet"))
+        finally:
+            client.close()
+        table.append((f"batch --workers {workers}", res.computed / res.elapsed_s, workers,
+                      start))
+    print(f"{n} items ({a.data}); {os.cpu_count()} cores")
+    print(f"{'run':28s} {'items/s':>8s} {'per worker':>10s} {'vs plain':>8s} {'start s':>7s}")
+    for name, rate, w, start in table:
+        print(f"{name:28s} {rate:8.2f} {rate / w:10.2f} {rate / plain:8.2f} {start:7.1f}")
+    print(f"scaling 1 -> 2 workers: {table[2][1] / table[1][1]:.2f}x; engine cost at 1 "
+          f"worker: {1 - table[1][1] / plain:+.1%}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
