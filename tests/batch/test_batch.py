@@ -57,8 +57,8 @@ def test_rows_hold_the_grasp_synth_gives(folder, tmp_path, capsys):
                           "--jaw", "1", "--max-opening", "500", "--clearance", "0.1")
     assert code == 1
     lines = {os.path.basename(d["input"]): d for d in map(json.loads, jsonl.read_text().splitlines())}
-    gripper = None
     from fcgrasp.gripper import Gripper
+
     gripper = Gripper.parallel_jaw(max_opening=500.0, jaw=1.0, clearance=0.1)
     table = run(paths, mu=0.4, settings=None, gripper=gripper).table
     for name, row in _by_name(table).items():
@@ -118,7 +118,6 @@ def test_on_a_local_cluster_the_rows_equal_the_plain_loop_and_resume(folder, tmp
 
 
 def test_a_killed_worker_loses_and_duplicates_nothing(folder, tmp_path, cluster):
-    paths = [Item(str(folder / f"e{k % 6}.csv"), depth=None) for k in range(6)]
     extra = [str(folder / n) for n in sorted(os.listdir(folder))]
     out = tmp_path / "k.parquet"
     pids = cluster.run(os.getpid)
@@ -137,8 +136,7 @@ def test_a_killed_worker_loses_and_duplicates_nothing(folder, tmp_path, cluster)
 
     watcher = threading.Thread(target=kill_when_started, daemon=True)
     watcher.start()
-    items = paths[:0] + extra * 1
-    result = run(items, client=cluster, out=out, mu=0.4, chunk_size=1, max_iter=None)
+    result = run([Item(p) for p in extra], client=cluster, out=out, mu=0.4, chunk_size=1)
     watcher.join(timeout=30)
     assert killed, "the worker was not killed"
     table = pq.read_table(out)

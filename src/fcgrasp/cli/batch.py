@@ -101,12 +101,10 @@ def _items(args):
     from ..batch.items import expand_items, is_url
     from .synth import _pattern_depth
 
-    depth_for = None
-    if args.depth_pattern is not None:
-        def depth_for(path):
-            return _pattern_depth(path, args.depth_pattern)
+    pattern = args.depth_pattern
     try:
-        items = expand_items(args.input, depth_for=depth_for)
+        items = expand_items(args.input, depth_for=None if pattern is None else
+                             (lambda path: _pattern_depth(path, pattern)))
     except ValueError as exc:
         msg = str(exc)
         raise UsageError("INPUT" + msg[len("input"):] if msg.startswith("input:") else msg) \
