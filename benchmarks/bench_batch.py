@@ -14,6 +14,7 @@ apart, is paid once per run). Kernels are warm in every case.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import tempfile
@@ -37,6 +38,18 @@ def manifest(data, n, path):
         for r in rows[:n]:
             fh.write(",".join(os.path.join(data, x) if x and "/" in x else x for x in r) + "\n")
     return len(rows[:n])
+
+
+def _noop(x):
+    return x
+
+
+def task_cost(client, n=2000) -> float:
+    """Seconds per task of the scheduler, client and worker for tasks that do nothing."""
+    client.gather(client.map(_noop, range(50), pure=False))  # warm
+    t0 = time.perf_counter()
+    client.gather(client.map(_noop, range(n), pure=False))
+    return (time.perf_counter() - t0) / n
 
 
 def main():
@@ -65,6 +78,7 @@ def main():
             pass
     plain = n / (time.perf_counter() - t0)
     table = [("plain loop (this process)", plain, 1, 0.0)]
+    costs = []
     for workers in (1, 2):
         t1 = time.perf_counter()
         client = local_client(workers)
@@ -72,14 +86,21 @@ def main():
             start = time.perf_counter() - t1
             res = run([path], client=client, settings=settings,
                       out=os.path.join(tmp, f"w{workers}.parquet"))
+            cost = task_cost(client)
         finally:
             client.close()
         table.append((f"batch --workers {workers}", res.computed / res.elapsed_s, workers,
                       start))
+        costs.append(cost)
     print(f"{n} items ({a.data}); {os.cpu_count()} cores")
     print(f"{'run':28s} {'items/s':>8s} {'per worker':>10s} {'vs plain':>8s} {'start s':>7s}")
     for name, rate, w, start in table:
         print(f"{name:28s} {rate:8.2f} {rate / w:10.2f} {rate / plain:8.2f} {start:7.1f}")
+    per_item = 1 / plain
+    chunk = max(1, math.ceil(max(costs) / (0.05 * per_item)))
+    print(f"scheduler cost per task (no-op tasks): {1e3 * costs[0]:.2f} ms (1 worker), "
+          f"{1e3 * costs[1]:.2f} ms (2 workers); per item {1e3 * per_item:.0f} ms: a chunk "
+          f"of {chunk} item(s) keeps the task cost under 5%")
     print(f"scaling 1 -> 2 workers: {table[2][1] / table[1][1]:.2f}x; engine cost at 1 "
           f"worker: {1 - table[1][1] / plain:+.1%}")
     return 0
