@@ -4,11 +4,11 @@ Run:  python3 benchmarks/bench_batch.py [DATA_DIR] [--items N]
 
 The items are the shared photos and silhouettes (DATA_DIR, default ../shared/data beside the
 repository; not shipped): the 50 Cornell photos with their depth images and the Cornell
-gripper, then cornell-crops photos with the crops' gripper, then MPEG-7 silhouettes with no
-gripper, 400 in all, given as one manifest (per-item depth and gripper). The plain loop is
-:func:`fcgrasp.batch.grasp_item` in this process (no engine, no Parquet); the engine rows
-time the work from the first task to the last part written (the cluster's start-up, printed
-apart, is paid once per run). Kernels are warm in every case.
+gripper, then a third of the rest cornell-crops photos with the crops' gripper (116), then MPEG-7
+silhouettes with no gripper (234), 400 in all, given as one manifest (per-item depth and
+gripper). The plain loop is :func:`fcgrasp.batch.grasp_item` in this process (no engine, no
+Parquet); the engine rows time the work from the first task to the last part written (the
+cluster's start-up, printed apart, is paid once per run). Kernels are warm in every case.
 """
 
 from __future__ import annotations
