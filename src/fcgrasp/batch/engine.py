@@ -74,7 +74,7 @@ def run_chunk(chunk, settings: Settings) -> list:
         try:
             with fetch_local(item.input, item.depth) as (path, depth):
                 done = grasp_item(path, s, depth=depth)
-            payload = item_payload(done.grasp, done.traced, s.scale)
+            payload = item_payload(done.grasp, done.traced, s.scale, gripper=s.gripper)
             payload.pop("compile_ms")
             rows.append(grasp_row(item, key, h, payload, load_s=done.load_s,
                                   synth_s=done.synth_s, worker=worker))

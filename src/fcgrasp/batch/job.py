@@ -26,7 +26,8 @@ class Settings:
     ``grasp_for_gripper``, and of the image pipeline).
 
     ``constraints`` are the user's (:mod:`fcgrasp.closure.constraints`); an image's frame
-    arcs are added per item (:func:`frame_constraints`). With a ``gripper`` the grasp is the
+    arcs are added per item (:func:`frame_constraints`). ``holes``: an image's grasp may also be
+    across a hole's rim or inside it (:func:`fcgrasp.synthesis.holes.with_holes`). With a ``gripper`` the grasp is the
     one it can execute, chosen by ``rank`` (``"auto"``: ``"lift"`` for images, ``"quality"``
     for contour files). ``scale`` (mm per pixel) only adds millimetre fields to the JSON.
     """
@@ -46,6 +47,7 @@ class Settings:
     colour_threshold: float | None = None
     choice: dict = field(default_factory=dict)  # point / object_rank of the image pipeline
     scale: float | None = None
+    holes: bool = False  # also grasps across the rims of an image's holes and inside them
 
     def with_item(self, *, roi=None, gripper=None) -> Settings:
         """These settings with an item's own ROI or gripper (a manifest's columns)."""
@@ -137,6 +139,13 @@ def grasp_item(path, settings: Settings, *, depth=None) -> ItemResult:
         grasp = grasp_for_gripper(contour, mu=s.mu, gripper=s.gripper, rank=rank,
                                   starts=starts, law=s.law, target_quality=s.target_quality,
                                   max_iter=s.max_iter, constraints=constraints)
+    if s.holes and traced is not None:
+        from ..images.pipeline import hole_contours
+        from ..synthesis.holes import with_holes
+
+        g = s.gripper
+        width = 0.0 if g is None else g.width   # a pad or fingertip fits in it
+        grasp = with_holes(grasp, hole_contours(traced, min_width=width), gripper=g)
     return ItemResult(grasp, traced, t1 - t0, time.perf_counter() - t1)
 
 
@@ -153,19 +162,28 @@ def image_report(traced, grasp, scale=None) -> dict:
     rows, cols = traced.image_shape
     out = {"image": {"width": int(cols), "height": int(rows), "n_objects": int(traced.n_objects),
                      "segmentation": traced.method,
-                     "fit_rms_px": float(grasp.contour.fit_residual or 0.0),
+                     "fit_rms_px": float(traced.contour.fit_residual or 0.0),
                      **objects_report(traced)}}
     if scale is not None:
         out["scale_mm_per_px"] = float(scale)
         out["opening_mm"] = grasp.opening * scale
-        out["contour_length_mm"] = grasp.contour.length * scale
+        out["contour_length_mm"] = traced.contour.length * scale
     return out
 
 
-def item_payload(grasp, traced, scale=None, compile_ms: float = 0.0) -> dict:
-    """The JSON of one input as ``fcgrasp synth --json`` writes it."""
+def item_payload(grasp, traced, scale=None, compile_ms: float = 0.0, *, gripper=None) -> dict:
+    """The JSON of one input as ``fcgrasp synth --json`` writes it (``gripper``: the run's, for
+    the rectangle of a grasp across a rim or in a hole)."""
+    from ..closure.wrenches import epsilon
+
     payload = grasp.to_dict()
+    payload["fingers"] = 2
+    payload["epsilon"] = float(epsilon(grasp.contour, grasp.s, mu=grasp.mu))
     payload["compile_ms"] = float(compile_ms)
+    if gripper is not None and "gripper" not in payload:  # a grasp across a rim or in a hole
+        payload["gripper"] = {**gripper.to_dict(),
+                              "opening": float(gripper.pregrasp_opening(grasp.opening)),
+                              "rectangle": gripper.rectangle(*grasp.points).tolist()}
     if traced is not None:
         payload.update(image_report(traced, grasp, scale))
     elif scale is not None:

@@ -32,7 +32,7 @@ SCHEMA_FIELDS = {
     "pregrasp_opening": "float64", "rectangle": "list<list<float64>>",
     "n_objects": "int64", "segmentation": "string",
     "load_s": "float64", "synth_s": "float64", "total_s": "float64", "worker": "string",
-    "json": "string",
+    "epsilon": "float64", "kind": "string", "json": "string",
 }
 
 
@@ -77,26 +77,30 @@ def grasp_row(item, key, settings_hash, payload: dict, *, load_s: float, synth_s
     """The row of a grasp from its JSON ``payload`` (:func:`fcgrasp.batch.job.item_payload`)."""
     row = _base(item, key, settings_hash)
     contacts = payload["contacts"]
+    contour = payload.get("contour") or {}  # a grasp across a rim or in a hole has none
     row.update(status=payload["status"], reason=payload["reason"],
                force_closure=bool(payload["force_closure"]), quality=payload["quality"],
-               opening=payload["opening"], mu=payload["mu"], law=payload["law"],
-               iterations=payload["iterations"], harmonics=payload["contour"]["harmonics"],
-               contour_length=payload["contour"]["length"],
+               opening=payload["opening"], mu=payload["mu"], law=payload.get("law"),
+               iterations=payload.get("iterations"), harmonics=contour.get("harmonics"),
+               contour_length=contour.get("length"),
                s=[c["s"] for c in contacts], fraction=[c["fraction"] for c in contacts],
                points=[c["point"] for c in contacts], normals=[c["normal"] for c in contacts],
                theta_deg=[c["theta_deg"] for c in contacts],
-               violated=list(payload["violated"]),
-               constraints=[_constraint(c) for c in payload["constraints"]],
+               violated=list(payload.get("violated", [])),
+               constraints=[_constraint(c) for c in payload.get("constraints", [])],
                load_s=float(load_s), synth_s=float(synth_s),
                total_s=float(load_s) + float(synth_s), worker=worker,
                json=json.dumps(finite_json(payload), allow_nan=False, sort_keys=True))
     g = payload.get("gripper")
     if g is not None:
-        described = {k: g[k] for k in ("name", "kind", "max_opening", "jaw", "clearance",
-                                       "jaw_depth", "finger_radius")}
-        row.update(gripper=json.dumps(described, sort_keys=True), executable=g["executable"],
-                   lift_force=g["score"]["lift_force"], pregrasp_opening=g["opening"],
+        described = {k: g.get(k) for k in ("name", "kind", "max_opening", "jaw", "clearance",
+                                           "jaw_depth", "finger_radius")}
+        score = g.get("score") or {}
+        row.update(gripper=json.dumps(described, sort_keys=True),
+                   executable=g.get("executable", bool(payload["force_closure"])),
+                   lift_force=score.get("lift_force"), pregrasp_opening=g["opening"],
                    rectangle=g["rectangle"])
+    row.update(epsilon=payload.get("epsilon"), kind=payload.get("kind", "external"))
     image = payload.get("image")
     if image is not None:
         row.update(n_objects=image["n_objects"], segmentation=image["segmentation"])

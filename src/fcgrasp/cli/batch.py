@@ -84,6 +84,8 @@ def _check(args):
     from .synth import _check_depth_pattern
 
     need_engine("batch")
+    if getattr(args, "fingers", 2) != 2:
+        raise UsageError("--fingers: batch finds two-finger grasps (synth --fingers N for more)")
     for flag, value in (("--json", args.json), ("--plot", args.plot), ("--depth", args.depth)):
         if value is not None:
             raise UsageError(f"{flag}: not for batch (rows go to --out and --jsonl"

@@ -24,4 +24,5 @@ def settings_from_args(args, constraints, gripper):
                     rank=getattr(args, "rank", "auto"), harmonics=args.harmonics,
                     roi=args.roi, height_threshold=args.height_threshold,
                     colour_threshold=args.colour_threshold, choice=object_kwargs(args),
-                    scale=getattr(args, "scale", None))
+                    scale=getattr(args, "scale", None),
+                    holes=bool(getattr(args, "holes", False)))

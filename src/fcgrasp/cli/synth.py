@@ -28,6 +28,7 @@ from .common import (EXIT_GRASP, EXIT_NO_GRASP, MAX_STARTS, PLOT_SUFFIXES, Usage
                      add_law_options, add_segmentation_options, arc, check_outputs,
                      expand_inputs, fractions, gain, integer_in, json_text, jsonl_output,
                      number, positive_int, roi, write_json)
+from .fingers import add_fingers_option, run_fingers
 from .gripper import add_gripper_options, gripper_from_args
 from .jobs import settings_from_args
 from .objects import add_object_options
@@ -71,11 +72,15 @@ def register(p, name: str) -> None:
                      "with END replaced by NEW; Cornell: r.png:d.tiff)")
     img.add_argument("--scale", type=number, metavar="MM_PER_PX",
                      help="also report lengths in millimetres")
+    img.add_argument("--holes", action="store_true",
+                     help="also grasp across the rims of the object's holes and inside them "
+                     "(holes the gripper's fingers can enter); JSON contacts gain curve, kind")
     add_segmentation_options(img)
     add_object_options(img)
     add_constraint_options(p)
     add_gripper_options(p)
     add_law_options(p)
+    add_fingers_option(p)
     p.add_argument("--jsonl", metavar="PATH",
                    help="write one JSON line per input ('-': stdout); needed for several inputs "
                    "to be written")
@@ -144,10 +149,10 @@ def summary(grasp, title: str, compile_ms: float = 0.0) -> str:
     return "\n".join(lines)
 
 
-def _payload(grasp, traced, scale, compile_ms) -> dict:
+def _payload(grasp, traced, scale, compile_ms, gripper=None) -> dict:
     from ..batch.job import item_payload  # the library's per-item JSON
 
-    return item_payload(grasp, traced, scale, compile_ms)
+    return item_payload(grasp, traced, scale, compile_ms, gripper=gripper)
 
 
 def _write_outputs(args, payload: dict, draw) -> None:
@@ -188,16 +193,31 @@ def _figure(grasp, traced, source):
     return fig
 
 
+def _shape_summary(g, title: str) -> str:
+    """The text report of a grasp across a rim or inside a hole."""
+    lines = [f"{title}: {'force closure' if g.force_closure else 'NO force closure'} "
+             f"({g.kind} grasp, {g.status}: {g.reason})",
+             f"  quality m = {g.quality:.4f}   mu = {g.mu:g}   opening = {g.opening:.6g}"]
+    for i in range(2):
+        p = g.points[i]
+        where = "outer" if g.curves[i] == 0 else "hole"
+        lines.append(f"  contact {i + 1}: curve {g.curves[i]} ({where})"
+                     f"  point = ({p[0]:.6g}, {p[1]:.6g})  theta = "
+                     f"{math.degrees(g.theta[i]):.3f} deg")
+    return "\n".join(lines)
+
+
 def _report(grasp, args, title: str, traced=None, compile_ms: float = 0.0,
-            source: str | None = None) -> int:
+            source: str | None = None, gripper=None) -> int:
     scale = getattr(args, "scale", None)
-    _write_outputs(args, _payload(grasp, traced, scale, compile_ms),
+    _write_outputs(args, _payload(grasp, traced, scale, compile_ms, gripper),
                    lambda: _figure(grasp, traced, source))
     if args.json != "-":
-        print(summary(grasp, title, compile_ms))
+        print(summary(grasp, title, compile_ms) if not hasattr(grasp, "curves")
+              else _shape_summary(grasp, title))
         if traced is not None:
             print(f"  image: {traced.n_objects} object(s) found, segmentation {traced.method}, "
-                  f"fit RMS {grasp.contour.fit_residual:.2f} px")
+                  f"fit RMS {traced.contour.fit_residual:.2f} px")
         if scale is not None:
             print(f"  opening = {grasp.opening * scale:.4g} mm at {scale:g} mm/px")
         if args.plot:
@@ -285,6 +305,8 @@ class _Runner:
 def run_synth(args) -> int:
     from .compiling import compile_notice
 
+    if args.fingers != 2:
+        return run_fingers(args, constraints_from_args(args))
     inputs = expand_inputs(args.input)
     batch = args.jsonl is not None or len(inputs) > 1
     for flag, value in (("--json", args.json), ("--plot", args.plot), ("--depth", args.depth)):
@@ -324,7 +346,8 @@ def run_synth(args) -> int:
     if args.depth_pattern is not None:
         depth = _pattern_depth(path, args.depth_pattern)
     grasp, traced, compile_ms = runner(path, depth)
-    return _report(grasp, args, os.path.basename(path), traced, compile_ms, source=path)
+    return _report(grasp, args, os.path.basename(path), traced, compile_ms, source=path,
+                   gripper=gripper)
 
 
 def _pattern_depth(path, pattern):
@@ -371,7 +394,8 @@ def _run_batch(args, inputs, runner) -> int:
                     text = f"{os.path.basename(path)}: error: {msg}"
                 else:
                     grasps += bool(grasp.force_closure)
-                    line = {"input": path, **_payload(grasp, traced, args.scale, compile_ms)}
+                    line = {"input": path, **_payload(grasp, traced, args.scale, compile_ms,
+                                                      runner.gripper)}
                     text = (f"{os.path.basename(path)}: "
                             f"{'force closure' if grasp.force_closure else 'NO force closure'}"
                             f" m = {grasp.quality:.4f}, opening {grasp.opening:.6g} "
