@@ -20,8 +20,8 @@ from .robot import ArmHand
 __all__ = ["ReachRun", "ReachResult", "REACH_STATUSES"]
 
 #: Status values of a reach.
-REACH_STATUSES = ("reached", "unreachable", "joint_limits", "singular", "stalled", "timeout",
-                  "no_grasp")
+REACH_STATUSES = ("reached", "unreachable", "joint_limits", "collision", "singular", "stalled",
+                  "timeout", "no_grasp")
 
 
 @dataclass(frozen=True)
@@ -74,6 +74,18 @@ class ReachRun:
         caught up.
     outlines : ndarray of shape (T, N, 2) or None
         The object's outline at every tick, for a moving object.
+    clearance : ndarray of shape (T,) or None
+        The smallest clearance of the links, palm, fingers and (until they
+        close on their contacts) fingertips at every tick
+        (:mod:`~fcgrasp.manipulator.clearance`); ``inf`` without collision terms.
+    clearance_capsule : tuple of str or None
+        The capsule of that smallest clearance, per tick.
+    approach_offset : ndarray of shape (T,) or None
+        How far outside its contact (along the normal) each fingertip's target stood.
+    pre_contact : float
+        The approach length: the pre-contact points stand this far out.
+    approach_start_s : float or None
+        When both fingertips were at their pre-contact points and began to close.
     """
 
     scheme: str
@@ -95,10 +107,16 @@ class ReachRun:
     fingers: tuple = (0, 1)
     max_tracking_error: float | None = None
     outlines: np.ndarray | None = field(default=None, repr=False)
+    clearance: np.ndarray | None = field(default=None, repr=False)
+    clearance_capsule: tuple | None = field(default=None, repr=False)
+    approach_offset: np.ndarray | None = field(default=None, repr=False)
+    pre_contact: float = 0.0
+    approach_start_s: float | None = None
 
     def __post_init__(self):
         for name in ("t", "q", "fingertips", "references", "goals", "V", "tracking_error",
-                     "grasp_error", "saturated", "frozen", "outlines"):
+                     "grasp_error", "saturated", "frozen", "outlines", "clearance",
+                     "approach_offset"):
             value = getattr(self, name)
             if value is None:
                 continue
@@ -115,6 +133,25 @@ class ReachRun:
     def fingertips_final(self) -> np.ndarray:
         """ndarray of shape (2, 2): the fingertips at the end, in contact order."""
         return self.fingertips[-1]
+
+    @property
+    def q_final(self) -> np.ndarray:
+        """ndarray of shape (nq,): the joint angles at the end (radians, robot order)."""
+        return self.q[-1]
+
+    @property
+    def min_clearance(self) -> float | None:
+        """float or None: the smallest clearance over the run (``None``: no collision terms)."""
+        if self.clearance is None or not np.isfinite(self.clearance).any():
+            return None
+        return float(np.min(self.clearance))
+
+    @property
+    def min_clearance_capsule(self) -> str | None:
+        """str or None: the capsule of :attr:`min_clearance`."""
+        if self.min_clearance is None or not self.clearance_capsule:
+            return None
+        return self.clearance_capsule[int(np.argmin(self.clearance))]
 
 
 @dataclass(frozen=True)
@@ -143,6 +180,10 @@ class ReachResult:
     law : ReachingLaw
     final_frame : object or None
         The tracker's last frame, for a moving object.
+    rejected : tuple of dict
+        The grasps the reach did not go for, and why (``fractions``, ``reason``):
+        beyond the hand's opening, not fitting its fingertips, not force closure
+        on the input, or reached later (or not at all) by the arm.
     """
 
     status: str
@@ -156,6 +197,7 @@ class ReachResult:
     tolerance: float
     law: ReachingLaw = field(repr=False)
     final_frame: object = field(default=None, repr=False)
+    rejected: tuple = field(default=(), repr=False)
 
     @property
     def reached(self) -> bool:
@@ -192,7 +234,16 @@ class ReachResult:
         ``max_tracking_error`` (``null`` when not reached / never caught up),
         ``synthesis_time_s``, ``time_saved_s``, ``tracking_error_at_synthesis_end``,
         ``sequential_status``, ``fingers`` (finger 1 or 2 on contact 1 and 2),
-        ``dt_s``, ``tolerance``, ``reaching_law`` and ``robot`` (as a robot file).
+        ``dt_s``, ``tolerance``, ``reaching_law``, ``robot`` (as a robot file),
+        ``joints_final_deg`` (the final joint angles in the robot file's joint order,
+        ``joint_names``), ``min_clearance`` and ``min_clearance_link`` (the smallest
+        clearance of the links, palm, fingers and closing fingertips over the
+        synchronised run, and where), ``approach`` (per contact: ``finger``,
+        ``pre_contact``, ``length``, ``start_s``, ``normal_distance`` -- the fingertip
+        surface's distance from the contact along the normal at the end -- and
+        ``direction_error_deg`` of the closing motion from the inward normal) and
+        ``rejected`` (the grasps not gone for, and why). ``fingertips_final`` are the
+        fingertips' centres, ``fingertip_radius`` off the contacts.
         """
         sync, seq = self.synchronised, self.sequential
 
@@ -228,7 +279,46 @@ class ReachResult:
             "reaching_law": {"metric": self.law.metric, "gain": self.law.rate,
                              "damping": float(self.law.damping)},
             "robot": self.robot.to_dict(),
+            "joints_final_deg": [math.degrees(float(v)) for v in sync.q_final],
+            "joint_names": list(self.robot.joint_names),
+            "min_clearance": num(sync.min_clearance),
+            "min_clearance_link": sync.min_clearance_capsule,
+            "sequential_min_clearance": None if seq is None else num(seq.min_clearance),
+            "approach": self._approach(),
+            "rejected": [dict(r) for r in self.rejected],
         }
+
+    def _approach(self) -> list:
+        """Per contact: the finger, its pre-contact point and how it arrived along the normal."""
+        sync = self.synchronised
+        if self.grasp is not None:
+            points, normals = self.grasp.points, self.grasp.normals
+        elif self.final_frame is not None:
+            points, normals = self.final_frame.points, self.final_frame.normals
+        else:
+            return []
+        points, normals = np.asarray(points, float), np.asarray(normals, float)
+        rt = self.robot.fingertip_radius
+        k0 = None if sync.approach_start_s is None else \
+            int(round(sync.approach_start_s / self.dt))
+        out = []
+        for i in range(2):
+            n, p = normals[i], points[i]
+            tip = sync.fingertips[-1, i]
+            item = {"finger": int(sync.fingers[i]) + 1, "length": float(sync.pre_contact),
+                    "pre_contact": [float(v) for v in p - (rt + sync.pre_contact) * n],
+                    "start_s": None if k0 is None else round(k0 * self.dt, 9),
+                    # the fingertip surface's distance from its contact along the normal
+                    "normal_distance": float(np.dot(p - tip, n) - rt),
+                    "direction_error_deg": None}
+            if k0 is not None and sync.reached:
+                move = tip - sync.fingertips[k0, i]
+                norm = float(np.linalg.norm(move))
+                if norm > 0:
+                    cosang = float(np.clip(np.dot(move, n) / norm, -1.0, 1.0))
+                    item["direction_error_deg"] = math.degrees(math.acos(cosang))
+            out.append(item)
+        return out
 
     def plot(self, **kwargs):
         """Scene, tracking errors, ``V_s``: :func:`fcgrasp.plots.manipulator.plot_reach`."""
