@@ -178,7 +178,8 @@ def item_payload(grasp, traced, scale=None, compile_ms: float = 0.0, *, gripper=
 
     payload = grasp.to_dict()
     payload["fingers"] = 2
-    payload["epsilon"] = float(epsilon(grasp.contour, grasp.s, mu=grasp.mu))
+    external = getattr(grasp, "kind", "external") == "external"  # else across a rim / in a hole
+    payload["epsilon"] = float(epsilon(grasp.contour, grasp.s, mu=grasp.mu)) if external else None
     payload["compile_ms"] = float(compile_ms)
     if gripper is not None and "gripper" not in payload:  # a grasp across a rim or in a hole
         payload["gripper"] = {**gripper.to_dict(),
