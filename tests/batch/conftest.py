@@ -22,7 +22,7 @@ def cluster():
     distributed = pytest.importorskip("distributed")
     faulthandler.dump_traceback_later(CLUSTER_TIMEOUT, exit=True)
     client = distributed.Client(n_workers=2, threads_per_worker=1, processes=True,
-                                dashboard_address=None, silence_logs=logging.ERROR)
+                                dashboard_address=":0", silence_logs=logging.ERROR)
     try:
         client.wait_for_workers(2, timeout=60)
         yield client

@@ -255,7 +255,7 @@ def local_client(workers: int):
     from distributed import Client
 
     client = Client(n_workers=workers, threads_per_worker=1, processes=True,
-                    dashboard_address=None, silence_logs=logging.ERROR)
+                    dashboard_address=":0", silence_logs=logging.ERROR)
     client.wait_for_workers(workers, timeout=120)
     return client
 
