@@ -7,7 +7,8 @@ repository; not shipped): the 50 Cornell photos with their depth images and the 
 gripper, then a third of the rest cornell-crops photos with the crops' gripper (116), then MPEG-7
 silhouettes with no gripper (234), 400 in all, given as one manifest (per-item depth and
 gripper). The plain loop is :func:`fcgrasp.batch.grasp_item` in this process (no engine, no
-Parquet); the engine rows time the work from the first task to the last part written (the
+Parquet), once on every core and once on one thread as a Dask worker runs it; the engine
+rows time the work from the first task to the last part written (the
 cluster's start-up, printed apart, is paid once per run). Kernels are warm in every case.
 """
 
@@ -70,14 +71,31 @@ def main():
     items = expand_items([path])
     settings = Settings()
     warm_kernels()
-    t0 = time.perf_counter()
-    for item in items:
-        try:
-            grasp_item(item.input, settings.with_item(gripper=item.gripper), depth=item.depth)
-        except ValueError:
-            pass
-    plain = n / (time.perf_counter() - t0)
-    table = [("plain loop (this process)", plain, 1, 0.0)]
+
+    def loop():
+        t0 = time.perf_counter()
+        for item in items:
+            try:
+                grasp_item(item.input, settings.with_item(gripper=item.gripper),
+                           depth=item.depth)
+            except ValueError:
+                pass
+        return n / (time.perf_counter() - t0)
+
+    import numba
+
+    all_cores = loop()
+    # a Dask worker runs its tasks on one thread (threads_per_worker=1, and the nanny's
+    # OMP_NUM_THREADS=1): the engine's cost is against the same loop on one thread; the
+    # loop on every core (numba's parallel batches) is printed beside it
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        plain = loop()
+    finally:
+        numba.set_num_threads(threads)
+    table = [(f"plain loop, {threads} threads", all_cores, 1, 0.0),
+             ("plain loop, 1 thread", plain, 1, 0.0)]
     costs = []
     for workers in (1, 2):
         t1 = time.perf_counter()
@@ -101,8 +119,10 @@ def main():
     print(f"scheduler cost per task (no-op tasks): {1e3 * costs[0]:.2f} ms (1 worker), "
           f"{1e3 * costs[1]:.2f} ms (2 workers); per item {1e3 * per_item:.0f} ms: a chunk "
           f"of {chunk} item(s) keeps the task cost under 5%")
-    print(f"scaling 1 -> 2 workers: {table[2][1] / table[1][1]:.2f}x; engine cost at 1 "
-          f"worker: {1 - table[1][1] / plain:+.1%}")
+    print(f"scaling 1 -> 2 workers: {table[3][1] / table[2][1]:.2f}x (target >= 1.8x); engine "
+          f"cost at 1 worker against the loop on one thread: {1 - table[2][1] / plain:+.1%} "
+          f"(target < 10%); 2 workers against the loop on every core: "
+          f"{table[3][1] / all_cores:.2f}x")
     return 0
 
 

@@ -252,10 +252,18 @@ def local_client(workers: int):
     closing the client closes the cluster."""
     import logging
 
+    import dask
     from distributed import Client
 
-    client = Client(n_workers=workers, threads_per_worker=1, processes=True,
-                    dashboard_address=":0", silence_logs=logging.ERROR)
+    # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536 (to hand memory back to
+    # the system): every image-sized array freed is then unmapped and the next one faulted in
+    # again, which halved the image pipeline's speed on a worker; glibc's own default
+    # (128 KiB, raised as large blocks are freed) is what the plain loop runs with
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ"))
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+        client = Client(n_workers=workers, threads_per_worker=1, processes=True,
+                        dashboard_address=":0", silence_logs=logging.ERROR)
     client.wait_for_workers(workers, timeout=120)
     return client
 

@@ -17,6 +17,13 @@ class KernelWarmup(WorkerPlugin):
     name = "fcgrasp-kernels"
 
     def setup(self, worker):
+        import gc
+
         from .job import warm_kernels
 
         warm_kernels()
+        from ..images import pipeline  # noqa: F401  (the image stack, imported once here)
+
+        # what the worker holds now (its modules, Dask's own state) stays: frozen, the
+        # collector no longer walks it on every collection (as fcgrasp's command line does)
+        gc.freeze()
