@@ -81,7 +81,7 @@ def need_engine(flag: str) -> None:
 
 
 def _check(args):
-    from .synth import _check_depth_pattern
+    from .synth import check_common_options
 
     need_engine("batch")
     if getattr(args, "fingers", 2) != 2:
@@ -91,12 +91,7 @@ def _check(args):
             raise UsageError(f"{flag}: not for batch (rows go to --out and --jsonl"
                              + ("; depth images: --depth-pattern or a manifest's depth column)"
                                 if flag == "--depth" else ")"))
-    if args.depth_pattern is not None:
-        _check_depth_pattern(args.depth_pattern)
-    if args.start is not None and args.starts is not None:
-        raise UsageError("--start: give either --start or --starts, not both")
-    if args.scale is not None and args.scale <= 0:
-        raise UsageError(f"--scale: expected a positive number of mm per pixel, got {args.scale:g}")
+    check_common_options(args)
 
 
 def _items(args):

@@ -34,7 +34,7 @@ from .jobs import settings_from_args
 from .objects import add_object_options
 
 __all__ = ["COMMANDS", "register", "run_synth", "run_demo", "summary", "constraints_from_args",
-           "depth_for", "check_synthesis_options", "LONG_INPUT"]
+           "depth_for", "check_synthesis_options", "check_common_options", "LONG_INPUT"]
 
 COMMANDS = {"synth": "find a force-closure grasp on an outline, or on many (--jsonl)",
             "demo": "the phone example of the paper's Fig. 5"}
@@ -251,6 +251,17 @@ def _check_depth_pattern(pattern: str) -> None:
                          f"'{{stem}}_depth.png') or END:NEW (e.g. r.png:d.tiff), got {pattern!r}")
 
 
+def check_common_options(args) -> None:
+    """The option checks ``synth`` and ``batch`` share: ``--depth-pattern``, ``--start`` with
+    ``--starts``, ``--scale``."""
+    if args.depth_pattern is not None:
+        _check_depth_pattern(args.depth_pattern)
+    if args.start is not None and args.starts is not None:
+        raise UsageError("--start: give either --start or --starts, not both")
+    if args.scale is not None and args.scale <= 0:
+        raise UsageError(f"--scale: expected a positive number of mm per pixel, got {args.scale:g}")
+
+
 def depth_for(photo: str, pattern: str) -> str:
     """The depth file of ``photo`` by ``--depth-pattern`` (module docstring).
 
@@ -319,12 +330,7 @@ def run_synth(args) -> int:
                             "--jsonl (one line per input)"))
     if args.depth is not None and args.depth_pattern is not None:
         raise UsageError("--depth-pattern: give either --depth or --depth-pattern, not both")
-    if args.depth_pattern is not None:
-        _check_depth_pattern(args.depth_pattern)
-    if args.start is not None and args.starts is not None:
-        raise UsageError("--start: give either --start or --starts, not both")
-    if args.scale is not None and args.scale <= 0:
-        raise UsageError(f"--scale: expected a positive number of mm per pixel, got {args.scale:g}")
+    check_common_options(args)
     sources = list(inputs) + ([args.depth] if args.depth else [])
     if args.depth_pattern is not None:  # the depth files the pattern names are inputs too
         for path in inputs:
