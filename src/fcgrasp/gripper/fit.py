@@ -89,7 +89,13 @@ def _frames(points: np.ndarray):
     return p.reshape(-1, 2), np.stack([c, -c], axis=1).reshape(-1, 2)
 
 
-def _near(samples, centres, radius):
+def _tree(samples):
+    from scipy.spatial import cKDTree
+
+    return cKDTree(samples)
+
+
+def _near(tree, centres, radius):
     """Pairs ``(contact, sample)`` with the sample within ``radius`` of the contact's centre.
 
     Returns
@@ -97,9 +103,7 @@ def _near(samples, centres, radius):
     k, m : ndarray of int
         Contact and sample indices of every near pair, grouped by contact.
     """
-    from scipy.spatial import cKDTree
-
-    lists = cKDTree(samples).query_ball_point(centres, r=radius)
+    lists = tree.query_ball_point(centres, r=radius)
     counts = np.fromiter((len(x) for x in lists), dtype=np.int64, count=len(lists))
     m = np.fromiter((i for x in lists for i in x), dtype=np.int64, count=int(counts.sum()))
     return np.repeat(np.arange(len(lists)), counts), m
@@ -158,7 +162,8 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
     p, c = _frames(points)
     n = p.shape[0]
     reach = float(np.hypot(0.5 * jaw, clearance + jaw_depth + tol))
-    k, m = _near(samples, p, reach)
+    tree = _tree(samples)
+    k, m = _near(tree, p, reach)
     rel = samples[m] - p[k]
     along = np.einsum("ij,ij->i", rel, c[k])      # > 0: into the object, towards the other
     across = rel[:, 1] * c[k, 0] - rel[:, 0] * c[k, 1]
@@ -174,9 +179,7 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
         first[1:] = k[order][1:] != k[order][:-1]
         row = np.full(n, -1)
         row[k[order][first]] = order[first]
-        from scipy.spatial import cKDTree
-
-        own = cKDTree(samples).query(p)[1]
+        own = tree.query(p)[1]
         bad = np.nonzero(~fits & (row >= 0))[0]
         r = row[bad]
         # the face from the contact to it, against the pad's face: tilted by less than the
@@ -214,7 +217,7 @@ def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, 
     nrm = np.asarray(normals, dtype=float).reshape(-1, 2)
     centre = p - radius * nrm
     start = centre - clearance * c
-    k, m = _near(samples, 0.5 * (centre + start), radius + 0.5 * clearance + tol)
+    k, m = _near(_tree(samples), 0.5 * (centre + start), radius + 0.5 * clearance + tol)
     x = samples[m]
     seg = (centre - start)[k]
     if clearance > 0:

@@ -138,10 +138,9 @@ def _input_angles(contours, signs, points, normals):
     return theta, dist, limit
 
 
-def rim_candidates(shape: Shape, hole: int, *, mu: float,
-                   target_quality: float = DEFAULT_TARGET_QUALITY):
+def rim_candidates(shape: Shape, hole: int, *, mu: float):
     """Run the rim law from the best pairs of a coarse pass between the outer contour and a
-    hole, each to the best grasp of its basin (past ``target_quality``, as the
+    hole, each to the best grasp of its basin (past any target quality, as the
     multi-start of :func:`~fcgrasp.synthesis.synthesize` refines).
 
     Returns
@@ -170,7 +169,6 @@ def rim_candidates(shape: Shape, hole: int, *, mu: float,
     # qualities of the runs compare and ties go to the thinner rim
     s, status, _ = run_two(np.ascontiguousarray(s0), a.curve, b.curve, -1.0, alpha,
                            REFINE_THETA * alpha, RIM_MAX_ITER, MIN_OPENING * a.scale)
-    del target_quality
     st = two_states(s, a.curve, b.curve, -1.0)
     return s, np.abs(st[:, :2]), st[:, 6], status
 
@@ -187,7 +185,7 @@ def _from_grasp(g, kind, curve, shape, flip):
 
 def _rim(shape, k, mu, target_quality, max_opening):
     a, b = shape.outer, shape.holes[k]
-    s, theta, opening, status = rim_candidates(shape, k, mu=mu, target_quality=target_quality)
+    s, theta, opening, status = rim_candidates(shape, k, mu=mu)
     alpha = math.atan(mu)
     ok = (theta.max(axis=1) <= alpha) & (opening >= MIN_OPENING * a.scale)
     if max_opening is not None:
