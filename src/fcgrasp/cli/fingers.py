@@ -18,12 +18,16 @@ import os
 from .common import (EXIT_GRASP, EXIT_NO_GRASP, PLOT_SUFFIXES, UsageError, check_outputs,
                      integer_in)
 
-__all__ = ["add_fingers_option", "run_fingers", "finger_summary", "pair_epsilon"]
+__all__ = ["add_fingers_option", "run_fingers", "finger_summary", "pair_epsilon",
+           "refuse_pair_options", "check_track_fingers"]
 
 _PAIR_ONLY = (("--gripper", "gripper"), ("--jaw", "jaw"), ("--clearance", "clearance"),
               ("--jaw-depth", "jaw_depth"), ("--finger-radius", "finger_radius"),
               ("--prefer-center", "prefer_center"), ("--prefer-flat", "prefer_flat"),
               ("--start", "start"), ("--jsonl", "jsonl"), ("--depth-pattern", "depth_pattern"))
+#: The options of ``fcgrasp track`` that describe two fingers, or draw two (the video
+#: overlay and the figure draw a pair's contacts).
+_PAIR_ONLY_TRACK = _PAIR_ONLY[:7] + (("--video", "video"), ("--plot", "plot"))
 
 
 def add_fingers_option(p) -> None:
@@ -68,6 +72,29 @@ def finger_summary(grasp, title: str) -> str:
     return "\n".join(lines)
 
 
+def refuse_pair_options(args, flags=_PAIR_ONLY) -> None:
+    """Exit 2 (a :class:`UsageError`) for an option of ``flags`` given with
+    ``--fingers N > 2``."""
+    for flag, name in flags:
+        if getattr(args, name, None) not in (None, False):
+            raise UsageError(f"{flag}: is for two fingers (a parallel-jaw or two-fingertip "
+                             f"hand); --fingers {args.fingers} models point fingers")
+    if args.law == "tanh":
+        raise UsageError("--law: the n-finger law is lm or gradient, not tanh")
+
+
+def check_track_fingers(args) -> None:
+    """The usage checks of ``fcgrasp track --fingers N > 2``: no gripper option, soft
+    preference, ``--video`` or ``--plot`` (they draw a pair), tanh law or
+    ``--target-quality`` (the pair's ``m``)."""
+    from ..synthesis.synthesize import DEFAULT_TARGET_QUALITY
+
+    refuse_pair_options(args, _PAIR_ONLY_TRACK)
+    if args.target_quality != DEFAULT_TARGET_QUALITY:
+        raise UsageError(f"--target-quality: the quality m of a pair; with --fingers "
+                         f"{args.fingers} every frame runs --iterations-per-frame iterations")
+
+
 def run_fingers(args, constraints) -> int:
     """Synthesise an ``args.fingers``-finger grasp on ``args.input`` (one input)."""
     from ..io.inputs import load_input
@@ -75,10 +102,7 @@ def run_fingers(args, constraints) -> int:
     from .common import expand_inputs, write_json
     from .objects import frame_constraints, object_kwargs
 
-    for flag, name in _PAIR_ONLY:
-        if getattr(args, name, None) not in (None, False):
-            raise UsageError(f"{flag}: is for two fingers (a parallel-jaw or two-fingertip "
-                             f"hand); --fingers {args.fingers} models point fingers")
+    refuse_pair_options(args)
     inputs = expand_inputs(args.input)
     if len(inputs) > 1:
         raise UsageError(f"--fingers: one input at a time for more than two fingers, got "
@@ -86,8 +110,6 @@ def run_fingers(args, constraints) -> int:
     check_outputs([("--json", args.json, {}),
                    ("--plot", args.plot, {"stdout": False, "suffixes": PLOT_SUFFIXES})],
                   inputs=inputs)
-    if args.law == "tanh":
-        raise UsageError("--law: the n-finger law is lm or gradient, not tanh")
     contour, traced = load_input(inputs[0], harmonics=args.harmonics, depth=args.depth,
                                  roi=args.roi, height_threshold=args.height_threshold,
                                  colour_threshold=args.colour_threshold, **object_kwargs(args))

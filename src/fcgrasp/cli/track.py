@@ -8,7 +8,10 @@ place in the image and the control law runs a few iterations.
 Exit codes: 0 every frame ended with a grasp; 1 the run was fine but some frame
 did not (a bad frame, or force closure lost and not recovered; the outputs are
 still written); 2 bad input or usage (no such input, a folder without images,
-an unreadable video, frames of changing size, no object in any frame).
+an unreadable video, frames of changing size, no object in any frame; with
+``--fingers N > 2`` a gripper option, a soft preference, ``--video``, ``--plot``,
+``--law tanh`` or ``--target-quality``). With ``--fingers N > 2`` the JSON lines have
+``N`` contacts, ``fingers`` and ``epsilon`` (the Ferrari-Canny quality, also ``quality``).
 """
 
 from __future__ import annotations
@@ -34,11 +37,13 @@ LONG_INPUT = 30
 def register(p, _name: str = "track") -> None:
     from ..closure.laws import LAWS
     from ..synthesis.synthesize import DEFAULT_STARTS, DEFAULT_TARGET_QUALITY
+    from .fingers import add_fingers_option
     from .gripper import add_gripper_options
     from .synth import add_constraint_options
 
-    p.description = ("Track a two-finger force-closure grasp through a video file, a folder of "
-                     "frames or a glob of images (Section VI).")
+    p.description = ("Track a force-closure grasp (two fingers, or --fingers N point fingers) "
+                     "through a video file, a folder of frames or a glob of images "
+                     "(Section VI).")
     p.add_argument("input", metavar="INPUT",
                    help="video file (.mp4, .avi, .mov, .mkv, .webm, .gif, ...), folder of "
                    "frames, or a glob such as 'frames/*.png' (quote it)")
@@ -73,6 +78,7 @@ def register(p, _name: str = "track") -> None:
     p.add_argument("--progress", choices=("auto", "always", "never"), default="auto",
                    help="progress line on standard error (auto: on a terminal, for inputs "
                    f"of {LONG_INPUT} frames or more)")
+    add_fingers_option(p)
     add_constraint_options(p)
     add_gripper_options(p)
     p.set_defaults(handler=run, command_parser=p)
@@ -85,7 +91,8 @@ def _show_progress(mode: str, count) -> bool:
 
 
 class _Stats:
-    def __init__(self):
+    def __init__(self, quality: str = "m"):
+        self.quality = quality
         self.frames = 0
         self.bad = 0
         self.grasps = 0
@@ -117,7 +124,7 @@ class _Stats:
         parts = ", ".join(f"{v} {k}" for k, v in sorted(self.statuses.items()))
         lines = [f"{name}: {self.frames} frames, force closure in {self.grasps} ({parts})"]
         if self.grasps:
-            lines.append(f"  min quality m = {self.min_quality:.4f}")
+            lines.append(f"  min quality {self.quality} = {self.min_quality:.4f}")
         if self.control_s:
             median = 1e6 * float(np.median(self.control_s))
             lines.append(f"  control update: median {median:.1f} us per frame")
@@ -157,7 +164,7 @@ def _warm_up(args) -> float:
 
     t0 = time.perf_counter()
     motion = fig7_motion()
-    track(motion, times=motion.times(3), mu=args.mu, law=args.law)
+    track(motion, times=motion.times(3), mu=args.mu, law=args.law, fingers=args.fingers)
     return 1e3 * (time.perf_counter() - t0)
 
 
@@ -166,6 +173,10 @@ def run(args) -> int:
     from .compiling import compile_notice
     from .synth import check_synthesis_options, constraints_from_args
 
+    if args.fingers != 2:
+        from .fingers import check_track_fingers
+
+        check_track_fingers(args)
     check_outputs([("--jsonl", args.jsonl, {}),
                    ("--video", args.video, {"stdout": False, "suffixes": OUTPUT_VIDEO_SUFFIXES}),
                    ("--plot", args.plot, {"stdout": False, "suffixes": PLOT_SUFFIXES})],
@@ -185,6 +196,12 @@ def run(args) -> int:
     options = {"iterations_per_frame": args.iterations_per_frame, "law": args.law,
                "target_quality": args.target_quality, "starts": args.starts,
                "recover": not args.no_recover, "constraints": constraints}
+    if args.fingers != 2:
+        from ..tracking.tracker import check_tracker_options
+
+        del options["target_quality"]
+        options["fingers"] = args.fingers
+        check_tracker_options(mu=args.mu, **options)
     if gripper is not None:
         options.update(gripper=gripper, rank="lift" if args.rank == "auto" else args.rank)
     if args.plot:
@@ -199,6 +216,15 @@ def run(args) -> int:
     return _track(args, source, options, compile_ms)
 
 
+def _line(result, fingers: int) -> dict:
+    """The JSON line of a frame: with ``fingers`` and ``epsilon`` for more than two."""
+    doc = result.to_dict()
+    if fingers != 2:
+        doc["fingers"] = fingers
+        doc["epsilon"] = float(result.track.epsilon) if result.ok else None
+    return doc
+
+
 def _track(args, source, options, compile_ms: float) -> int:
     from ..io.progress import Progress
     from ..io.video import VideoWriter
@@ -206,7 +232,7 @@ def _track(args, source, options, compile_ms: float) -> int:
     from ..tracking.frames import track_frames
 
     fps = args.fps or source.fps or 10.0
-    stats = _Stats()
+    stats = _Stats("m" if args.fingers == 2 else "epsilon")
     frames = []
     progress = Progress(source.count, enabled=_show_progress(args.progress, source.count),
                         label="track", unit="frames")
@@ -219,7 +245,7 @@ def _track(args, source, options, compile_ms: float) -> int:
                                        workers=args.workers, **options):
                 stats.add(result)
                 if out is not None:
-                    out.write(json_text(result.to_dict()) + "\n")
+                    out.write(json_text(_line(result, args.fingers)) + "\n")
                     if args.jsonl == "-":
                         out.flush()  # a line per frame as it is tracked
                 if writer is not None:

@@ -119,7 +119,7 @@ class _Done:
 
 def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int = FRAME_NODES,
                  workers: int | None = None, gripper=None, rank: str = "lift",
-                 **options):
+                 fingers: int = 2, **options):
     """Track a grasp through a stream of images.
 
     Parameters
@@ -149,6 +149,8 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         hard ``max_opening`` constraint through the frames.
     rank : {"lift", "quality"}
         With a gripper: how the first grasp is chosen.
+    fingers : int
+        Point fingers of the tracked grasp (``Tracker(..., fingers=N)``); a gripper is two.
     **options
         Keywords of :class:`~fcgrasp.tracking.Tracker`.
 
@@ -164,6 +166,10 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         For invalid options (before any frame is read) and for the errors of
         the frame source.
     """
+    if fingers != 2:
+        if gripper is not None:
+            raise ValueError(f"gripper: a gripper is a two-finger hand, not {fingers} fingers")
+        options["fingers"] = fingers
     if gripper is not None:
         from ..closure.constraints import MaxOpening
         from ..gripper import Gripper

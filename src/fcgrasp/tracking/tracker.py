@@ -39,6 +39,7 @@ from ..synthesis.result import Grasp
 from ..synthesis.synthesize import (DEFAULT_STARTS, DEFAULT_TARGET_QUALITY, check_start_fractions,
                                     spread_starts, synthesize)
 from .carry import DEFAULT_CARRY_SAMPLES, check_samples
+from .multi import FingerTracker, check_finger_tracker_options
 
 __all__ = ["Tracker", "TrackFrame", "track", "check_tracker_options", "FRAME_STATUSES"]
 
@@ -201,6 +202,11 @@ class Tracker:
         Coarse samples of the nearest-point search (16, 32, 64, 128 or 256).
     history : int, optional
         Keep only the last ``history`` frames in :attr:`frames` (default: all).
+    fingers : int
+        2 (the default): this pair tracker. More: a
+        :class:`~fcgrasp.tracking.multi.FingerTracker` of ``fingers`` point contacts and
+        the Ferrari-Canny epsilon (its options: ``target_epsilon`` for ``target_quality``,
+        the hard constraints only, ``start`` a ``FingerGrasp`` or ``fingers`` fractions).
 
     Examples
     --------
@@ -221,13 +227,19 @@ class Tracker:
     the tracked pair.
     """
 
+    def __new__(cls, contour=None, *, fingers: int = 2, **options):
+        if _pair(fingers):
+            return super().__new__(cls)
+        checks.integer(fingers, "fingers", low=2)  # raises for a non-integer
+        return FingerTracker(contour, fingers=fingers, **options)
+
     def __init__(self, contour, *, mu: float, start=None, iterations_per_frame: int = 1,
                  law=None, target_quality: float = DEFAULT_TARGET_QUALITY,
                  max_opening: float | None = None, opening_goal: float | None = None,
                  min_opening: float | None = None, prefer_center: bool = False,
                  prefer_flat: bool = False, avoid=None, constraints=None, recover: bool = True,
                  starts: int = DEFAULT_STARTS, carry_samples: int = DEFAULT_CARRY_SAMPLES,
-                 history: int | None = None):
+                 history: int | None = None, fingers: int = 2):
         checks.instance(contour, "contour", Contour)
         o = _options(mu=mu, start=start, iterations_per_frame=iterations_per_frame, law=law,
                      target_quality=target_quality, max_opening=max_opening,
@@ -429,6 +441,12 @@ class Tracker:
                 f"iterations_per_frame={self._ipf}, frames={self._count})")
 
 
+def _pair(fingers) -> bool:
+    """``fingers`` asks for the pair tracker (the integer 2)."""
+    return isinstance(fingers, (int, np.integer)) and not isinstance(fingers, bool) \
+        and fingers == 2
+
+
 def _options(*, mu, start, iterations_per_frame, law, target_quality, recover, starts,
              carry_samples, history, **constraint_options) -> dict:
     """Validate the options of :class:`Tracker` (no contour needed) and build its problem."""
@@ -449,9 +467,20 @@ def check_tracker_options(*, mu: float, start=None, iterations_per_frame: int = 
                           target_quality: float = DEFAULT_TARGET_QUALITY, recover: bool = True,
                           starts: int = DEFAULT_STARTS,
                           carry_samples: int = DEFAULT_CARRY_SAMPLES, history=None,
-                          **constraint_options) -> None:
+                          fingers: int = 2, **constraint_options) -> None:
     """Raise the ``ValueError`` that :class:`Tracker` would raise for these options,
     without a contour, so that a stream can be refused before any of its frames is read."""
+    if not _pair(fingers):
+        checks.integer(fingers, "fingers", low=2)
+        given = {"start": start, "iterations_per_frame": iterations_per_frame, "law": law,
+                 "recover": recover, "carry_samples": carry_samples, "history": history,
+                 **constraint_options}
+        if target_quality != DEFAULT_TARGET_QUALITY:
+            given["target_quality"] = target_quality
+        if starts != DEFAULT_STARTS:
+            given["starts"] = starts
+        check_finger_tracker_options(fingers=fingers, mu=mu, **given)
+        return
     _options(mu=mu, start=start, iterations_per_frame=iterations_per_frame, law=law,
              target_quality=target_quality, recover=recover, starts=starts,
              carry_samples=carry_samples, history=history, **constraint_options)
