@@ -293,9 +293,28 @@ def main():
     fingers_section(rng, 100 if args.quick else 400, reps)
 
 
+def one_phase_search(c, kp, fingers):
+    """The search of the last stop, for comparison: 24 spread starts and the 8 best tuples of
+    24 equally spaced samples, every run through all the temperatures in one phase."""
+    from fcgrasp._kernels.multi import COLLAPSED, run_fingers_batch, top_tuples
+    from fcgrasp.synthesis.multi import spread_tuples
+
+    from fcgrasp._kernels.curve import frames_batch
+
+    cen = np.ascontiguousarray(c.centroid)
+    s = np.arange(24) * c.length / 24
+    idx, _ = top_tuples(frames_batch(s, c.curve), np.ones(24, np.bool_), fingers, cen[0], cen[1],
+                        math.atan(MU), 1.0 / c.scale, 1e-3 * c.scale, 0.0, math.inf, 8)
+    seeds = np.mod((idx + 0.5 * (np.arange(fingers) % 2 == 1)) / 24, 1.0)
+    starts = np.ascontiguousarray(np.vstack([spread_tuples(24, fingers), seeds]) * c.length)
+    _, st, _, eps, mask = run_fingers_batch(starts, c.curve, cen, kp,
+                                            np.empty((starts.shape[0], 0, fingers + 3)))
+    return float(np.where((st != COLLAPSED) & (mask == 0), eps, -np.inf).max())
+
+
 def fingers_section(rng, n, reps):
-    """6. Three fingers (issue 16): random start to force closure, the multi-start best grasp
-    and the brute force over all triples of N = 128 samples beside it."""
+    """6. Three fingers (issue 16): random start to force closure, the multi-start best grasp,
+    the search of the last stop and the brute force over all triples of N = 128 samples."""
     from fcgrasp._kernels.multi import CONVERGED as FC, run_fingers
     from fcgrasp.closure.fingers import FingerProblem
     from fcgrasp.synthesis.multi import synthesize_fingers
@@ -306,9 +325,11 @@ def fingers_section(rng, n, reps):
               "triangle, 180 points": polygons()["triangle, 180 points"],
               "star 5 lobes": star(amplitude=0.2, lobes=5)}
     print()
-    print(f"6. Three fingers, mu = {MU}: Ferrari-Canny epsilon (L1, unit forces, torque / R)")
+    print(f"6. Three fingers, mu = {MU}: Ferrari-Canny epsilon (L1, unit forces, torque / R); "
+          f"times: medians of {reps} calls")
     print(f"{'contour':22s} {'to FC: success':>14s} {'median us':>10s} {'median it':>10s} "
-          f"{'multi eps':>10s} {'ms':>7s} {'BF128 eps':>10s} {'ms':>8s} {'BF / multi':>11s}")
+          f"{'multi eps':>10s} {'ms':>6s} {'last stop eps':>13s} {'ms':>6s} {'BF128 eps':>10s} "
+          f"{'ms':>7s} {'BF / multi':>11s} {'eps >= BF':>9s}")
     for name, c in shapes.items():
         p = FingerProblem.build(fingers=3, mu=MU, target=1e-9)  # stop at force closure
         kp = p.kernel(c)
@@ -323,14 +344,18 @@ def fingers_section(rng, n, reps):
             oks.append(st == FC and eps > 0 and mask == 0)
             its.append(it)
         oks = np.array(oks)
+        full = FingerProblem.build(fingers=3, mu=MU).kernel(c)
+        old, to = best_of(lambda: one_phase_search(c, full, 3), reps)
         multi, tm = best_of(lambda: synthesize_fingers(c, fingers=3, mu=MU), reps)
         brute, tb = best_of(lambda: brute_force_fingers(c, fingers=3, mu=MU, samples=128),
                             max(1, reps // 5))
         print(f"{name:22s} {oks.mean():14.1%} {1e6 * np.median(np.array(times)[oks]):10.1f} "
-              f"{np.median(np.array(its)[oks]):10.0f} {multi.epsilon:10.4f} {1e3 * tm:7.2f} "
-              f"{brute.epsilon:10.4f} {1e3 * tb:8.1f} {tb / tm:11.1f}")
+              f"{np.median(np.array(its)[oks]):10.0f} {multi.epsilon:10.4f} {1e3 * tm:6.2f} "
+              f"{old:13.4f} {1e3 * to:6.2f} {brute.epsilon:10.4f} {1e3 * tb:7.1f} "
+              f"{tb / tm:11.1f} {'yes' if multi.epsilon >= brute.epsilon else 'NO':>9s}")
     print(f"   brute force: all C(128, 3) = {math.comb(128, 3)} triples; target: multi eps >= "
-          "BF128 eps and >= 100x faster")
+          "BF128 eps and >= 100x faster. 'to FC': single random starts (all of them, "
+          "collapsed ones included) to epsilon > 0")
 
 
 if __name__ == "__main__":

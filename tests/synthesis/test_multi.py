@@ -60,7 +60,9 @@ def test_single_starts_reach_force_closure_on_convex_shapes(law):
         rng = np.random.default_rng(5)
         s0 = rng.uniform(0.0, c.length, (200, 3))
         s0 = s0[np.min(np.abs(np.diff(np.sort(s0, axis=1), axis=1)), axis=1) > 0.01 * c.length]
-        _, st, _, eps, mask = run_fingers_batch(s0, c.curve, c.centroid.copy(), p.kernel(c))
+        none = np.empty((s0.shape[0], 0, 6))
+        _, st, _, eps, mask = run_fingers_batch(s0, c.curve, c.centroid.copy(), p.kernel(c),
+                                                none)
         ok = (st == CONVERGED) & (eps > 0) & (mask == 0)
         assert ok.mean() >= 0.99, (name, law, ok.mean())
 
@@ -107,3 +109,59 @@ def test_bad_input():
             fcgrasp.closure.constraints.NearCenter()])
     with pytest.raises(ValueError, match="^start:"):
         synthesize_fingers(c, fingers=3, mu=MU, start=[0.1, 0.2])
+
+
+def test_trajectory_is_the_reported_run_through_both_phases():
+    g = synthesize_fingers(star(), fingers=3, mu=MU)
+    np.testing.assert_allclose(g.trajectory[0], g.start, atol=1e-12)
+    np.testing.assert_allclose(g.trajectory[-1], g.s, atol=1e-12)
+    assert g.trajectory.shape[0] == g.iterations + 1
+    assert g.trajectory_epsilon[-1] == pytest.approx(g.epsilon, abs=1e-12)
+    assert np.all(np.diff(g.trajectory_stage) >= 0)  # the fine stages follow the coarse
+
+
+def test_seeds_are_the_best_tuples_of_their_samples():
+    """top_tuples (the seeds' search, which skips a tuple once a facet is below the best so
+    far) against every tuple's epsilon, one best per first sample."""
+    from fcgrasp._kernels.curve import frames_batch
+    from fcgrasp._kernels.multi import top_tuples
+    from fcgrasp.closure.wrenches import epsilon
+    from fcgrasp.synthesis.multi_brute import turning_samples
+
+    c = star(amplitude=0.2, lobes=5)
+    (s,) = turning_samples(c, 14)
+    cen = c.centroid
+    idx, q = top_tuples(frames_batch(s, c.curve), np.ones(14, np.bool_), 3, cen[0], cen[1],
+                        math.atan(MU), 1.0 / c.scale, 1e-3 * c.scale, 0.0, math.inf, 14)
+    combos = np.array([t for t in __import__("itertools").combinations(range(14), 3)])
+    eps = epsilon(c, s[combos], mu=MU)
+    best = {}
+    for t, e in zip(combos, eps):
+        if e > best.get(t[0], (-np.inf,))[0]:
+            best[t[0]] = (e, tuple(t))
+    ref = sorted(best.values(), reverse=True)
+    np.testing.assert_allclose(q, [e for e, _ in ref][:len(q)], atol=1e-12)
+    assert tuple(idx[0]) == ref[0][1]
+
+
+def test_turning_samples_spread_by_arc_length_and_turn():
+    from fcgrasp.synthesis.multi_brute import turning_samples
+
+    disk = ellipse(1.0, 1.0)  # constant curvature: g(s) = s / L
+    (s,) = turning_samples(disk, 16)
+    np.testing.assert_allclose(s, (np.arange(16) + 0.5) / 16 * disk.length, atol=1e-9)
+    e = ellipse(4.0, 1.0)  # sharp ends: more samples near s = 0 and L / 2 than by arc length
+    (s,) = turning_samples(e, 40, offsets=(0.0,))
+    near_tip = np.minimum(np.abs(s - 0.5 * e.length), np.minimum(s, e.length - s))
+    assert (near_tip < 0.1 * e.length).sum() > 40 * 0.4 * 1.3
+
+
+def test_soft_quality_returns_the_exact_epsilon():
+    from fcgrasp.closure.wrenches import epsilon, soft_epsilon
+
+    c = star()
+    s = np.random.default_rng(3).uniform(0.0, c.length, (300, 4))
+    q, _ = soft_epsilon(c, s, mu=MU, temperature=0.01)
+    eps = epsilon(c, s, mu=MU)
+    assert np.all(q <= eps + 1e-12)
+    assert np.all(eps - q <= 0.01 * math.log(2 * math.comb(8, 3)) + 1e-12)  # T log(#facets)

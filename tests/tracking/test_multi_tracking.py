@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from fcgrasp.closure.fingers import MAX_STEP
 from fcgrasp.shapes import ellipse
 from fcgrasp.synthesis.multi import synthesize_fingers
 from fcgrasp.tracking import Tracker, fig7_motion, track
@@ -76,23 +77,34 @@ def test_every_frame_force_closure_on_the_exact_ellipse(fig7, fingers):
         assert residual.max() < ON_CURVE, f"frame {f.index}: contacts off the exact ellipse"
         assert eps > 0.0 and f.force_closure, f"frame {f.index}: exact epsilon {eps:.4f}"
         assert f.epsilon == pytest.approx(eps, abs=EPS_ATOL), f"frame {f.index}"
-    # one iteration a frame keeps most of the margin: within 15% of a fresh multi-start
-    # synthesis on the frame's contour (measured: within 7% for 3 fingers, 9% for 4)
-    for k in range(0, FRAMES, 40):
-        best = synthesize_fingers(contours[k], fingers=fingers, mu=MU).epsilon
-        assert frames[k].epsilon > 0.85 * best, f"frame {k}"
+    # one iteration a frame keeps most of the margin of its basin: against a run from the
+    # tracked contacts to the top of their basin on the frame's contour (a tracker follows
+    # its basin; a multi-start may find a better one on the elongated ellipses of the end).
+    # Measured: at least 0.83 of it for 3 fingers, 0.85 for 4.
+    for k in range(0, FRAMES, 20):
+        top = synthesize_fingers(contours[k], fingers=fingers, mu=MU,
+                                 start=frames[k].fractions).epsilon
+        assert frames[k].epsilon > 0.75 * top, f"frame {k}"
 
 
 def test_contacts_do_not_jump(fig7):
-    """Frame to frame every contact moves by about what the ellipse moves there, never to
-    another part of the contour: at most 0.05 R (R ~ 2.6 here; the Fig. 7 ellipse's points
-    move up to ~0.03 R a frame), and the contacts keep their order around the contour."""
+    """Frame to frame a contact moves by at most what the ellipse moves there (the carry)
+    plus the law's clipped step (``MAX_STEP R`` an iteration): never to another part of the
+    contour by a re-synthesis; and the contacts keep their order around the contour."""
     times, contours = fig7
     frames = track(contours, mu=MU, fingers=3)
+    assert all(f.status == "tracking" for f in frames[1:])
     pts = np.array([f.points for f in frames])
-    step = np.linalg.norm(np.diff(pts, axis=0), axis=2)
-    scale = np.array([c.scale for c in contours[1:]])
-    assert (step.max(axis=1) / scale).max() < 0.05
+    step = np.linalg.norm(np.diff(pts, axis=0), axis=2).max(axis=1)
+    phi = np.linspace(0.0, 2 * math.pi, 2000)
+    for k in range(1, FRAMES):
+        curves = []
+        for t in times[k - 1:k + 1]:
+            a, b, beta, c = fig7_parameters(t)
+            rot = np.array([[math.cos(beta), -math.sin(beta)], [math.sin(beta), math.cos(beta)]])
+            curves.append(np.column_stack([a * np.cos(phi), b * np.sin(phi)]) @ rot.T + c)
+        moved = np.linalg.norm(curves[1] - curves[0], axis=1).max()  # by eccentric angle
+        assert step[k - 1] <= moved + MAX_STEP * contours[k].scale, f"frame {k}"
     for f in frames:
         order = np.argsort(f.fractions)
         assert tuple(np.roll(order, -int(np.argmin(order)))) in ((0, 1, 2), (0, 2, 1))

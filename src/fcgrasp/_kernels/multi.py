@@ -149,6 +149,13 @@ def _sides(w, ax, ay, az, b):
 def hull_quality(w):
     """The quality (Q1) of wrenches ``w`` (m, 3): ``min_f b_f`` over the hull's facets; -1.0
     when the wrenches span no plane."""
+    return hull_above(w, -np.inf)
+
+
+@numba.njit(cache=True)
+def hull_above(w, floor):
+    """:func:`hull_quality`, or, as soon as a facet's offset is ``<= floor``, that offset
+    (the quality is then ``<= floor`` too: a search for the best tuple skips the rest)."""
     m = w.shape[0]
     q = np.inf
     for i in range(m):
@@ -162,6 +169,8 @@ def hull_quality(w):
                     q = min(q, b)
                 if not below:
                     q = min(q, -b)
+                if q <= floor:
+                    return q
     return q if q < np.inf else -1.0
 
 
@@ -186,12 +195,16 @@ def soft_quality(w, dw, temp, grad):
     """The soft-min (Q2) of wrenches ``w`` (2n, 3) at temperature ``temp``, and its gradient
     along the ``n`` arc lengths into ``grad`` (n,) from ``dw`` (2n, 3).
 
+    One pass over the facets: the sum of ``exp(-(b_f - min) / T)`` and its gradient are
+    rescaled whenever a lower offset comes (a streaming log-sum-exp), so ``epsilon``
+    (Q1, the same value as :func:`hull_quality`) comes with it.
+
     Returns ``(Q_T, epsilon)``.
     """
-    eps = hull_quality(w)
     for c in range(grad.shape[0]):
         grad[c] = 0.0
     m = w.shape[0]
+    lo = np.inf
     total = 0.0
     for i in range(m):
         for j in range(i + 1, m):
@@ -208,7 +221,14 @@ def soft_quality(w, dw, temp, grad):
                     by = sg * ay
                     bz = sg * az
                     bf = sg * b
-                    wt = math.exp(-(bf - eps) / temp)
+                    if bf < lo:
+                        if total > 0.0:
+                            rescale = math.exp(-(lo - bf) / temp)
+                            total *= rescale
+                            for c in range(grad.shape[0]):
+                                grad[c] *= rescale
+                        lo = bf
+                    wt = math.exp(-(bf - lo) / temp)
                     total += wt
                     r = sg * nn  # a . N of the triangle (i, j, l)
                     li = _bary(w, i, j, l, bx, by, bz, bf, r)
@@ -218,10 +238,10 @@ def soft_quality(w, dw, temp, grad):
                         grad[k // 2] += wt * lam * (bx * dw[k, 0] + by * dw[k, 1]
                                                     + bz * dw[k, 2])
     if total == 0.0:
-        return eps, eps
+        return -1.0, -1.0  # no plane: as hull_quality
     for c in range(grad.shape[0]):
         grad[c] /= total
-    return eps - temp * math.log(total), eps
+    return lo - temp * math.log(total), lo
 
 
 @numba.njit(cache=True)
@@ -450,9 +470,12 @@ def run_fingers(start, curve, centroid, problem, traj, out):
     return status, it, eps, mask
 
 
-@numba.njit(cache=True, parallel=True)
-def run_fingers_batch(starts, curve, centroid, problem):
-    """:func:`run_fingers` from each row of ``starts`` (B, n) on all cores; returns the
+@numba.njit(cache=True)
+def run_fingers_batch(starts, curve, centroid, problem, traj):
+    """:func:`run_fingers` from each row of ``starts`` (B, n), one after the other (a
+    search's batch takes a millisecond or two: less than the threads of a parallel region
+    take to wake on a busy machine), recording into
+    ``traj[r]`` (``traj``: (B, T, n + 3), or (B, 0, n + 3) not to record); returns the
     final arc lengths (B, n), status, iterations, epsilon and violation mask (B,) each."""
     b = starts.shape[0]
     n = starts.shape[1]
@@ -461,9 +484,8 @@ def run_fingers_batch(starts, curve, centroid, problem):
     iters = np.empty(b, dtype=np.int64)
     eps = np.empty(b)
     mask = np.empty(b, dtype=np.int64)
-    for r in numba.prange(b):
-        empty = np.empty((0, n + MULTI_COLUMNS))
-        st, it, e, m = run_fingers(starts[r], curve, centroid, problem, empty, final[r])
+    for r in range(b):
+        st, it, e, m = run_fingers(starts[r], curve, centroid, problem, traj[r], final[r])
         status[r] = st
         iters[r] = it
         eps[r] = e
@@ -473,7 +495,7 @@ def run_fingers_batch(starts, curve, centroid, problem):
 
 @numba.njit(cache=True)
 def _tuple_quality(idx, frames, ok, cx, cy, alpha, inv_r, min_d, min_spacing, max_span,
-                   fr, w, dw):
+                   fr, w, dw, floor=-np.inf):
     n = idx.shape[0]
     for a in range(n):
         if not ok[idx[a]]:
@@ -486,7 +508,7 @@ def _tuple_quality(idx, frames, ok, cx, cy, alpha, inv_r, min_d, min_spacing, ma
             if d < min_d or d < min_spacing or d > max_span:
                 return -np.inf
     wrenches_from_frames(fr, cx, cy, alpha, inv_r, w, dw)
-    return hull_quality(w)
+    return hull_above(w, floor)
 
 
 @numba.njit(cache=True)
@@ -538,7 +560,8 @@ def best_tuple(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span
 @numba.njit(cache=True)
 def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span, k):
     """Up to ``k`` best ``n``-tuples of rows of ``frames`` (N, 5), at most one per first
-    index (so that they differ), best first: ``(m, n)`` indices and ``(m,)`` qualities."""
+    index (so that they differ), best first: ``(m, n)`` indices and ``(m,)`` qualities.
+    Serial, as :func:`run_fingers_batch` (a few thousand tuples)."""
     m = frames.shape[0]
     q_first = np.full(m, -np.inf)
     idx_first = np.zeros((m, n), dtype=np.int64)
@@ -553,7 +576,7 @@ def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span
         go = True
         while go:
             q = _tuple_quality(idx, frames, ok, cx, cy, alpha, inv_r, min_d, min_spacing,
-                               max_span, fr, w, dw)
+                               max_span, fr, w, dw, q_first[first])
             if q > q_first[first]:
                 q_first[first] = q
                 idx_first[first] = idx

@@ -26,13 +26,22 @@ from .errors import friction_half_angle
 from .problem import MIN_OPENING
 from .wrenches import MAX_FINGERS
 
-__all__ = ["FingerProblem", "FINGER_LAWS", "TEMPERATURES", "DEFAULT_FINGER_MAX_ITER"]
+__all__ = ["FingerProblem", "FINGER_LAWS", "TEMPERATURES", "COARSE_TEMPERATURES",
+           "FINE_TEMPERATURES", "COARSE_SLOW", "COARSE_MAX_ITER", "DEFAULT_FINGER_MAX_ITER"]
 
 #: The laws of the ``n``-finger loop (:func:`fcgrasp._kernels.multi.run_fingers`).
 FINGER_LAWS = {"lm": LM, "gradient": GRADIENT}
 #: Temperatures of the soft-min (Q2), one stage each: broad first (a smooth climb), then
 #: close to the exact quality (its value at the end differs from epsilon by < T log 20).
 TEMPERATURES = (0.03, 0.01, 0.003, 0.001, 0.0003)
+#: A multi-start search runs in two phases: every start through the coarse stages (a stage
+#: ends at a relative decrease of ``V`` below ``COARSE_SLOW``, the phase after
+#: ``COARSE_MAX_ITER`` iterations), then the best few on through the fine stages to the
+#: top of their basin (:data:`SLOW`).
+COARSE_TEMPERATURES = TEMPERATURES[:1]
+FINE_TEMPERATURES = TEMPERATURES[1:]
+COARSE_SLOW = 1e-4
+COARSE_MAX_ITER = 30
 #: Iteration cap of a run, over all stages.
 DEFAULT_FINGER_MAX_ITER = 2000
 #: LM damping: start, floor, ceiling (dimensionless); the gradient law's ``eta``; the largest

@@ -2,9 +2,12 @@
 
 The ``n`` contacts move along the contour (eq. (9), one arc length each) up the soft-min of
 the Ferrari-Canny quality (:mod:`fcgrasp.closure.wrenches`), by the gradient or the damped
-Gauss-Newton law of :func:`fcgrasp._kernels.multi.run_fingers`; the starts -- spread
-``n``-tuples and the best tuples of a coarse sampling -- run as one compiled batch and the
-best feasible run is the grasp. Conventions: ``docs/conventions.md``.
+Gauss-Newton law of :func:`fcgrasp._kernels.multi.run_fingers`. The starts -- the best
+tuples of a coarse sampling spread by arc length and by turning
+(:func:`fcgrasp.synthesis.multi_brute.finger_seeds`) and a few spread ``n``-tuples -- run
+through the broad first temperature as one compiled batch (capped); the best feasible one
+then climbs on through the colder stages to the top of its basin, and is the grasp.
+Conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations
@@ -17,19 +20,23 @@ import numpy as np
 
 from .. import checks
 from .._kernels.curve import frames_batch
-from .._kernels.multi import (COLLAPSED, CONVERGED, MULTI_COLUMNS, STATUS_NAMES, run_fingers,
+from .._kernels.multi import (COLLAPSED, CONVERGED, MULTI_COLUMNS, STATUS_NAMES, VIOLATED,
                               run_fingers_batch, violation_batch)
 from ..closure.constraints import build_constraints
 from ..closure.contacts import Contacts
-from ..closure.fingers import FingerProblem
+from ..closure.fingers import (COARSE_MAX_ITER, COARSE_SLOW, COARSE_TEMPERATURES,
+                               FINE_TEMPERATURES, FingerProblem)
 from ..geometry.contour import Contour
 from .multi_brute import finger_seeds
 from .result import contour_report
 
-__all__ = ["FingerGrasp", "synthesize_fingers", "spread_tuples", "DEFAULT_FINGER_STARTS"]
+__all__ = ["FingerGrasp", "synthesize_fingers", "spread_tuples", "DEFAULT_FINGER_STARTS",
+           "POLISHED"]
 
 #: Spread starts of the default search (besides the coarse seeds of :func:`finger_seeds`).
-DEFAULT_FINGER_STARTS = 24
+DEFAULT_FINGER_STARTS = 2
+#: Runs taken on from the coarse phase through the fine one.
+POLISHED = 1
 
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -234,6 +241,41 @@ def _reason(problem, status, eps, iters, violated) -> str:
     return f"stopped at a local maximum without force closure (epsilon {eps:.4f} <= 0)"
 
 
+def _two_phases(contour, problem, s0, centroid):
+    """Every start (rows of ``s0``, arc lengths) through the coarse stages, then the
+    :data:`POLISHED` best feasible ones on through the fine stages; the best of those is
+    the reported run, its trajectory both phases (the fine stages numbered after the
+    coarse ones).
+
+    Returns ``(start, final, status, iterations, epsilon, mask, trajectory, total)``.
+    """
+    n = problem.fingers
+    curve = contour.curve
+    cap = min(COARSE_MAX_ITER, problem.max_iter)
+    coarse = problem.kernel(contour, temps=COARSE_TEMPERATURES, slow=COARSE_SLOW, max_iter=cap)
+    traj_a = np.empty((s0.shape[0], cap + 1, n + MULTI_COLUMNS))
+    fa, sta, ita, epsa, maska = run_fingers_batch(s0, curve, centroid, coarse, traj_a)
+    ok = (sta != COLLAPSED) & (sta != VIOLATED) & (maska == 0)
+    if not ok.any():  # every start infeasible: the first one's run is the report
+        return (s0[0], fa[0], sta[0], ita[0], epsa[0], maska[0], traj_a[0, :ita[0] + 1],
+                int(ita.sum()))
+    score = np.where(ok, epsa, -np.inf)
+    top = np.argsort(-score, kind="stable")[:POLISHED]
+    top = top[score[top] > -np.inf]
+    rest = problem.max_iter - cap
+    fine = problem.kernel(contour, temps=FINE_TEMPERATURES, max_iter=rest)
+    traj_b = np.empty((top.shape[0], rest + 1, n + MULTI_COLUMNS))
+    fb, stb, itb, epsb, maskb = run_fingers_batch(np.ascontiguousarray(fa[top]), curve,
+                                                  centroid, fine, traj_b)
+    best = int(np.argmax(np.where((stb != COLLAPSED) & (maskb == 0), epsb, -np.inf)))
+    w = top[best]
+    tail = traj_b[best, 1:itb[best] + 1].copy()
+    tail[:, n + 2] += len(COARSE_TEMPERATURES)
+    traj = np.vstack([traj_a[w, :ita[w] + 1], tail])
+    return (s0[w], fb[best], stb[best], ita[w] + itb[best], epsb[best], maskb[best], traj,
+            int(ita.sum() + itb.sum()))
+
+
 def synthesize_fingers(contour, *, fingers: int, mu: float, start=None, starts=None,
                        law=None, max_iter: int | None = None,
                        target_epsilon: float | None = None, max_opening=None,
@@ -251,7 +293,8 @@ def synthesize_fingers(contour, *, fingers: int, mu: float, start=None, starts=N
     starts : int or array_like of shape (B, fingers), optional
         The number of spread starts (:func:`spread_tuples`) or explicit fractions. Default:
         :data:`DEFAULT_FINGER_STARTS` spread starts and the coarse seeds of
-        :func:`fcgrasp.synthesis.multi_brute.finger_seeds`, one compiled batch.
+        :func:`fcgrasp.synthesis.multi_brute.finger_seeds`. Every start runs the coarse
+        phase, the :data:`POLISHED` best the fine one (:mod:`fcgrasp.closure.fingers`).
     law : {"lm", "gradient"}, optional
     max_iter : int, optional
         Iteration cap per run, over all temperature stages.
@@ -290,6 +333,7 @@ def synthesize_fingers(contour, *, fingers: int, mu: float, start=None, starts=N
     kp = problem.kernel(contour)
     curve = contour.curve
     centroid = np.ascontiguousarray(contour.centroid, dtype=float)
+    n_starts = s0.shape[0]
     if s0.shape[0] > 1:
         feasible = violation_batch(s0, curve, kp) == 0
         if not feasible.any():
@@ -297,28 +341,19 @@ def synthesize_fingers(contour, *, fingers: int, mu: float, start=None, starts=N
                            f"satisfies the constraints", problem.violated_names(
                                int(np.bitwise_or.reduce(violation_batch(s0, curve, kp)))),
                            t0, s0.shape[0])
-        runs = s0[feasible]
-        _, status, iters, eps, mask = run_fingers_batch(runs, curve, centroid, kp)
-        ok = (status != COLLAPSED) & (mask == 0)
-        score = np.where(ok, eps, -np.inf)
-        start_s = runs[int(np.argmax(score))]
-        total = int(iters.sum())
-    else:
-        start_s, total = s0[0], None
+        s0 = s0[feasible]
+    run = _two_phases(contour, problem, s0, centroid)
+    start_s, final, st, it, eps, mask, traj, total = run
     n = problem.fingers
-    traj = np.empty((problem.max_iter + 1, n + MULTI_COLUMNS))
-    final = np.empty(n)
-    st, it, eps, mask = run_fingers(start_s, curve, centroid, kp, traj, final)
-    traj = traj[:it + 1].copy()
     status = STATUS_NAMES[st]
     violated = problem.violated_names(mask)
     grasp = st == CONVERGED and mask == 0 and eps > 0.0
-    if not grasp and s0.shape[0] > 1 and status in ("stalled", "converged"):
+    if not grasp and n_starts > 1 and status in ("stalled", "converged"):
         status = "no_force_closure"
     fr = frames_batch(final, curve)
     reason = _reason(problem, status, eps, it, violated)
     if status == "no_force_closure":
-        reason = (f"no run of {s0.shape[0]} starts reached force closure (best epsilon "
+        reason = (f"no run of {n_starts} starts reached force closure (best epsilon "
                   f"{eps:.4f})")
     return FingerGrasp(
         contour=contour, mu=problem.mu, fingers=n, s=final, points=fr[:, :2],
@@ -326,7 +361,7 @@ def synthesize_fingers(contour, *, fingers: int, mu: float, start=None, starts=N
         force_closure=bool(grasp), status=status, reason=reason, violated=violated,
         iterations=int(it), law=problem.law, start=np.mod(start_s, contour.length),
         trajectory=traj[:, :n], trajectory_epsilon=traj[:, n], trajectory_v=traj[:, n + 1],
-        trajectory_stage=traj[:, n + 2], n_starts=int(s0.shape[0]),
-        total_iterations=int(it if total is None else total),
+        trajectory_stage=traj[:, n + 2], n_starts=int(n_starts),
+        total_iterations=int(total),
         elapsed_s=time.perf_counter() - t0,
         constraints=problem.constraint_reports(contour, fr[:, :2], final))

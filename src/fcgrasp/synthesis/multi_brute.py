@@ -2,8 +2,9 @@
 
 Compiled (:func:`fcgrasp._kernels.multi.best_tuple`, on all cores); ``C(N, n)`` tuples,
 (``C(128, 3) = 341,376`` triples of ``N = 128`` samples). The benchmark and the
-tests compare the control law's grasps with it; the law's multi-start search also seeds
-from the best tuples of a coarse sampling (:func:`finger_seeds`). Conventions:
+tests compare the control law's grasps with it; the law's multi-start search seeds from
+the best tuples of a coarse sampling spread by arc length and by turning
+(:func:`finger_seeds`, :func:`turning_samples`). Conventions:
 ``docs/conventions.md``.
 """
 
@@ -22,13 +23,17 @@ from ..closure.constraints import build_constraints
 from ..closure.fingers import FingerProblem
 from ..geometry.contour import Contour
 
-__all__ = ["FingerBruteForce", "brute_force_fingers", "finger_seeds", "SEED_SAMPLES",
-           "SEED_COUNT"]
+__all__ = ["FingerBruteForce", "brute_force_fingers", "finger_seeds", "turning_samples",
+           "SEED_SAMPLES", "SEED_TUPLES", "SEED_COUNT"]
 
-#: The coarse seeds: the best tuples of this many samples ...
-SEED_SAMPLES = 24
+#: The coarse seeds: the best tuples of at most this many samples (fewer for more fingers,
+#: so that the tuples are at most :data:`SEED_TUPLES`) ...
+SEED_SAMPLES = 32
+SEED_TUPLES = 5000
 #: ... at most this many, with different first contacts.
-SEED_COUNT = 8
+SEED_COUNT = 6
+#: Samples of the turning table of the seeds' sampling.
+_TURNING_SAMPLES = 512
 #: The most tuples a brute force may try.
 MAX_TUPLES = 50_000_000
 
@@ -60,8 +65,8 @@ class FingerBruteForce:
         return self.epsilon > 0.0
 
 
-def _sampled(contour, problem, samples):
-    s = np.arange(samples) * contour.length / samples
+def _sampled(contour, problem, samples, s=None):
+    s = np.arange(samples) * contour.length / samples if s is None else s
     frames = frames_batch(s, contour.curve)
     ok = np.ones(samples, dtype=np.bool_)
     for arc in problem.arcs:
@@ -111,17 +116,40 @@ def brute_force_fingers(contour, *, fingers: int, mu: float, samples: int = 128,
                             elapsed_s=time.perf_counter() - t0)
 
 
+def turning_samples(contour, samples: int, offsets=(0.5,)) -> np.ndarray:
+    """Arc lengths ``(len(offsets), samples)`` equally spaced in
+    ``g(s) = (s / L + A(s) / A(L)) / 2``, ``A(s)`` the absolute turning ``int |kappa| ds``
+    up to ``s``: half the samples spread by arc length, half by the turn of the normal, so
+    that rounded corners, where the normal sweeps its directions over a short arc, hold
+    samples. Row ``r`` places sample ``k`` at ``g = (k + offsets[r]) / samples``."""
+    L = contour.length
+    ds = L / _TURNING_SAMPLES
+    s = np.arange(_TURNING_SAMPLES) * ds
+    turn = np.abs(frames_batch(s, contour.curve)[:, 4])
+    a = np.concatenate([[0.0], np.cumsum(0.5 * (turn[1:] + turn[:-1]) * ds)])
+    total = a[-1] + 0.5 * (turn[-1] + turn[0]) * ds  # >= 2 pi on a closed curve
+    g = np.append(0.5 * s / L + 0.5 * a / total, 1.0)
+    t = (np.arange(samples)[None, :] + np.asarray(offsets, dtype=float)[:, None]) / samples
+    return np.mod(np.interp(t, g, np.append(s, L)), L)
+
+
 def finger_seeds(contour, problem, *, samples: int = SEED_SAMPLES,
                  count: int = SEED_COUNT) -> np.ndarray:
-    """Start fractions ``(m, n)``, ``m <= count``: the best ``n``-tuples of ``samples``
-    contour samples that satisfy the problem's constraints, one per first contact."""
+    """Start fractions ``(m, n)``, ``m <= count``: the best ``n``-tuples of at most
+    ``samples`` contour samples (:func:`turning_samples`; at most :data:`SEED_TUPLES`
+    tuples) that satisfy the problem's constraints, one per first contact."""
     n = problem.fingers
-    samples = max(samples, 2 * n)
-    if math.comb(samples, n) > 1_000_000:
+    m = samples
+    while m > 2 * n and math.comb(m, n) > SEED_TUPLES:
+        m -= 1
+    if math.comb(m, n) > 20 * SEED_TUPLES:
         return np.empty((0, n))
-    s, frames, ok, cx, cy = _sampled(contour, problem, samples)
+    grid, shifted = turning_samples(contour, m, offsets=(0.5, 0.75))
+    s, frames, ok, cx, cy = _sampled(contour, problem, m, grid)
     idx, _ = top_tuples(frames, ok, n, cx, cy, problem.alpha, 1.0 / contour.scale,
                         problem.min_distance(contour), problem.min_spacing, problem.max_span,
                         count)
-    # a half-sample offset: seeds off the sampling grid, and never exactly symmetric
-    return np.mod((idx + 0.5 * (np.arange(n) % 2 == 1)) / samples, 1.0)
+    # the odd contacts a quarter sample on: seeds off the sampling grid, never symmetric
+    seeds = grid[idx]
+    seeds[:, 1::2] = shifted[idx][:, 1::2]
+    return np.mod(seeds / contour.length, 1.0)
