@@ -296,10 +296,10 @@ def main():
 def one_phase_search(c, kp, fingers):
     """The search of the last stop, for comparison: 24 spread starts and the 8 best tuples of
     24 equally spaced samples, every run through all the temperatures in one phase."""
-    from fcgrasp._kernels.multi import COLLAPSED, run_fingers_batch, top_tuples
-    from fcgrasp.synthesis.multi import spread_tuples
-
     from fcgrasp._kernels.curve import frames_batch
+    from fcgrasp._kernels.multi import COLLAPSED, run_fingers_batch
+    from fcgrasp._kernels.tuples import top_tuples
+    from fcgrasp.synthesis.multi import spread_tuples
 
     cen = np.ascontiguousarray(c.centroid)
     s = np.arange(24) * c.length / 24

@@ -124,7 +124,7 @@ def test_seeds_are_the_best_tuples_of_their_samples():
     """top_tuples (the seeds' search, which skips a tuple once a facet is below the best so
     far) against every tuple's epsilon, one best per first sample."""
     from fcgrasp._kernels.curve import frames_batch
-    from fcgrasp._kernels.multi import top_tuples
+    from fcgrasp._kernels.tuples import top_tuples
     from fcgrasp.closure.wrenches import epsilon
     from fcgrasp.synthesis.multi_brute import turning_samples
 

@@ -45,7 +45,7 @@ __all__ = ["MultiProblem", "GRADIENT", "LM", "CONVERGED", "STALLED", "MAX_ITER",
            "VIOLATED", "STATUS_NAMES", "COLLAPSED_BIT", "MIN_SPACING_BIT", "MAX_SPAN_BIT",
            "AVOID_BIT", "MULTI_COLUMNS", "wrenches_from_frames", "hull_quality",
            "soft_quality", "epsilon_batch", "soft_batch", "violation", "violation_batch",
-           "run_fingers", "run_fingers_batch", "best_tuple", "top_tuples"]
+           "run_fingers", "run_fingers_batch", "hull_above"]
 
 GRADIENT = 0
 LM = 2
@@ -491,105 +491,3 @@ def run_fingers_batch(starts, curve, centroid, problem, traj):
         eps[r] = e
         mask[r] = m
     return final, status, iters, eps, mask
-
-
-@numba.njit(cache=True)
-def _tuple_quality(idx, frames, ok, cx, cy, alpha, inv_r, min_d, min_spacing, max_span,
-                   fr, w, dw, floor=-np.inf):
-    n = idx.shape[0]
-    for a in range(n):
-        if not ok[idx[a]]:
-            return -np.inf
-        for c in range(5):
-            fr[a, c] = frames[idx[a], c]
-    for a in range(n):
-        for c in range(a + 1, n):
-            d = math.hypot(fr[c, 0] - fr[a, 0], fr[c, 1] - fr[a, 1])
-            if d < min_d or d < min_spacing or d > max_span:
-                return -np.inf
-    wrenches_from_frames(fr, cx, cy, alpha, inv_r, w, dw)
-    return hull_above(w, floor)
-
-
-@numba.njit(cache=True)
-def _next_tuple(idx, lo, hi):
-    """Advance ``idx[lo:]`` to the next increasing tuple below ``hi``; False when done."""
-    n = idx.shape[0]
-    p = n - 1
-    while p >= lo and idx[p] == hi - n + p:
-        p -= 1
-    if p < lo:
-        return False
-    idx[p] += 1
-    for q in range(p + 1, n):
-        idx[q] = idx[q - 1] + 1
-    return True
-
-
-@numba.njit(cache=True, parallel=True)
-def best_tuple(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span):
-    """The best ``n``-tuple of rows of ``frames`` (N, 5) by the quality (Q1), every tuple
-    ``i1 < ... < in`` tried, rows with ``ok`` False and tuples breaking the spacing or the
-    span skipped. Returns the indices ``(n,)``, the quality (``-inf``: none qualifies) and
-    the number of tuples."""
-    m = frames.shape[0]
-    best_q = np.full(m, -np.inf)
-    best_idx = np.zeros((m, n), dtype=np.int64)
-    count = np.zeros(m, dtype=np.int64)
-    for first in numba.prange(m - n + 1):
-        idx = np.empty(n, dtype=np.int64)
-        fr = np.empty((n, 5))
-        w = np.empty((2 * n, 3))
-        dw = np.empty((2 * n, 3))
-        idx[0] = first
-        for a in range(1, n):
-            idx[a] = first + a
-        go = True
-        while go:
-            q = _tuple_quality(idx, frames, ok, cx, cy, alpha, inv_r, min_d, min_spacing,
-                               max_span, fr, w, dw)
-            count[first] += 1
-            if q > best_q[first]:
-                best_q[first] = q
-                best_idx[first] = idx
-            go = _next_tuple(idx, 1, m)
-    k = np.argmax(best_q)
-    return best_idx[k].copy(), best_q[k], count.sum()
-
-
-@numba.njit(cache=True)
-def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span, k):
-    """Up to ``k`` best ``n``-tuples of rows of ``frames`` (N, 5), at most one per first
-    index (so that they differ), best first: ``(m, n)`` indices and ``(m,)`` qualities.
-    Serial, as :func:`run_fingers_batch` (a few thousand tuples)."""
-    m = frames.shape[0]
-    q_first = np.full(m, -np.inf)
-    idx_first = np.zeros((m, n), dtype=np.int64)
-    idx = np.empty(n, dtype=np.int64)
-    fr = np.empty((n, 5))
-    w = np.empty((2 * n, 3))
-    dw = np.empty((2 * n, 3))
-    for first in range(m - n + 1):
-        idx[0] = first
-        for a in range(1, n):
-            idx[a] = first + a
-        go = True
-        while go:
-            q = _tuple_quality(idx, frames, ok, cx, cy, alpha, inv_r, min_d, min_spacing,
-                               max_span, fr, w, dw, q_first[first])
-            if q > q_first[first]:
-                q_first[first] = q
-                idx_first[first] = idx
-            go = _next_tuple(idx, 1, m)
-    order = np.argsort(-q_first)
-    cnt = 0
-    for r in range(m):
-        if q_first[order[r]] > -np.inf:
-            cnt += 1
-    cnt = min(cnt, k)
-    out = np.empty((cnt, n), dtype=np.int64)
-    qs = np.empty(cnt)
-    for r in range(cnt):
-        out[r] = idx_first[order[r]]
-        qs[r] = q_first[order[r]]
-    return out, qs

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import checks
 from .._kernels.curve import frames_batch
-from .._kernels.multi import best_tuple, top_tuples
+from .._kernels.tuples import best_tuple, top_tuples
 from ..closure.constraints import build_constraints
 from ..closure.fingers import FingerProblem
 from ..geometry.contour import Contour
