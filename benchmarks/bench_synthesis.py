@@ -12,6 +12,9 @@ H = 16, 32, 64):
    against the unconstrained run and the brute force filtered by opening;
 5. the in-process cost of one ``fcgrasp.synthesize`` call (single start, 32 starts, the
    default search) next to its compiled kernels alone, on the H = 32 phone and the ellipse.
+6. three fingers (issue 16) on the phone, the triangle and a star: single random starts to
+   force closure, the multi-start grasp, the search of the last stop and the brute force over
+   all triples of N = 128 samples, with qualities and the time ratio.
 The paper's figure is 1/2500 s = 400 us per iteration (Matlab, Intel i3 2.13 GHz).
 Timings are wall-clock medians on this machine (in process, compiled kernels warmed up).
 """
