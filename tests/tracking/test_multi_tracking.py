@@ -205,6 +205,7 @@ def test_cli_tracks_three_fingers_through_a_video(gif, tmp_path, capsys):
     for d in docs:
         assert d["fingers"] == 3 and len(d["contacts"]) == 3 and d["force_closure"]
         assert d["epsilon"] == d["quality"] > 0.0
+        assert all(c["theta_deg"] is None for c in d["contacts"])  # no pair errors: null
         pts = np.array([c["point"] for c in d["contacts"]])
         a, b, beta, c = video_ellipse(d["frame"])
         eps, residual = exact_epsilon(pts, a, b, beta, c)
