@@ -9,11 +9,16 @@ not final and until both fingertips are at their pre-contact points,
 speed, ``off`` falling to 0 (the approach phase). The reaching law
 (:class:`~fcgrasp.manipulator.ReachingLaw`) is the tracking term; the dampers
 of :mod:`~fcgrasp.manipulator.avoidance` take priority over it, for every
-capsule throughout; while closing, the fingertips' and the distal links'
-``d_safe`` shrinks with ``off`` (to 0 at the contact), and the fingertips'
-clearance is left out of the reported minimum (they are meant to touch). A capsule at clearance ``<= 0`` ends the run with
-``status = "collision"`` naming it, as does a fingertip entering the object by
-more than the tolerance while it closes.
+capsule throughout (on a moving object counting the rate at which the object
+itself closes in on each capsule, from its polygons at this tick and the next);
+while closing, the fingertips' dampers are off (they are meant to touch; the
+reaching law brings them along the -- possibly moving -- normal), the distal
+links' ``d_safe`` shrinks with ``off`` to a floor (:data:`DISTAL_FLOOR`), and the
+fingertips' clearance is left out of the reported minimum. Below the tracking
+term, the redundancy keeps the links off the object
+(:func:`~fcgrasp.manipulator.avoidance.null_space_clearance`). A capsule at
+clearance ``<= 0`` ends the run with ``status = "collision"`` naming it, as does
+a fingertip entering the object by more than the tolerance while it closes.
 """
 
 from __future__ import annotations
@@ -22,13 +27,16 @@ import math
 
 import numpy as np
 
-from .avoidance import damped_velocity
+from .avoidance import damped_velocity, null_space_clearance
 from .clearance import clearances, distance_gradients
 from .reaching import lyapunov
 from .results import ReachRun
 
 __all__ = ["Source", "pairing", "pursue", "STALL_DECREASE", "STALL_TIME", "SINGULAR_STALL"]
 
+#: The distal links' safe distance while the fingertips close, as a fraction of how far
+#: the fingertip's disk stands out of its link (``fingertip_radius - link_radius``).
+DISTAL_FLOOR = 0.1
 #: ``V_s`` falling by less than this fraction over :data:`STALL_TIME` is a stall.
 STALL_DECREASE = 1e-3
 #: Seconds over which a stall is judged.
@@ -106,7 +114,10 @@ def pursue(robot, law, source: Source, *, dt: float, tolerance: float, hold: boo
     names = None
     off, approaching = c, False
     m1, m2 = robot.n_finger
-    distal = [robot.n_arm + m1, robot.n_arm + 1 + m1 + m2]  # capsule index of each distal link
+    distal = [robot.n_arm + m1, robot.n_arm + m1 + m2]  # capsule index of each distal link
+    # a distal link lying along a flat face beside its touching fingertip stands rt - rl off it:
+    # while closing, it keeps DISTAL_FLOOR of that (only the fingertips are meant to touch)
+    floor = DISTAL_FLOOR * max(0.0, rt - robot.link_radius)
     k = 0
     while True:
         ready = source.ready(k)
@@ -162,14 +173,28 @@ def pursue(robot, law, source: Source, *, dt: float, tolerance: float, hold: boo
                 use = np.ones(len(names), dtype=bool)
                 grads = distance_gradients(on_seg, on_poly, piv, robot.nq)
                 safe = np.full(len(names), avoidance.safe)
-                if approaching:  # the fingertips and distal links close onto the contacts
-                    safe[distal + [len(names) - 2, len(names) - 1]] *= off / c
-                qd, act = damped_velocity(info["q_dot"], grads[use], clear[use],
+                if approaching:  # the fingertips close onto the contacts (their dampers
+                    # off: the reaching law brings them along the moving normal), the distal
+                    use[-2:] = False  # links down to their floor
+                    safe[distal] = np.maximum(safe[distal] * off / c, floor)
+                q_task = info["q_dot"]
+                if avoidance.null_gain > 0.0:
+                    links = slice(0, len(names) - 2)  # the fingertips are the task itself
+                    q_task = q_task + null_space_clearance(
+                        robot.stacked_jacobian(q), grads[links], clear[links],
+                        reach=2.0 * avoidance.activation, gain=avoidance.null_gain,
+                        scale=robot.scale, free=~info["frozen"])
+                poly_next = source.polygon(k + 1)
+                drift = None
+                if poly_next is not poly:  # a moving object: its own rate at each capsule
+                    drift = (clearances(robot, q, poly_next)[1] - clear) / dt
+                qd, act = damped_velocity(q_task, grads[use], clear[use],
                                           safe=safe[use], activation=avoidance.activation,
                                           gain=avoidance.gain, eps=(1e-3 * robot.scale) ** 2,
-                                          free=~info["frozen"])
+                                          free=~info["frozen"],
+                                          drift=None if drift is None else drift[use])
                 active[np.nonzero(use)[0][act]] = True
-                if act.any():
+                if act.any() or q_task is not info["q_dot"]:
                     peak = float(np.max(np.abs(qd)))
                     if peak > robot.max_joint_speed:
                         qd = qd * (robot.max_joint_speed / peak)
