@@ -306,18 +306,22 @@ def expand_inputs(patterns) -> list:
 
 
 def add_law_options(p, *, default_law: str = "lm",
-                    law_help: str = "control law (default lm: damped Gauss-Newton)") -> None:
-    """``--mu --law --max-iter --target-quality --json --plot``, shared by the grasp commands."""
+                    law_help: str = "control law (default lm: damped Gauss-Newton)",
+                    default_quality: float | None = None) -> None:
+    """``--mu --law --max-iter --target-quality --json --plot``, shared by the grasp commands
+    (``default_quality``: the command's own default target quality, else the synthesis')."""
     from ..closure.laws import LAWS
     from ..synthesis.synthesize import DEFAULT_TARGET_QUALITY
+
+    quality = DEFAULT_TARGET_QUALITY if default_quality is None else default_quality
 
     p.add_argument("--mu", type=number, default=0.364,
                    help="friction coefficient (default 0.364, alpha = 20 deg)")
     p.add_argument("--law", choices=sorted(LAWS), default=default_law, help=law_help)
     p.add_argument("--max-iter", type=integer_in(1, MAX_ITER), default=None, metavar="K",
                    help=f"iteration cap per start, at most {MAX_ITER} (default: the law's)")
-    p.add_argument("--target-quality", type=number, default=DEFAULT_TARGET_QUALITY,
-                   metavar="Q", help=f"stop at quality m >= Q (default {DEFAULT_TARGET_QUALITY})")
+    p.add_argument("--target-quality", type=number, default=quality,
+                   metavar="Q", help=f"stop at quality m >= Q (default {quality})")
     p.add_argument("--json", metavar="PATH", help="write the result as JSON ('-': stdout)")
     p.add_argument("--plot", metavar="PATH",
                    help="write a figure (PNG; or PDF, SVG, ... by the suffix)")

@@ -45,7 +45,8 @@ def _pair(text: str):
 
 def register(p, _name: str = "reach") -> None:
     from ..manipulator.reaching import METRICS
-    from ..manipulator.simulation import DEFAULT_DT, DEFAULT_LAW, DEFAULT_MAX_TIME, PAIRINGS
+    from ..manipulator.simulation import (DEFAULT_DT, DEFAULT_LAW, DEFAULT_MAX_TIME,
+                                          DEFAULT_REACH_QUALITY, PAIRINGS)
 
     p.description = ("Simulate an arm-hand pursuing the contact points while the synthesis moves "
                      "them (the paper's Section VII), against the sequential baseline "
@@ -62,7 +63,7 @@ def register(p, _name: str = "reach") -> None:
     p.add_argument("--harmonics", type=positive_int, metavar="H",
                    help="EFD harmonics (default: chosen from the fit)")
     add_constraint_options(p)
-    add_law_options(p, default_law=DEFAULT_LAW,
+    add_law_options(p, default_law=DEFAULT_LAW, default_quality=DEFAULT_REACH_QUALITY,
                     law_help=f"synthesis law (default {DEFAULT_LAW}: eq. (18), whose bounded "
                     "steps give smooth references)")
     r = p.add_argument_group("reaching (Section VII)")
@@ -136,7 +137,7 @@ def reach_summary(result, title: str) -> str:
 def _check_steps(args) -> None:
     """Bound the simulated steps before any work: ``--max-time / --dt`` of them."""
     from ..checks import positive
-    from ..manipulator.simulation import DEFAULT_MAX_TIME
+    from ..manipulator.simulation import DEFAULT_MAX_TIME, DEFAULT_REACH_QUALITY
 
     dt = positive(args.dt, "dt")
     max_time = DEFAULT_MAX_TIME if args.max_time is None else positive(args.max_time, "max_time")
@@ -226,7 +227,7 @@ def run(args) -> int:
 def _run_moving(args, contour, robot, controller, constraints):
     from ..geometry.motion import rigid_motion
     from ..manipulator import reach_moving
-    from ..manipulator.simulation import DEFAULT_MAX_TIME
+    from ..manipulator.simulation import DEFAULT_MAX_TIME, DEFAULT_REACH_QUALITY
 
     others = [c for c in constraints if c.name != "max_opening"]
     if others:
@@ -238,9 +239,12 @@ def _run_moving(args, contour, robot, controller, constraints):
     motion = rigid_motion(contour, velocity=args.object_velocity or (0.0, 0.0),
                           angular_velocity=spin)
     duration = DEFAULT_MAX_TIME if args.max_time is None else args.max_time
+    # the static reach's default target is where its played-back synthesis stops; a moving
+    # object is tracked at the tracker's own target unless another one is asked for
+    tracked = None if args.target_quality == DEFAULT_REACH_QUALITY else args.target_quality
     return reach_moving(motion, mu=args.mu, duration=duration, robot=robot, start=args.start,
                         law=args.law, max_opening=None if cap is None else cap.d_max,
                         controller=controller,
                         dt=args.dt, tolerance=args.tolerance,
-                        sequential=not args.no_sequential, target_quality=args.target_quality,
+                        sequential=not args.no_sequential, target_quality=tracked,
                         **extra)

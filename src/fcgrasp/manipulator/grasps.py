@@ -27,9 +27,10 @@ from ..closure.constraints import MaxOpening, build_constraints
 from ..gripper import Gripper, finger_fit
 from ..synthesis import DEFAULT_STARTS, run_starts, synthesize
 from ..synthesis.choice import contact_samples, contact_tolerance, grasp_for_gripper
+from ..synthesis.starts import start_fractions
 from ..synthesis.verify import check_on_input
 
-__all__ = ["hand_gripper", "candidates", "Candidates", "DISTINCT"]
+__all__ = ["hand_gripper", "candidates", "Candidates", "straddle_seed", "DISTINCT", "SEED_POINTS"]
 
 #: Two candidates whose contacts are both nearer than this (times ``R``) are the same grasp.
 DISTINCT = 0.05
@@ -105,8 +106,11 @@ def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
     starts = opts.pop("starts", None)
     refine = opts.pop("refine", False)
     common = {k: v for k, v in opts.items() if k in ("target_quality", "max_iter")}
-    fractions = np.atleast_2d(np.asarray(start, dtype=float)) if start is not None else \
-        (DEFAULT_STARTS if starts is None else starts)
+    if start is not None:
+        fractions = np.atleast_2d(np.asarray(start, dtype=float))
+    else:  # the search's starts and the pair the hand straddles the object at
+        fractions = np.vstack([start_fractions(None, DEFAULT_STARTS if starts is None
+                                               else starts), straddle_seed(contour, robot)])
     batch = run_starts(contour, mu=mu, starts=fractions, law=law, constraints=cons, **common)
     alpha = float(np.arctan(mu))
     good = np.nonzero(batch.force_closure)[0]
@@ -150,6 +154,32 @@ def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
                                     **common)
     return Candidates(grasps=tuple(grasps), rejected=tuple(rejected), gripper=gripper, cap=cap,
                       failure=failure)
+
+
+#: Points of the outline searched for the straddle seed.
+SEED_POINTS = 1024
+
+
+def straddle_seed(contour, robot) -> np.ndarray:
+    """The start pair at which the hand straddles the object: its two extreme points
+    across the direction from the arm's base to the object.
+
+    There the outward normals are ``+-`` that lateral direction, opposite to each other
+    (an antipodal pair when the extremes face each other), and both are on the object's
+    convex hull, on either side of the hand's path: the grasp a hand coming from the base
+    closes on without passing over the object (the widest part of a glass's bowl, not
+    its stem behind it). A start of the search besides its spread starts.
+
+    Returns
+    -------
+    ndarray of shape (1, 2)
+        Perimeter fractions.
+    """
+    pts = contour.sample(SEED_POINTS)
+    toward = contour.centroid - robot.base[:2]
+    lateral = np.array([-toward[1], toward[0]]) / np.linalg.norm(toward)
+    side = pts @ lateral
+    return np.array([[np.argmin(side), np.argmax(side)]], dtype=float) / SEED_POINTS
 
 
 def _straddle_order(contour, robot, s, quality):

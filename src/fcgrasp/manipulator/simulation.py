@@ -59,7 +59,7 @@ from .results import ReachResult, ReachRun
 from .robot import ArmHand, default_robot
 
 __all__ = ["reach", "reach_moving", "reach_targets", "DEFAULT_DT", "DEFAULT_TOLERANCE",
-           "DEFAULT_MAX_TIME", "DEFAULT_LAW"]
+           "DEFAULT_MAX_TIME", "DEFAULT_LAW", "DEFAULT_REACH_QUALITY"]
 
 #: Sampling time of the loop, seconds.
 DEFAULT_DT = 0.01
@@ -72,6 +72,11 @@ DEFAULT_MAX_TIME = 20.0
 DEFAULT_LAW = "tanh"
 #: Quality at which a tracked grasp on a moving object is ready to close on.
 DEFAULT_READY_QUALITY = 0.5
+#: Target quality of the synthesis a static reach plays back: a force-closure grasp at
+#: this quality is one the arm may close on (as a moving object's ready quality). Higher
+#: targets cost the bounded tanh law many iterations, and may take a start that is
+#: already a good grasp (the hand's straddle seed) away from it.
+DEFAULT_REACH_QUALITY = DEFAULT_READY_QUALITY
 #: How the fingers are paired with the contacts (see :func:`reach`).
 PAIRINGS = ("final", "start")
 
@@ -186,7 +191,8 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
         baseline always pairs with the final grasp.
     **synthesis_options
         Passed to :func:`fcgrasp.synthesize`: ``start``, ``starts``,
-        ``target_quality``, ``max_iter``, ``max_opening`` and the other constraints.
+        ``target_quality`` (default :data:`DEFAULT_REACH_QUALITY`), ``max_iter``,
+        ``max_opening`` and the other constraints.
 
     Returns
     -------
@@ -218,8 +224,11 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
             raise ValueError("grasp: give either a grasp or synthesis options, not both")
         pool = (grasp,)
     else:
+        options = {"target_quality": DEFAULT_REACH_QUALITY, **synthesis_options}
+        if options["target_quality"] is None:
+            options["target_quality"] = DEFAULT_REACH_QUALITY
         found = hand_candidates(contour, robot, mu=mu, law=law, clearance=clearance,
-                                count=count, options=synthesis_options)
+                                count=count, options=options)
         rejected = list(found.rejected)
         pool = found.grasps
         choice = found
@@ -302,7 +311,7 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
                  ready_quality: float = DEFAULT_READY_QUALITY,
                  controller: ReachingLaw | None = None, dt: float = DEFAULT_DT,
                  tolerance: float | None = None, sequential: bool = True,
-                 outline_points: int = 200, avoid=False, **tracker_options) -> ReachResult:
+                 outline_points: int = 200, avoid=None, **tracker_options) -> ReachResult:
     """Reach for grasping points synthesised and tracked on a moving object (Sections VI-VII).
 
     At every tick the object is observed (``object_at(t)``), the tracker
@@ -350,9 +359,11 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
         As in :func:`reach` (``tolerance`` default ``0.01 R`` of the object at ``t = 0``).
     outline_points : int
         Points of the object's outline recorded per tick (for animations).
-    avoid : bool or Avoidance
-        Collision terms and approach on every tick's object; off by default here (the
-        closing fingertip still enters a moving object: ``"collision"``).
+    avoid : bool or Avoidance, optional
+        The collision terms and the approach of :func:`reach` (default on), on every
+        tick's object: the dampers count the rate at which the moving object itself
+        closes in on each capsule, and the pre-contact points stand off the tracked
+        contacts along their moving normals.
     **tracker_options
         Further :class:`~fcgrasp.tracking.Tracker` options (``recover``, ...).
 
