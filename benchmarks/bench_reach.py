@@ -3,7 +3,18 @@
 Shapes: ellipses, superellipses, stars, the phone and three MPEG-7 silhouettes
 (``../shared/data/mpeg7``, skipped if absent), each with the default robot.
 Prints one row per shape: status, time to grasp synchronised / sequential (simulated
-seconds), the minimum clearance, wall seconds per simulated second.
+seconds), the minimum clearance the reach reports, the minimum clearance checked
+independently at every tick of the synchronised run (links, palm and fingers; and the
+fingertips, which touch at the end: at least minus the tolerance), and the wall seconds
+of the whole ``reach`` call (the grasp search, every candidate's simulation, both
+schemes) per simulated second of the two runs reported; then a summary of the issue's
+targets.
+
+The independent check measures each capsule's segment against the *exact* shape: the
+analytic curves sampled at 8192 points (their Fourier series are exact to 1e-14), the
+phone's own outline points, the MPEG-7 silhouette's traced pixel outline -- not the
+fitted contour's 512-point polygon the collision terms use -- by plain segment-to-edge
+distances and crossing tests in numpy (not the compiled kernel).
 
     PYTHONPATH=src python3 benchmarks/bench_reach.py
 """
@@ -13,55 +24,108 @@ from __future__ import annotations
 import pathlib
 import time
 
+import numpy as np
+from matplotlib.path import Path
+
 import fcgrasp
 from fcgrasp.manipulator import reach
+from fcgrasp.manipulator.clearance import capsules
 from fcgrasp.shapes import ellipse, phone_outline, star, superellipse
 
 MU = 0.364
 MPEG7 = pathlib.Path(__file__).resolve().parents[2] / "shared" / "data" / "mpeg7"
+EXACT_POINTS = 8192
 
 
 def shapes():
-    out = {"ellipse 2x1.1": ellipse(2.0, 1.1), "ellipse 3x2 turned": ellipse(3.0, 2.0, angle=0.3),
-           "superellipse 2x1": superellipse(2.0, 1.0), "superellipse 1.5x1 n=6":
-           superellipse(1.5, 1.0, exponent=6.0), "star 5": star(), "star 6 r=2":
-           star(lobes=6, radius=2.0, amplitude=0.15),
-           "phone": fcgrasp.Contour.from_points(phone_outline(), harmonics=32)}
+    """``name -> (contour, exact outline (M, 2))``."""
+    analytic = {"ellipse 2x1.1": ellipse(2.0, 1.1), "ellipse 3x2 turned": ellipse(3.0, 2.0, angle=0.3),
+                "superellipse 2x1": superellipse(2.0, 1.0), "superellipse 1.5x1 n=6":
+                superellipse(1.5, 1.0, exponent=6.0), "star 5": star(), "star 6 r=2":
+                star(lobes=6, radius=2.0, amplitude=0.15)}
+    out = {name: (c, c.sample(EXACT_POINTS)) for name, c in analytic.items()}
+    phone = phone_outline()
+    out["phone"] = (fcgrasp.Contour.from_points(phone, harmonics=32), phone)
     if MPEG7.is_dir():
-        from fcgrasp.io.inputs import load_contour
+        from fcgrasp.images.pipeline import contour_from_image
 
         for path in sorted(MPEG7.glob("*"))[:3]:
             try:
-                out[f"mpeg7 {path.stem}"] = load_contour(str(path))
+                found = contour_from_image(str(path))
             except ValueError as exc:
                 print(f"skip {path.name}: {exc}")
+                continue
+            out[f"mpeg7 {path.stem}"] = (found.contour, np.asarray(found.outline, dtype=float))
     else:
         print(f"MPEG-7 silhouettes not found at {MPEG7}: skipped")
     return out
 
 
+def _point_segment(p, a, b):
+    """Distances of points p (..., 2) from segments a b (..., 2)."""
+    ab = b - a
+    den = np.sum(ab * ab, axis=-1)
+    t = np.where(den > 0, np.sum((p - a) * ab, axis=-1) / np.where(den > 0, den, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
+
+
+def _cross(o, a, b):
+    return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - \
+        (a[..., 1] - o[..., 1]) * (b[..., 0] - o[..., 0])
+
+
+def exact_clearances(robot, qs, outline):
+    """Each capsule's clearance (T, C) from the closed polygon ``outline``; ``-inf`` where the
+    segment crosses the boundary or has an end inside."""
+    poly = Path(np.vstack([outline, outline[:1]]), closed=True)
+    e0, e1 = outline, np.roll(outline, -1, axis=0)
+    out = []
+    for q in qs:
+        _, a, b, radius, _ = capsules(robot, q)
+        A, B = a[:, None, :], b[:, None, :]
+        P0, P1 = e0[None], e1[None]
+        d = np.minimum.reduce([_point_segment(A, P0, P1), _point_segment(B, P0, P1),
+                               _point_segment(P0, A, B), _point_segment(P1, A, B)])
+        d = d.min(axis=1)
+        d1, d2 = _cross(P0, P1, A), _cross(P0, P1, B)
+        d3, d4 = _cross(A, B, P0), _cross(A, B, P1)
+        crossing = (((d1 > 0) != (d2 > 0)) & ((d3 > 0) != (d4 > 0))).any(axis=1)
+        inside = poly.contains_points(a) | poly.contains_points(b)
+        out.append(np.where(crossing | inside, -np.inf, d - radius))
+    return np.array(out)
+
+
 def main():
-    rows, faster, reached, clear = [], 0, 0, 0
-    print(f"{'shape':26s} {'status':10s} {'sync s':>7s} {'seq s':>7s} {'min clear':>9s} "
+    print(f"{'shape':24s} {'status':9s} {'sync s':>7s} {'seq s':>7s} {'faster':>6s} "
+          f"{'min clear':>9s} {'exact links':>11s} {'exact tips':>10s} {'tol':>7s} "
           f"{'wall/sim':>8s}")
     items = shapes()
-    for name, c in items.items():
+    reached = clear = faster = 0
+    for name, (c, outline) in items.items():
         t0 = time.perf_counter()
         r = reach(c, mu=MU)
         wall = time.perf_counter() - t0
         sim = r.synchronised.t[-1] + (r.sequential.t[-1] if r.sequential is not None else 0.0)
         a, b = r.time_to_grasp_s, r.sequential_time_to_grasp_s
         mc = r.synchronised.min_clearance
+        ex = exact_clearances(r.robot, r.synchronised.q, outline)
+        links, tips = float(ex[:, :-2].min()), float(ex[:, -2:].min())
+        ok_clear = r.reached and links > 0.0 and tips > -r.tolerance and mc is not None \
+            and mc > 0.0
+        quicker = a is not None and b is not None and a < b
         reached += r.reached
-        clear += mc is not None and mc > 0
-        faster += a is not None and b is not None and a < b
-        print(f"{name:26s} {r.status:10s} {a if a is not None else float('nan'):7.2f} "
-              f"{b if b is not None else float('nan'):7.2f} "
-              f"{mc if mc is not None else float('nan'):9.4f} {wall / max(sim, 1e-9):8.2f}",
-              flush=True)
+        clear += ok_clear
+        faster += quicker
+        print(f"{name:24s} {r.status:9s} {a if a is not None else float('nan'):7.2f} "
+              f"{b if b is not None else float('nan'):7.2f} {'yes' if quicker else 'no':>6s} "
+              f"{mc if mc is not None else float('nan'):9.4f} {links:11.4f} {tips:10.4f} "
+              f"{r.tolerance:7.4f} {wall / max(sim, 1e-9):8.2f}", flush=True)
     n = len(items)
-    print(f"reached {reached}/{n}, min clearance > 0 {clear}/{n}, synchronised faster "
-          f"{faster}/{n} (target >= 80%)")
+    print(f"targets: reached {reached}/{n} (target {n}/{n}: {'met' if reached == n else 'NOT met'}); "
+          f"min clearance > 0, exact, {clear}/{n} (target {n}/{n}: "
+          f"{'met' if clear == n else 'NOT met'}); synchronised faster {faster}/{n} "
+          f"(target >= 80%: {'met' if faster >= 0.8 * n else 'NOT met'})")
 
 
 if __name__ == "__main__":

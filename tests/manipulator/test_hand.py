@@ -68,13 +68,43 @@ def test_issue_ellipse_reaches_and_the_posture_checks_out(ellipse_csv, tmp_path)
     assert z["fingertips"].shape == (z["t"].shape[0], 2, 2)
 
 
-def _exact_clearance(robot, q, a, b, center):
+def test_csv_trajectory_reads_back(ellipse_csv, tmp_path):
+    """``--trajectory x.csv``: one row a tick, the fingertip columns are the forward kinematics
+    of the joint columns (by finger), the last row is the JSON's final posture."""
+    out, traj = tmp_path / "r.json", tmp_path / "t.csv"
+    r = subprocess.run([sys.executable, "-m", "fcgrasp", "reach", str(ellipse_csv), "--json",
+                        str(out), "--trajectory", str(traj), "--no-sequential"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr + r.stdout
+    doc = json.loads(out.read_text())
+    table = np.genfromtxt(traj, delimiter=",", names=True)
+    names = table.dtype.names
+    joints = [f"q_{n.replace('.', '')}" for n in doc["joint_names"]]  # genfromtxt drops dots
+    assert names == ("t", *joints, "f1_x", "f1_y", "f2_x", "f2_y", "clearance")
+    q = np.column_stack([table[n] for n in joints])
+    tips = np.column_stack([table[n] for n in ("f1_x", "f1_y", "f2_x", "f2_y")])
+    assert q.shape[0] == round(table["t"][-1] / doc["dt_s"]) + 1 > 10
+    np.testing.assert_allclose(np.diff(table["t"]), doc["dt_s"], rtol=1e-6)
+    fk = np.array([_fk(doc["robot"], np.degrees(row)).reshape(-1) for row in q])
+    np.testing.assert_allclose(fk, tips, atol=1e-6 * doc["robot"]["arm_lengths"][0])
+    np.testing.assert_allclose(np.degrees(q[-1]), doc["joints_final_deg"], atol=1e-6)
+    order = [f - 1 for f in doc["fingers"]]
+    np.testing.assert_allclose(tips[-1].reshape(2, 2)[order], doc["fingertips_final"],
+                               atol=1e-6)
+    assert table["clearance"].min() == pytest.approx(doc["min_clearance"], rel=1e-6) or \
+        table["clearance"].min() <= doc["min_clearance"]
+
+
+def _exact_clearance(robot, q, a, b, center, to_frame=None, n_curve=20000):
     """Each capsule's clearance from the exact ellipse: dense points on the segment, dense
-    points on the curve, inside by the implicit equation (independent of the library)."""
+    points on the curve, inside by the implicit equation (independent of the library);
+    ``to_frame`` maps world points into the frame where the ellipse is axis-aligned."""
     _, p0, p1, radius, _ = capsules(robot, q)
     t = np.linspace(0.0, 1.0, 60)[:, None, None]
     pts = p0[None] + t * (p1 - p0)[None]                     # (60, C, 2)
-    u = np.linspace(0.0, 2.0 * np.pi, 20000, endpoint=False)
+    if to_frame is not None:
+        pts = to_frame(pts)
+    u = np.linspace(0.0, 2.0 * np.pi, n_curve, endpoint=False)
     curve = np.c_[center[0] + a * np.cos(u), center[1] + b * np.sin(u)]
     d = np.sqrt(((pts[..., None, :] - curve[None, None]) ** 2).sum(-1)).min(axis=(0, 2))
     inside = ((((pts[..., 0] - center[0]) / a) ** 2 + ((pts[..., 1] - center[1]) / b) ** 2)
@@ -105,6 +135,43 @@ def test_straight_path_through_the_object_is_not_taken():
     turned = robot.replace(base=(*(rot @ robot.base[:2]), robot.base[2] - theta))
     for k in range(0, run.q.shape[0], 3):
         cl = _exact_clearance(turned, run.q[k], A, B, (0.0, 0.0))
+        assert cl[:-2].min() > 0.0, f"step {k}"
+        assert cl[-2:].min() > -r.tolerance, f"step {k}"
+
+
+def test_a_moving_object_across_the_straight_path_is_reached_clear():
+    """The 2.0 x 1.1 ellipse translating and turning, the robot placed 1.5 left: a fingertip's
+    straight path to its contact crosses the object; with the collision terms (on by
+    default) the reach keeps every link out of the *moving* ellipse at every tick, checked
+    in the ellipse's own frame at that tick's pose."""
+    pytest.importorskip("fcgrasp.tracking")
+    from fcgrasp.geometry.motion import rigid_motion
+    from fcgrasp.manipulator import reach_moving
+
+    c = ellipse(A, B)
+    v, omega = np.array([0.15, 0.05]), 0.15
+    motion = rigid_motion(c, velocity=v, angular_velocity=omega)  # about the origin
+    robot = default_robot(c, center=(-1.5, 0.0))
+    r = reach_moving(motion, mu=MU, duration=6.0, robot=robot, sequential=False)
+    assert r.status == "reached", r.reason
+    run = r.synchronised
+    assert run.min_clearance > 0.0
+
+    def frame(k):  # the world -> ellipse frame map at tick k: p = R(-wt) (x - v t)
+        t = run.t[k]
+        ct, st = math.cos(omega * t), math.sin(omega * t)
+        rot = np.array([[ct, st], [-st, ct]])
+        return lambda x: (np.asarray(x) - v * t) @ rot.T
+
+    end = frame(run.t.shape[0] - 1)
+    crossed = [any(np.sum((end(run.fingertips[0, i] + s * (run.fingertips[-1, i]
+                                                            - run.fingertips[0, i]))
+                           / [A, B]) ** 2) < 1.0 for s in np.linspace(0, 1, 400))
+               for i in range(2)]
+    assert any(crossed), "the test's premise: a straight path through the object"
+    for k in range(run.q.shape[0]):
+        cl = _exact_clearance(robot, run.q[k], A, B, (0.0, 0.0), to_frame=frame(k),
+                              n_curve=4000)
         assert cl[:-2].min() > 0.0, f"step {k}"
         assert cl[-2:].min() > -r.tolerance, f"step {k}"
 

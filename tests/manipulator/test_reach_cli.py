@@ -93,8 +93,18 @@ def test_unreachable_exit_1(capsys, ellipse_csv, tmp_path):
     assert "beyond the reach" in doc["reason"]
 
 
+DOC = default_robot(ellipse(3.0, 2.0)).to_dict()
+#: fingers that cannot open: both attached at the palm's centre, locked within +-1 deg
+CLOSED = dict(DOC, joint_limits_deg=[[-170, 170]] * 3 + [[-1, 1], [-1, 1]] * 2,
+              initial_posture_deg=[56.25, -150.07, 93.82, 0.5, 0.5, -0.5, -0.5],
+              palm_offsets=[[0.0, 0.0], [0.0, 0.0]], fingertip_radius=0.5)
+
+
 @pytest.mark.parametrize("content, field", [
     ({"arm_lengths": [3, -1, 2], "finger_lengths": [1, 1]}, "arm_lengths"),
+    (dict(DOC, link_radius=-0.1), "link_radius"),
+    (dict(DOC, fingertip_radius=-1.0), "fingertip_radius"),
+    (CLOSED, "the fingers cannot open"),
     ({"arm_lengths": [3, 1, 2]}, "finger_lengths: missing"),
     ({"arm_lengths": [3, 1, 2], "finger_lengths": [1, 1],
       "initial_posture_deg": [0, 0, 0, 0, 0, 0, 0]}, "initial_posture_deg"),
@@ -106,6 +116,31 @@ def test_bad_robot_file_exit_2(capsys, ellipse_csv, tmp_path, content, field):
     assert code == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1 and field in lines[0] and "Traceback" not in err
+
+
+def test_limits_that_exclude_the_posture_exit_1(capsys, ellipse_csv, tmp_path):
+    """Finger joints locked within 3 deg of the start: exit 1, ``joint_limits`` naming the joint,
+    and the final posture inside every limit (never ``reached`` with a violated limit)."""
+    doc = dict(DOC)
+    q0 = doc["initial_posture_deg"]
+    doc["joint_limits_deg"] = [[-170, 170]] * 3 + [[v - 3.0, v + 3.0] for v in q0[3:]]
+    path = tmp_path / "locked.json"
+    path.write_text(json.dumps(doc))
+    out = tmp_path / "locked_out.json"
+    code, _, err = run(capsys, ellipse_csv, "--robot", path, "--start", "0.1,0.45", "--json",
+                       out, "--no-sequential", "--max-time", "4")
+    assert code == 1, err
+    res = json.loads(out.read_text())
+    assert res["status"] == "joint_limits", res["reason"]
+    named = [n for n in res["joint_names"] if f"{n} at its" in res["reason"]]
+    assert named and all(n.startswith("finger") for n in named), res["reason"]
+    lim = np.array(res["robot"]["joint_limits_deg"], dtype=float)
+    q = np.array(res["joints_final_deg"])
+    assert np.all(q >= lim[:, 0] - 1e-9) and np.all(q <= lim[:, 1] + 1e-9)
+    for n in named:  # the joint named is at the limit it names
+        k = res["joint_names"].index(n)
+        side = 0 if f"{n} at its lower" in res["reason"] else 1
+        assert q[k] == pytest.approx(lim[k, side], abs=1e-6)
 
 
 def test_bad_options_exit_2(capsys, ellipse_csv, tmp_path):
