@@ -204,3 +204,24 @@ def test_widest_opening_against_the_straight_hand():
     """No finger limits: the widest opening is the palm width plus both fingers, straight out."""
     r = default_robot(size=4.0).replace(joint_limits=None)
     assert r.max_opening == pytest.approx(0.8 + 2 * 3.0, rel=1e-9)
+
+
+def test_straddle_seed_is_the_extremes_across_the_approach():
+    """The robot below the ellipse: the seed is its leftmost and rightmost points, whose
+    normals are opposite (an antipodal pair across the hand's path); turned by 90 deg about
+    the object, the robot's seed turns with it."""
+    from fcgrasp.manipulator.grasps import straddle_seed
+
+    c = ellipse(A, B)
+    robot = default_robot(c)
+    f = straddle_seed(c, robot)
+    assert f.shape == (1, 2)
+    p = c.point(f[0] * c.length)
+    u = np.linspace(0.0, 2.0 * np.pi, 20000, endpoint=False)
+    x = A * np.cos(u)
+    np.testing.assert_allclose(sorted(p[:, 0]), [x.min(), x.max()], atol=1e-3)
+    n = c.evaluate(f[0] * c.length).normals
+    assert n[0] @ n[1] == pytest.approx(-1.0, abs=1e-5)
+    side = robot.replace(base=(2 * robot.base[1], 0.0, 0.0))  # on the left, facing +x
+    q = c.point(straddle_seed(c, side)[0] * c.length)
+    np.testing.assert_allclose(sorted(q[:, 1]), [-B, B], atol=1e-3)

@@ -360,10 +360,9 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
     outline_points : int
         Points of the object's outline recorded per tick (for animations).
     avoid : bool or Avoidance, optional
-        The collision terms and the approach of :func:`reach` (default on), on every
-        tick's object: the dampers count the rate at which the moving object itself
-        closes in on each capsule, and the pre-contact points stand off the tracked
-        contacts along their moving normals.
+        The collision terms and approach of :func:`reach` (default on) on every tick's
+        object: the dampers count the object's own rate toward each capsule; the
+        pre-contact points stand off the tracked contacts along their moving normals.
     **tracker_options
         Further :class:`~fcgrasp.tracking.Tracker` options (``recover``, ...).
 
