@@ -118,7 +118,9 @@ def test_straight_path_through_the_object_is_not_taken():
     theta, shift = 0.3, (-1.5, 0.0)
     c = ellipse(A, B, angle=theta)
     robot = default_robot(c, center=shift)
-    r = reach(c, mu=MU, robot=robot, sequential=False)
+    # a start that ends across the ellipse's ends (the search itself prefers the grasp the
+    # hand straddles from where it is, whose straight paths stay clear)
+    r = reach(c, mu=MU, robot=robot, sequential=False, start=(0.0, 0.5))
     run = r.synchronised
     rot = np.array([[math.cos(theta), math.sin(theta)], [-math.sin(theta), math.cos(theta)]])
 
@@ -129,8 +131,7 @@ def test_straight_path_through_the_object_is_not_taken():
     crossed = [any(inside(run.fingertips[0, i] + s * (run.fingertips[-1, i] - run.fingertips[0, i]))
                    for s in np.linspace(0, 1, 400)) for i in range(2)]
     assert any(crossed), "the test's premise: a straight path through the object"
-    if r.status != "reached":
-        pytest.xfail(f"known: {r.reason}")
+    assert r.status == "reached", r.reason
     # check in the ellipse's own frame, where it is axis-aligned
     turned = robot.replace(base=(*(rot @ robot.base[:2]), robot.base[2] - theta))
     for k in range(0, run.q.shape[0], 3):

@@ -51,7 +51,9 @@ def test_reach_out_of_the_box(phone_csv, tmp_path):
     contacts = contacts - doc["robot"]["fingertip_radius"] * normals  # the tips' centres
     tips = np.array(doc["fingertips_final"])
     assert np.linalg.norm(tips - contacts, axis=1).max() <= doc["tolerance"]
-    assert doc["time_to_grasp_s"] < doc["sequential_time_to_grasp_s"]
+    assert doc["time_to_grasp_s"] <= doc["sequential_time_to_grasp_s"]
+    if doc["synthesis_time_s"] > 0:
+        assert doc["time_to_grasp_s"] < doc["sequential_time_to_grasp_s"]
     assert doc["time_to_grasp_s"] >= doc["synthesis_time_s"]
     assert doc["max_tracking_error"] is not None
     assert fig.read_bytes()[:4] == b"\x89PNG" and gif.read_bytes()[:4] == b"GIF8"

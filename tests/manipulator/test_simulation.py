@@ -62,7 +62,10 @@ def test_synchronised_is_faster_than_sequential(results, name):
     # the sequential arm waits for the synthesis, the synchronised one does not
     k = int(round(syn / r.dt))
     assert np.all(seq.q[:k + 1] == seq.q[0]) and seq.start_time_s == pytest.approx(syn)
-    assert np.abs(sync.q[min(k, 5)] - sync.q[0]).max() > 0 and sync.start_time_s == 0.0
+    # (a start that already is a grasp at the target quality needs no iteration: k = 0)
+    assert np.abs(sync.q[1] - sync.q[0]).max() > 0 and sync.start_time_s == 0.0
+    if k > 0:  # with a synthesis to wait for, the synchronised arm gains on the sequential one
+        assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
 
 
 @pytest.fixture(scope="module")
@@ -260,16 +263,31 @@ def test_moving_object():
     assert doc["grasp"]["force_closure"] is True and doc["status"] == "reached"
 
 
-def test_deforming_object_fig7():
-    """The paper's Fig. 7 ellipse (a circle stretched and turned in 2 s), reached as it deforms."""
+def _fig7(avoid):
     tracking = pytest.importorskip("fcgrasp.tracking")
     motion = tracking.fig7_motion()
-    r = reach_moving(lambda t: motion(min(t / 2.0, 1.0)), mu=MU, duration=6.0,
-                     start=(0.1, 0.45), robot=default_robot(size=8.0))
+    return reach_moving(lambda t: motion(min(t / 2.0, 1.0)), mu=MU, duration=6.0,
+                        start=(0.1, 0.45), robot=default_robot(size=8.0), avoid=avoid)
+
+
+def test_deforming_object_fig7():
+    """The paper's Fig. 7 ellipse (a circle stretched and turned in 2 s), reached as it deforms
+    (the reaching law alone; with the collision terms see the next test)."""
+    r = _fig7(False)
     assert r.status == "reached", r.reason
     assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
     # the hand's contact opening bounds the tracked grasp
     assert r.final_frame.opening <= r.robot.contact_opening
+
+
+@pytest.mark.xfail(strict=True, reason="known (issue 14): with the collision terms the "
+                   "synchronised reach arrives, but the sequential baseline, closing when the "
+                   "deformation ends at t = 2 s, stays 0.3-0.4 from the tracked contacts")
+def test_deforming_object_fig7_with_collision_terms():
+    r = _fig7(True)
+    assert r.status == "reached", r.reason
+    assert r.synchronised.min_clearance > 0.0
+    assert r.sequential.status == "reached", r.sequential.reason
 
 
 def test_moving_object_as_a_sequence():

@@ -11,10 +11,12 @@ speed, ``off`` falling to 0 (the approach phase). The reaching law
 of :mod:`~fcgrasp.manipulator.avoidance` take priority over it, for every
 capsule throughout (on a moving object counting the rate at which the object
 itself closes in on each capsule, from its polygons at this tick and the next);
-while closing, the fingertips' dampers are off (they are meant to touch; the
-reaching law brings them along the -- possibly moving -- normal), the distal
-links' ``d_safe`` shrinks with ``off`` to a floor (:data:`DISTAL_FLOOR`), and the
-fingertips' clearance is left out of the reported minimum. Below the tracking
+while closing, the fingertips' ``d_safe`` shrinks with ``off`` to 0 (they are
+meant to touch; on a moving object their dampers are off, the reaching law bringing
+them onto the moving surface, which a damper measured on the polygon sampled
+once a tick would push them off), the distal links' to a floor
+(:data:`DISTAL_FLOOR`), and the fingertips' clearance is left out of the
+reported minimum. Below the tracking
 term, the redundancy keeps the links off the object
 (:func:`~fcgrasp.manipulator.avoidance.null_space_clearance`). A capsule at
 clearance ``<= 0`` ends the run with ``status = "collision"`` naming it, as does
@@ -173,21 +175,28 @@ def pursue(robot, law, source: Source, *, dt: float, tolerance: float, hold: boo
                 use = np.ones(len(names), dtype=bool)
                 grads = distance_gradients(on_seg, on_poly, piv, robot.nq)
                 safe = np.full(len(names), avoidance.safe)
-                if approaching:  # the fingertips close onto the contacts (their dampers
-                    # off: the reaching law brings them along the moving normal), the distal
-                    use[-2:] = False  # links down to their floor
-                    safe[distal] = np.maximum(safe[distal] * off / c, floor)
-                q_task = info["q_dot"]
-                if avoidance.null_gain > 0.0:
-                    links = slice(0, len(names) - 2)  # the fingertips are the task itself
-                    q_task = q_task + null_space_clearance(
-                        robot.stacked_jacobian(q), grads[links], clear[links],
-                        reach=2.0 * avoidance.activation, gain=avoidance.null_gain,
-                        scale=robot.scale, free=~info["frozen"])
                 poly_next = source.polygon(k + 1)
                 drift = None
                 if poly_next is not poly:  # a moving object: its own rate at each capsule
                     drift = (clearances(robot, q, poly_next)[1] - clear) / dt
+                if approaching:  # the fingertips close onto the contacts, the distal links
+                    safe[distal] = np.maximum(safe[distal] * off / c, floor)  # to a floor
+                    if drift is None:  # d_safe to 0: the arm cannot press one tip in
+                        safe[-2:] *= off / c
+                    else:  # they follow the moving surface: the reaching law alone
+                        use[-2:] = False
+                q_task = info["q_dot"]
+                if avoidance.null_gain > 0.0:
+                    links = slice(0, len(names) - 2)  # the fingertips are the task itself
+                    q_null = null_space_clearance(
+                        robot.stacked_jacobian(q), grads[links], clear[links],
+                        reach=2.0 * avoidance.activation, gain=avoidance.null_gain,
+                        scale=robot.scale, free=~info["frozen"])
+                    # the lowest priority: only the joint speed the tracking term leaves
+                    room = robot.max_joint_speed - float(np.max(np.abs(q_task)))
+                    peak = float(np.max(np.abs(q_null)))
+                    if peak > 0.0:
+                        q_task = q_task + q_null * (max(0.0, min(1.0, room / peak)))
                 qd, act = damped_velocity(q_task, grads[use], clear[use],
                                           safe=safe[use], activation=avoidance.activation,
                                           gain=avoidance.gain, eps=(1e-3 * robot.scale) ** 2,
