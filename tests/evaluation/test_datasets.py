@@ -141,8 +141,31 @@ def test_silhouettes_report_force_closure_per_image(tmp_path):
     assert ellipse.force_closure and ellipse.opening == pytest.approx(40.0, abs=1.5)
     assert ellipse.segmentation == "silhouette" and ellipse.n_objects == 1
     assert rep.force_closure_rate == pytest.approx(2 / 3)
-    assert rep.settings == {"mu": 0.5}
+    assert rep.settings == {"mu": 0.5, "holes": True}
     assert len(rep.to_dict()["images"]) == 3
+
+
+def test_a_ring_silhouette_is_grasped_across_its_rim_by_fingertips_that_fit(tmp_path):
+    from fcgrasp.gripper import Gripper
+
+    folder = tmp_path / "rings"
+    folder.mkdir()
+    shape = (160, 160)
+    yy, xx = np.mgrid[:shape[0], :shape[1]]
+    r = np.hypot(xx - 80.0, yy - 80.0)
+    Image.fromarray(255 * ((r <= 60) & (r >= 40)).astype(np.uint8)).save(folder / "ring.png")
+    tips = Gripper.fingertips(radius=3.0, clearance=2.0)
+    ring = evaluate_silhouettes(folder, mu=0.5, gripper=tips, progress=False).images[0]
+    # across the rim (20 px), not across the ring (120 px)
+    assert ring.kind == "rim" and ring.force_closure and ring.executable
+    assert ring.opening == pytest.approx(20.0, abs=1.5)
+    filled = evaluate_silhouettes(folder, mu=0.5, gripper=tips, holes=False,
+                                  progress=False).images[0]
+    assert filled.kind == "external" and filled.opening == pytest.approx(120.0, abs=1.5)
+    # fingertips too wide to enter the hole side by side leave it to the outside grasp
+    fat = Gripper.fingertips(radius=45.0, clearance=2.0)
+    assert evaluate_silhouettes(folder, mu=0.5, gripper=fat, progress=False).images[0].kind \
+        == "external"
 
 
 def test_silhouette_folder_errors(tmp_path):

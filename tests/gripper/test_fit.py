@@ -171,3 +171,52 @@ def test_axis_distance_and_similarity_invariance():
     again = lift_force(axis_distance(moved, centre), k * np.array([[2.0, 3.0], [1.0, 1.0]]),
                        [0.1, 0.0], MU)
     np.testing.assert_allclose(again, base, rtol=1e-12)
+
+
+def _circle(radius, n=4000):
+    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    return radius * np.column_stack([np.cos(t), np.sin(t)])
+
+
+@pytest.mark.parametrize("jaw", [0.3, 0.6, 1.0])
+def test_an_internal_pad_meets_the_concave_wall_of_a_round_hole_at_its_edges(jaw):
+    # fingers opening outward in a hole of radius 1, across its diameter: the wall curves
+    # round the flat pad and stands proud of it at the pad's edges by 1 - sqrt(1 - (w/2)^2)
+    samples = boundary_samples(_circle(1.0), 1e-3)
+    pair = np.array([[[-1.0, 0.0], [1.0, 0.0]]])
+    fits, prot, _ = pad_fit(samples, pair, jaw=jaw, clearance=0.1, jaw_depth=0.5, tol=1e-4,
+                            internal=True)
+    h = 0.5 * jaw
+    expected = 1.0 - np.sqrt(1.0 - h ** 2)
+    # the outermost sample inside the strip lies at most one spacing (1e-3) short of its
+    # edge, where the wall rises with slope h / sqrt(1 - h^2)
+    short = 1e-3 * h / np.sqrt(1.0 - h ** 2)
+    assert np.all(prot <= expected + 1e-9) and np.all(prot >= expected - short)
+    assert not fits.any()
+    # from outside (a squeeze on the disk) nothing stands proud of a pad on a convex wall
+    fits, prot, _ = pad_fit(samples, pair, jaw=jaw, clearance=0.1, jaw_depth=0.5, tol=1e-4)
+    assert fits.all() and np.all(prot == 0.0)
+
+
+def test_an_internal_jaw_deeper_than_the_hole_meets_its_far_wall():
+    samples = boundary_samples(_circle(1.0), 1e-3)
+    pair = np.array([[[-1.0, 0.0], [1.0, 0.0]]])
+    # clearance + depth past the diameter: the far wall (2 away, less its curvature) is proud
+    _, prot, _ = pad_fit(samples, pair, jaw=0.2, clearance=0.5, jaw_depth=2.0, tol=1e-4,
+                         internal=True)
+    np.testing.assert_allclose(prot, 2.0, atol=2e-4)
+
+
+def test_an_internal_fingertip_fits_a_hole_wider_than_itself():
+    samples = boundary_samples(_circle(1.0), 1e-3)
+    pair = np.array([[[-1.0, 0.0], [1.0, 0.0]]])
+    into_material = np.array([[[-1.0, 0.0], [1.0, 0.0]]])   # out of the hole
+    # a disk inside a circle of radius 1 touching it: fits for any radius < 1
+    fits, pen, _ = fingertip_fit(samples, pair, into_material, radius=0.4, clearance=0.1,
+                                 tol=1e-4, internal=True)
+    assert fits.all() and pen.max() <= 1e-4
+    # the same fingertip from outside the circle, as a squeeze with normals out of the hole,
+    # would start inside the wall: it does not fit
+    fits, pen, _ = fingertip_fit(samples, pair, into_material, radius=0.4, clearance=0.1,
+                                 tol=1e-4)
+    assert not fits.any()

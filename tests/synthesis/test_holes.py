@@ -133,3 +133,47 @@ def test_a_thick_c_is_one_outline_grasped_outside():
     g = synthesize_shape(Shape(c), mu=MU)
     assert g.kind == "external" and g.force_closure
     assert inside_polygon([[2.5, -0.0 + 0.0]], c_pts).tolist() == [False]  # the gap is open
+
+
+def _wall_tilt(radius, jaw):
+    """Independent: a flat pad of width ``jaw`` touching a concave circular wall of this
+    radius from inside meets it at its edges, ``r - sqrt(r^2 - (w/2)^2)`` proud, a face
+    tilted against the pad by atan(proud / (w/2))."""
+    proud = radius - math.sqrt(radius ** 2 - (0.5 * jaw) ** 2)
+    return math.atan2(proud, 0.5 * jaw)
+
+
+@pytest.mark.parametrize("jaw, kind", [(0.5, "rim"), (3.0, "external")])
+def test_a_rim_grasp_needs_the_inner_jaw_to_fit_the_hole(jaw, kind):
+    from fcgrasp.gripper import Gripper
+    from fcgrasp.synthesis.choice import grasp_for_gripper
+    from fcgrasp.synthesis.holes import with_holes
+
+    sh = Shape(ellipse(3.0, 3.0), (ellipse(2.0, 2.0),))
+    gripper = Gripper.parallel_jaw(max_opening=10.0, jaw=jaw, clearance=0.2)
+    # the jaw inside the hole (radius 2) meets its wall within the friction angle or not
+    assert (_wall_tilt(2.0, jaw) <= ALPHA) == (kind == "rim")
+    rim = synthesize_shape(sh, mu=MU, kinds=["rim"], gripper=gripper)
+    assert rim.force_closure == (kind == "rim")
+    if kind != "rim":
+        assert rim.status == "violated" and "contact 2 (curve 1)" in rim.reason
+    outside = grasp_for_gripper(sh.outer, mu=MU, gripper=gripper)
+    g = with_holes(outside, sh.holes, gripper=gripper)
+    assert getattr(g, "kind", "external") == kind
+    if kind == "rim":  # across the rim: 1 wide, radial by the exact normals
+        assert g.opening == pytest.approx(1.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("radius, fits", [(0.2, True), (0.3, False)])
+def test_internal_fingertips_must_fit_side_by_side_in_the_hole(radius, fits):
+    from fcgrasp.gripper import Gripper
+
+    sh = Shape(ellipse(3.0, 3.0), (ellipse(1.0, 0.5, center=(0.5, 0.0)),))
+    gripper = Gripper.fingertips(radius=radius, clearance=0.05)
+    g = synthesize_shape(sh, mu=MU, kinds=["internal"], gripper=gripper)
+    # across the minor axis (spread 1): the disks' centres 1 - 2 r apart, closed by the
+    # clearances: room (1 - 2 r) - 2 (0.05) - 2 r
+    assert ((1.0 - 2 * radius) - 0.1 - 2 * radius >= 0) == fits
+    assert g.force_closure == fits
+    if not fits:
+        assert g.status == "violated" and "side by side" in g.reason

@@ -63,7 +63,7 @@ class ImageResult:
     executable : bool or None
         The gripper can execute the grasp.
     kind : str or None
-        ``"external"``, ``"rim"`` or ``"internal"`` (Cornell, with holes).
+        ``"external"``, ``"rim"`` or ``"internal"`` (with holes).
     lift_force : float or None
         Grip force per unit weight that lifts the object with it.
     """
@@ -313,7 +313,7 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
         difference_interval=bootstrap_interval(ours, paired=base))
 
 
-def _silhouette_image(path, *, mu, gripper, rank, figures) -> ImageResult:
+def _silhouette_image(path, *, mu, gripper, rank, figures, holes) -> ImageResult:
     """One silhouette of :func:`evaluate_silhouettes`."""
     name = os.path.splitext(os.path.basename(path))[0]
     t0 = time.perf_counter()
@@ -321,10 +321,14 @@ def _silhouette_image(path, *, mu, gripper, rank, figures) -> ImageResult:
         traced = contour_from_image(path)
         g = (synthesize(traced.contour, mu=mu) if gripper is None else
              grasp_for_gripper(traced.contour, mu=mu, gripper=gripper, rank=rank))
+        if holes:
+            width = 0.0 if gripper is None else gripper.width
+            g = with_holes(g, hole_contours(traced, min_width=width), gripper=gripper)
     except (ValueError, OSError) as exc:
         return ImageResult(name=name, force_closure=False, status="error", error=str(exc),
                            elapsed_ms=(time.perf_counter() - t0) * 1e3)
-    ex = g.execution
+    inner = hasattr(g, "curves")   # a grasp across a rim or in a hole
+    ex = None if inner else g.execution
     elapsed = (time.perf_counter() - t0) * 1e3
     _write_figure(figures, name, path, g, traced, None)
     return ImageResult(
@@ -332,12 +336,14 @@ def _silhouette_image(path, *, mu, gripper, rank, figures) -> ImageResult:
         opening=g.opening, harmonics=g.contour.harmonics, n_objects=traced.n_objects,
         segmentation=traced.method, elapsed_ms=elapsed,
         error=None if g.force_closure else g.reason,
-        executable=None if ex is None else ex.executable,
-        lift_force=None if ex is None else float(ex.lift_force))
+        executable=(bool(g.force_closure) if inner and gripper is not None else
+                    None if ex is None else ex.executable),
+        lift_force=None if ex is None else float(ex.lift_force),
+        kind=g.kind if inner else "external")
 
 
 def evaluate_silhouettes(folder, *, mu: float = 0.364, gripper: Gripper | None = None,
-                         rank: str = "lift", figures=None,
+                         rank: str = "lift", holes: bool = True, figures=None,
                          progress: bool | None = None, runner=None) -> SilhouetteReport:
     """Run the pipeline on every image of a folder of silhouettes (GIF/PNG).
 
@@ -351,6 +357,9 @@ def evaluate_silhouettes(folder, *, mu: float = 0.364, gripper: Gripper | None =
         chooses for an image); without, the best grasp by quality.
     rank : {"lift", "quality"}
         With a gripper: the grasp choice.
+    holes : bool
+        Also grasp across the rims of the silhouette's holes (those the gripper's
+        fingers can enter) and inside them, as :func:`evaluate_cornell`.
     figures : str or path-like, optional
     progress : bool, optional
     runner : callable, optional
@@ -371,12 +380,13 @@ def evaluate_silhouettes(folder, *, mu: float = 0.364, gripper: Gripper | None =
         raise ValueError(f"DIR: no silhouettes (gif/png/bmp/tif) in {os.fspath(folder)!r}")
     if figures is not None:
         os.makedirs(figures, exist_ok=True)
+    checks.boolean(holes, "holes")
     one = functools.partial(_silhouette_image, mu=mu, gripper=gripper, rank=rank,
-                            figures=figures)
+                            figures=figures, holes=holes)
     results = _map(one, files, runner, Progress(len(files), label="silhouettes",
                                                 unit="images", enabled=progress))
     times = np.array([r.elapsed_ms for r in results if r.status != "error"] or [np.nan])
-    settings = {"mu": mu}
+    settings = {"mu": mu, "holes": holes}
     if gripper is not None:
         settings.update(gripper=gripper.to_dict(), rank=rank)
     return SilhouetteReport(

@@ -81,10 +81,11 @@ def boundary_samples(points: np.ndarray, spacing: float) -> np.ndarray:
     return pts[idx] + edges[idx] * (t / k[idx])[:, None]
 
 
-def _frames(points: np.ndarray):
-    """Contacts ``(2B, 2)`` and their closing directions ``(2B, 2)`` of pairs ``(B, 2, 2)``."""
+def _frames(points: np.ndarray, internal: bool = False):
+    """Contacts ``(2B, 2)`` and their closing directions ``(2B, 2)`` of pairs ``(B, 2, 2)``:
+    towards the other contact, or away from it for fingers opening outward (``internal``)."""
     p = np.asarray(points, dtype=float).reshape(-1, 2, 2)
-    d = p[:, 1] - p[:, 0]
+    d = p[:, 1] - p[:, 0] if not internal else p[:, 0] - p[:, 1]
     c = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-300)[:, None]
     return p.reshape(-1, 2), np.stack([c, -c], axis=1).reshape(-1, 2)
 
@@ -125,7 +126,7 @@ def _extent(across, patch, k, n):
 
 
 def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, tol: float,
-            alpha: float | None = None):
+            alpha: float | None = None, internal: bool = False):
     """Whether flat pads fit at contact pairs, and their contact lengths.
 
     A pad fits when nothing of the object stands proud of its contact inside
@@ -149,6 +150,9 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
         Contact tolerance.
     alpha : float, optional
         Friction-cone half-angle, radians.
+    internal : bool
+        The fingers open outward against the walls of a hole (an internal grasp):
+        each jaw's body lies on the side of the other contact.
 
     Returns
     -------
@@ -159,7 +163,7 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
     length : ndarray of shape (B, 2)
         Contact length.
     """
-    p, c = _frames(points)
+    p, c = _frames(points, internal)
     n = p.shape[0]
     reach = float(np.hypot(0.5 * jaw, clearance + jaw_depth + tol))
     tree = _tree(samples)
@@ -194,16 +198,19 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
     return fits.reshape(shape), protrusion.reshape(shape), length.reshape(shape)
 
 
-def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, tol: float):
+def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, tol: float,
+                  internal: bool = False):
     """Whether round fingertips fit at contact pairs, and their contact lengths.
 
     Parameters
     ----------
     samples : ndarray of shape (M, 2)
     points, normals : ndarray of shape (B, 2, 2)
-        Contact pairs and their inward unit normals.
+        Contact pairs and their unit normals into the material.
     radius, clearance : float
     tol : float
+    internal : bool
+        The fingers open outward against the walls of a hole (:func:`pad_fit`).
 
     Returns
     -------
@@ -212,7 +219,7 @@ def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, 
         Deepest boundary point inside the swept fingertip (0 when none is).
     length : ndarray of shape (B, 2)
     """
-    p, c = _frames(points)
+    p, c = _frames(points, internal)
     n_c = p.shape[0]
     nrm = np.asarray(normals, dtype=float).reshape(-1, 2)
     centre = p - radius * nrm
@@ -236,13 +243,14 @@ def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, 
             length.reshape(shape))
 
 
-def finger_fit(gripper, samples, points, normals, *, tol: float, alpha: float | None = None):
+def finger_fit(gripper, samples, points, normals, *, tol: float, alpha: float | None = None,
+               internal: bool = False):
     """:func:`pad_fit` or :func:`fingertip_fit`, by the gripper's kind."""
     if gripper.kind == PARALLEL_JAW:
         return pad_fit(samples, points, jaw=gripper.jaw, clearance=gripper.clearance,
-                       jaw_depth=gripper.jaw_depth, tol=tol, alpha=alpha)
+                       jaw_depth=gripper.jaw_depth, tol=tol, alpha=alpha, internal=internal)
     return fingertip_fit(samples, points, normals, radius=gripper.finger_radius,
-                         clearance=gripper.clearance, tol=tol)
+                         clearance=gripper.clearance, tol=tol, internal=internal)
 
 
 def squeeze_stable(curvature, opening) -> np.ndarray:

@@ -16,14 +16,18 @@ its own closed curve (eq. (9) per curve, :mod:`fcgrasp._kernels.twocurves`):
   its own normals, so the hole is synthesised as if it were an object.
 
 Every reported grasp is checked on the input (each contact on its own curve's
-outline, the chord inside both cones by the outline's own normals).
+outline, the chord inside both cones by the outline's own normals) and, with a
+gripper, it must fit where it touches (:func:`gripper_fits`): each pad or
+fingertip against its own curve's outline (the jaw of a rim's inner contact
+inside the hole), and for an internal grasp the two fingers, closed by their
+clearances, side by side inside the hole.
 Conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -36,7 +40,8 @@ from ..geometry.shape import Shape
 from .synthesize import REFINE_THETA, synthesize
 from .verify import CONTACT_DISTANCE
 
-__all__ = ["ShapeGrasp", "synthesize_shape", "rim_candidates", "with_holes", "KINDS"]
+__all__ = ["ShapeGrasp", "synthesize_shape", "rim_candidates", "with_holes", "gripper_fits",
+           "KINDS"]
 
 KINDS = ("external", "rim", "internal")
 #: Samples per curve of the coarse pass whose best pairs seed the rim runs ...
@@ -210,8 +215,59 @@ def _rim(shape, k, mu, target_quality, max_opening):
     return out
 
 
+def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp) -> tuple[bool, str]:
+    """Whether the gripper's pads or fingertips fit a rim or internal grasp.
+
+    Each contact is checked against its own curve's outline
+    (:func:`~fcgrasp.gripper.fit.finger_fit` on
+    :func:`~fcgrasp.synthesis.choice.contact_samples`): the outer contact's jaw
+    lies outside the object, a hole contact's inside the hole, where only that
+    hole's wall can stand in its way. An internal grasp's fingers open outward
+    (``internal=True``), and before they open, closed by their clearances,
+    their bodies must not overlap: ``opening - 2 clearance >= 2 jaw_depth``
+    (pads) or the fingertip disks' centres ``>= 2 radius`` apart.
+
+    Returns
+    -------
+    fits : bool
+    reason : str
+        What does not fit (empty when it fits).
+    """
+    from ..gripper.fit import finger_fit
+    from ..gripper.model import PARALLEL_JAW
+    from .choice import contact_samples, contact_tolerance
+
+    internal = grasp.kind == "internal"
+    fits = []
+    for i, k in enumerate(grasp.curves):
+        curve = shape.curves[k]
+        tol = contact_tolerance(curve)
+        ok, _, _ = finger_fit(gripper, contact_samples(curve, tol), grasp.points[None],
+                              grasp.normals[None], tol=tol, alpha=grasp.alpha,
+                              internal=internal)
+        fits.append(bool(ok[0, i]))
+    what = "pads" if gripper.kind == PARALLEL_JAW else "fingertips"
+    if not all(fits):
+        where = " and ".join(f"contact {i + 1} (curve {grasp.curves[i]})"
+                             for i in range(2) if not fits[i])
+        return False, f"the gripper's {what} do not fit at {where}"
+    if internal:
+        closed = grasp.opening - 2.0 * gripper.clearance
+        if gripper.kind == PARALLEL_JAW:
+            room = closed - 2.0 * gripper.jaw_depth
+        else:
+            centres = grasp.points - gripper.finger_radius * grasp.normals
+            room = (float(np.linalg.norm(centres[1] - centres[0])) - 2.0 * gripper.clearance
+                    - 2.0 * gripper.finger_radius)
+        if room < 0:
+            return False, (f"the gripper's closed {what} do not fit side by side in hole "
+                           f"{grasp.curves[0]} ({-room:.3g} too little room)")
+    return True, ""
+
+
 def synthesize_shape(shape, *, mu: float, kinds=KINDS, max_opening: float | None = None,
-                     target_quality: float = DEFAULT_TARGET_QUALITY) -> ShapeGrasp:
+                     target_quality: float = DEFAULT_TARGET_QUALITY,
+                     gripper=None) -> ShapeGrasp:
     """The best two-finger grasp of an object with holes, of the given kinds.
 
     Parameters
@@ -224,6 +280,9 @@ def synthesize_shape(shape, *, mu: float, kinds=KINDS, max_opening: float | None
         Largest distance between the contacts (for an internal grasp: the
         fingers' spread).
     target_quality : float
+    gripper : Gripper, optional
+        Rim and internal grasps it does not fit (:func:`gripper_fits`) are not
+        grasps (``status="violated"``, the reason says where).
 
     Returns
     -------
@@ -253,6 +312,8 @@ def synthesize_shape(shape, *, mu: float, kinds=KINDS, max_opening: float | None
             found.append(_from_grasp(synthesize(shape.holes[k], mu=mu, max_opening=max_opening,
                                                 target_quality=target_quality),
                                      "internal", k + 1, shape, True))
+    if gripper is not None:
+        found = [_fitted(g, gripper, shape) for g in found]
     grasps = [g for g in found if g.force_closure]
     if grasps:
         best = max(g.quality for g in grasps)
@@ -261,6 +322,14 @@ def synthesize_shape(shape, *, mu: float, kinds=KINDS, max_opening: float | None
     if not found:
         raise ValueError("kinds: no grasp of these kinds exists on this shape (no holes)")
     return max(found, key=lambda g: g.quality)
+
+
+def _fitted(g, gripper, shape):
+    """``g``, or not a grasp (``violated``) if the gripper does not fit it."""
+    if g.kind == "external" or not g.force_closure:
+        return g
+    fits, why = gripper_fits(gripper, shape, g)
+    return g if fits else replace(g, force_closure=False, status="violated", reason=why)
 
 
 def with_holes(grasp, holes, *, gripper=None):
@@ -274,7 +343,8 @@ def with_holes(grasp, holes, *, gripper=None):
     holes : sequence of Contour
         The object's holes (for a gripper: those its fingers can enter).
     gripper : Gripper, optional
-        Its widest contact opening bounds the rim and internal grasps.
+        Its widest contact opening bounds the rim and internal grasps, and it
+        must fit them (:func:`gripper_fits`).
 
     Returns
     -------
@@ -290,7 +360,7 @@ def with_holes(grasp, holes, *, gripper=None):
     shape = Shape(grasp.contour, holes)
     limit = None if gripper is None else gripper.contact_opening
     inner = synthesize_shape(shape, mu=grasp.mu, kinds=("rim", "internal"), max_opening=limit,
-                             target_quality=grasp.target_quality)
+                             target_quality=grasp.target_quality, gripper=gripper)
     if inner.force_closure and (not grasp.force_closure or inner.opening < grasp.opening):
         return inner
     return grasp
