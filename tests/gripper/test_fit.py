@@ -220,3 +220,26 @@ def test_an_internal_fingertip_fits_a_hole_wider_than_itself():
     fits, pen, _ = fingertip_fit(samples, pair, into_material, radius=0.4, clearance=0.1,
                                  tol=1e-4)
     assert not fits.any()
+
+
+@pytest.mark.parametrize("alpha", [None, ALPHA])
+def test_the_compiled_pad_fit_is_the_reference_one(alpha):
+    # the compiled loop against the first implementation (numpy and a k-d tree, kept in
+    # tests/reference_pads.py) on random pairs of a notched square and a wavy outline
+    from reference_pads import reference_pad_fit
+
+    rng = np.random.default_rng(3)
+    t = np.linspace(0, 2 * np.pi, 700, endpoint=False)
+    wavy = np.column_stack([(30 + 4 * np.sin(5 * t)) * np.cos(t), (20 + 3 * np.cos(7 * t))
+                            * np.sin(t)])
+    for outline in (_notched_square(6.0), _notched_square(14.0), wavy):
+        samples = boundary_samples(outline, 0.2)
+        pairs = samples[rng.integers(0, len(samples), size=(300, 2))]
+        for jaw, clearance, depth in ((10.0, 2.0, 10.0), (3.0, 0.0, 1.0)):
+            got = pad_fit(samples, pairs, jaw=jaw, clearance=clearance, jaw_depth=depth,
+                          tol=0.3, alpha=alpha)
+            ref = reference_pad_fit(samples, pairs, jaw=jaw, clearance=clearance,
+                                    jaw_depth=depth, tol=0.3, alpha=alpha)
+            np.testing.assert_array_equal(got[0], ref[0])
+            np.testing.assert_allclose(got[1], ref[1], atol=1e-12)
+            np.testing.assert_allclose(got[2], ref[2], atol=1e-12)

@@ -20,6 +20,7 @@ Modules, from the bottom up:
 ``track``        one tracking frame: carry, then control
 ``brute``        the all-pairs baseline
 ``capsule``      segments against a polygon: the clearance of an arm-hand
+``pads``         flat pads against a boundary: the pad fit of a parallel-jaw gripper
 ``twocurves``    a pair with each contact on its own curve: rims of holes
 ``multi``        n contacts: edge wrenches, Ferrari-Canny quality, the n-contact law
 ``outline``      the input polygon: nearest edges, its own normals, the input check

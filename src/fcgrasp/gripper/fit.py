@@ -163,37 +163,16 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
     length : ndarray of shape (B, 2)
         Contact length.
     """
+    from .._kernels.pads import pad_strips
+
     p, c = _frames(points, internal)
-    n = p.shape[0]
-    reach = float(np.hypot(0.5 * jaw, clearance + jaw_depth + tol))
-    tree = _tree(samples)
-    k, m = _near(tree, p, reach)
-    rel = samples[m] - p[k]
-    along = np.einsum("ij,ij->i", rel, c[k])      # > 0: into the object, towards the other
-    across = rel[:, 1] * c[k, 0] - rel[:, 0] * c[k, 1]
-    strip = np.abs(across) <= 0.5 * jaw
-    body = strip & (along >= -(clearance + jaw_depth))
-    proud = np.where(body, -along, -np.inf)
-    protrusion = _group_max(proud, k, n, empty=0.0).clip(min=0.0)
-    fits = protrusion <= tol
-    if alpha is not None and not fits.all():
-        # what each pad touches first: the most proud sample of its strip
-        order = np.lexsort((-proud, k))
-        first = np.ones(order.size, dtype=bool)
-        first[1:] = k[order][1:] != k[order][:-1]
-        row = np.full(n, -1)
-        row[k[order][first]] = order[first]
-        own = tree.query(p)[1]
-        bad = np.nonzero(~fits & (row >= 0))[0]
-        r = row[bad]
-        # the face from the contact to it, against the pad's face: tilted by less than the
-        # friction angle, and the same face (within one pad width along the boundary)
-        tilt = np.arctan2(protrusion[bad], np.abs(across[r]))
-        steps = np.abs(m[r] - own[bad])
-        steps = np.minimum(steps, samples.shape[0] - steps)
-        seg = np.hypot(*np.diff(np.vstack([samples, samples[:1]]), axis=0).T)
-        fits[bad] = (tilt <= alpha) & (steps * seg.mean() <= jaw)
-    length = _extent(across, strip & (np.abs(along) <= tol), k, n)
+    samples = np.ascontiguousarray(samples, dtype=float)
+    spacing = float(np.hypot(*np.diff(np.vstack([samples, samples[:1]]), axis=0).T).mean())
+    fits, protrusion, length = pad_strips(samples, np.ascontiguousarray(p),
+                                          np.ascontiguousarray(c), 0.5 * float(jaw),
+                                          float(clearance) + float(jaw_depth), float(tol),
+                                          -1.0 if alpha is None else float(alpha), spacing,
+                                          float(jaw))
     shape = np.shape(points)[:-2] + (2,)
     return fits.reshape(shape), protrusion.reshape(shape), length.reshape(shape)
 

@@ -1,0 +1,118 @@
+"""The pad fit as first written (numpy and a k-d tree's ball queries), kept as the
+reference of the compiled :func:`fcgrasp._kernels.pads.pad_strips` behind
+:func:`fcgrasp.gripper.fit.pad_fit`: an independent implementation of the same test."""
+
+import numpy as np
+
+
+def _frames(points: np.ndarray):
+    """Contacts ``(2B, 2)`` and their closing directions ``(2B, 2)`` of pairs ``(B, 2, 2)``."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2, 2)
+    d = p[:, 1] - p[:, 0]
+    c = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-300)[:, None]
+    return p.reshape(-1, 2), np.stack([c, -c], axis=1).reshape(-1, 2)
+
+
+def _tree(samples):
+    from scipy.spatial import cKDTree
+
+    return cKDTree(samples)
+
+
+def _near(tree, centres, radius):
+    """Pairs ``(contact, sample)`` with the sample within ``radius`` of the contact's centre.
+
+    Returns
+    -------
+    k, m : ndarray of int
+        Contact and sample indices of every near pair, grouped by contact.
+    """
+    lists = tree.query_ball_point(centres, r=radius)
+    counts = np.fromiter((len(x) for x in lists), dtype=np.int64, count=len(lists))
+    m = np.fromiter((i for x in lists for i in x), dtype=np.int64, count=int(counts.sum()))
+    return np.repeat(np.arange(len(lists)), counts), m
+
+
+def _group_max(values, k, n, empty=0.0):
+    out = np.full(n, empty)
+    np.maximum.at(out, k, values)
+    return out
+
+
+def _extent(across, patch, k, n):
+    """Extent of ``across`` over the patch samples of each contact (the contact itself at 0)."""
+    lo = np.zeros(n)
+    hi = np.zeros(n)
+    np.minimum.at(lo, k[patch], across[patch])
+    np.maximum.at(hi, k[patch], across[patch])
+    return hi - lo
+
+
+def reference_pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, tol: float,
+            alpha: float | None = None):
+    """Whether flat pads fit at contact pairs, and their contact lengths.
+
+    A pad fits when nothing of the object stands proud of its contact inside
+    the jaw's strip by more than ``tol``; or, with ``alpha``, when what it
+    touches first is on the same face (within one pad width of the contact
+    along the boundary) and the face from the contact to it is tilted against
+    the pad by less than the friction angle: the pad then closes on it a
+    little beside the contact and the grasp holds there. The rims of a notch
+    deeper than ``tan(alpha)`` times its half-width, and another part of the
+    object, do not pass.
+
+    Parameters
+    ----------
+    samples : ndarray of shape (M, 2)
+        The object's boundary, in order (:func:`boundary_samples`).
+    points : ndarray of shape (B, 2, 2)
+        Contact pairs.
+    jaw, clearance, jaw_depth : float
+        The gripper (:class:`~fcgrasp.gripper.Gripper`).
+    tol : float
+        Contact tolerance.
+    alpha : float, optional
+        Friction-cone half-angle, radians.
+
+    Returns
+    -------
+    fits : ndarray of bool, shape (B, 2)
+    protrusion : ndarray of shape (B, 2)
+        How far the object stands proud of the contact inside the jaw's strip
+        (0 when nothing does).
+    length : ndarray of shape (B, 2)
+        Contact length.
+    """
+    p, c = _frames(points)
+    n = p.shape[0]
+    reach = float(np.hypot(0.5 * jaw, clearance + jaw_depth + tol))
+    tree = _tree(samples)
+    k, m = _near(tree, p, reach)
+    rel = samples[m] - p[k]
+    along = np.einsum("ij,ij->i", rel, c[k])      # > 0: into the object, towards the other
+    across = rel[:, 1] * c[k, 0] - rel[:, 0] * c[k, 1]
+    strip = np.abs(across) <= 0.5 * jaw
+    body = strip & (along >= -(clearance + jaw_depth))
+    proud = np.where(body, -along, -np.inf)
+    protrusion = _group_max(proud, k, n, empty=0.0).clip(min=0.0)
+    fits = protrusion <= tol
+    if alpha is not None and not fits.all():
+        # what each pad touches first: the most proud sample of its strip
+        order = np.lexsort((-proud, k))
+        first = np.ones(order.size, dtype=bool)
+        first[1:] = k[order][1:] != k[order][:-1]
+        row = np.full(n, -1)
+        row[k[order][first]] = order[first]
+        own = tree.query(p)[1]
+        bad = np.nonzero(~fits & (row >= 0))[0]
+        r = row[bad]
+        # the face from the contact to it, against the pad's face: tilted by less than the
+        # friction angle, and the same face (within one pad width along the boundary)
+        tilt = np.arctan2(protrusion[bad], np.abs(across[r]))
+        steps = np.abs(m[r] - own[bad])
+        steps = np.minimum(steps, samples.shape[0] - steps)
+        seg = np.hypot(*np.diff(np.vstack([samples, samples[:1]]), axis=0).T)
+        fits[bad] = (tilt <= alpha) & (steps * seg.mean() <= jaw)
+    length = _extent(across, strip & (np.abs(along) <= tol), k, n)
+    shape = np.shape(points)[:-2] + (2,)
+    return fits.reshape(shape), protrusion.reshape(shape), length.reshape(shape)
