@@ -129,3 +129,36 @@ def test_a_crevice_the_fingertip_cannot_reach_is_never_a_contact():
             assert not (in_slot and 2 * radius > 3.0)
 
 
+
+
+def _ellipse_offset_quality(a, b, delta, alpha):
+    """Independent: the vertical chord x = delta of the ellipse x^2/a^2 + y^2/b^2 = 1 and its
+    contacts' angles by the exact normals (the gradient (x/a^2, y/b^2), pointing out)."""
+    if abs(delta) >= a:
+        return -np.inf
+    y = b * math.sqrt(1.0 - (delta / a) ** 2)
+    worst = 0.0
+    for py, force in ((-y, (0.0, 1.0)), (y, (0.0, -1.0))):   # each pushed towards the other
+        n_in = -np.array([delta / a ** 2, py / b ** 2])
+        n_in /= np.linalg.norm(n_in)
+        worst = max(worst, math.acos(np.clip(n_in @ np.array(force), -1, 1)))
+    return (alpha - worst) / alpha
+
+
+@pytest.mark.parametrize("width", [0.5, 2.0, 4.0, 7.0])
+def test_offset_quality_is_the_exact_chord_of_an_ellipse_offset_across_it(width):
+    from fcgrasp.synthesis.choice import OFFSETS, offset_quality
+
+    a, b = 3.0, 2.0
+    c = ellipse(a, b)
+    # the pair across the minor axis: the bottom and top of the ellipse, by nearest arc length
+    s = np.linspace(0, c.length, 20001)
+    pts = c.point(s)
+    s_pair = np.array([[s[np.argmin(np.hypot(*(pts - (0.0, -b)).T))],
+                        s[np.argmin(np.hypot(*(pts - (0.0, b)).T))]]])
+    got = offset_quality(c, s_pair, width=width, alpha=ALPHA, tol=1e-6)[0]
+    expected = min(_ellipse_offset_quality(a, b, f * width, ALPHA) for f in OFFSETS)
+    if np.isfinite(expected):
+        assert got == pytest.approx(expected, abs=1e-4)
+    else:   # an offset of 3.5 passes beside an ellipse 3 wide each side: the pad misses it
+        assert got == -np.inf

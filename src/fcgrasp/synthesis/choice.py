@@ -9,7 +9,11 @@ gripper's pads or fingertips fit (:mod:`fcgrasp.gripper.fit`), and ranks them:
 * ``rank="lift"`` (the default for outlines from images): a grasp that the
   object cannot turn out of first (a stable squeeze,
   :func:`fcgrasp.gripper.fit.squeeze_stable`: held across a local minimum of
-  its width, not along a maximum), then one that the gripper's grip force can
+  its width, not along a maximum), then one that stays force closure wherever
+  the pads' centres land on their contacts (:func:`offset_quality`: the
+  gripper offset across its chord by up to half its jaw, so that a grasp held
+  by a bump of the outline narrower than the pad is not preferred), then one
+  that the gripper's grip force can
   lift (:func:`fcgrasp.gripper.fit.lift_force` at most
   :attr:`Gripper.grip_force`: the chord inside both friction cones by the
   input's own normals, the centroid near the grasp axis, contacts long enough
@@ -34,6 +38,7 @@ import numpy as np
 
 from .. import checks
 from ..closure.constraints import MaxOpening, build_constraints
+from ..closure.errors import quality_of
 from ..closure.problem import DEFAULT_TARGET_QUALITY, Problem
 from ..geometry.contour import Contour
 from ..gripper import (Gripper, axis_distance, boundary_samples, finger_fit, lift_force,
@@ -44,7 +49,7 @@ from .synthesize import REFINE_THETA, _batch, synthesize
 from .verify import CONTACT_DISTANCE, check_on_input
 
 __all__ = ["grasp_for_gripper", "Execution", "RANKS", "contact_tolerance", "contact_samples",
-           "centroid_chords"]
+           "centroid_chords", "offset_quality", "OFFSETS"]
 
 RANKS = ("lift", "quality")
 
@@ -56,6 +61,12 @@ CHORD_SEEDS = 16
 #: (``m >= 1/2``), not to ``theta = 0``: on a tapered object (a cup, a bottle) a normal
 #: chord exists only at its ends, and the lift force counts what the angle costs.
 CHORD_TARGET = 0.5
+#: The gripper's offsets across its chord, as fractions of its jaw (or fingertip) width,
+#: under which :func:`offset_quality` asks a grasp to stay force closure: anywhere the
+#: pad's centre may sit on its contact (half a jaw either side).
+OFFSETS = (-0.5, -0.25, 0.25, 0.5)
+#: Newton steps of :func:`offset_quality`.
+OFFSET_STEPS = 8
 
 def contact_tolerance(contour) -> float:
     """The distance below which two surfaces touch: the input check's contact limit
@@ -96,6 +107,9 @@ class Execution:
     stable : bool
         Squeezing it is stable against the object turning in the fingers
         (:func:`fcgrasp.gripper.fit.squeeze_stable`).
+    offset_quality : float
+        The worst quality with the gripper offset across its chord
+        (:func:`offset_quality`; ``>= 0``: force closure wherever the pads land).
     """
 
     gripper: Gripper
@@ -110,6 +124,7 @@ class Execution:
     rank: str
     scale: float
     stable: bool = True
+    offset_quality: float = float("nan")
 
     def to_json(self) -> dict:
         """The JSON form (``gripper`` in ``synth --json``)."""
@@ -123,6 +138,7 @@ class Execution:
             "intrusion": [float(v) for v in self.intrusion],
             "score": {"rank": self.rank, "lift_force": _finite(self.lift_force),
                       "axis_distance": float(self.axis_distance), "stable": self.stable,
+                      "offset_quality": _finite(self.offset_quality),
                       "axis_distance_r": float(self.axis_distance) / self.scale,
                       "contact_length": [float(v) for v in self.contact_length]},
         }
@@ -158,6 +174,69 @@ def centroid_chords(contour, directions, samples: int = 512) -> np.ndarray:
         if abs(a - b) > 1e-9:
             out.append((a % 1.0, b % 1.0))
     return np.array(out, dtype=float).reshape(-1, 2)
+
+
+def offset_quality(contour, s, *, width: float, alpha: float, tol: float,
+                   offsets=OFFSETS) -> np.ndarray:
+    """The worst quality of each pair when the gripper closes offset across its chord.
+
+    A gripper placed ``delta`` across the chord (along its jaws) from the pair
+    closes on the points where the offset line meets the contour near each
+    contact: both contacts move the same way. For each ``delta`` in ``offsets
+    * width`` each contact is carried there by Newton's method on its distance
+    across the chord, ``(p(s) - p_i) . e = delta`` (``e`` the unit normal of the
+    chord), and the pair's quality ``m`` (eq. (5)-(7), the fit's normals) is
+    taken; the least over the offsets is returned. A pair whose offset line
+    leaves the contour near a contact (the pad hangs over the object's edge:
+    no crossing within ``tol``) scores ``-inf``.
+
+    Parameters
+    ----------
+    contour : Contour
+    s : ndarray of shape (B, 2)
+        Arc lengths of the pairs.
+    width : float
+        The pad's width (or the fingertip's diameter).
+    alpha : float
+        Friction-cone half-angle, radians.
+    tol : float
+        Contact tolerance (:func:`contact_tolerance`).
+    offsets : sequence of float
+        Fractions of ``width``.
+
+    Returns
+    -------
+    ndarray of shape (B,)
+    """
+    s = np.asarray(s, dtype=float).reshape(-1, 2)
+    base = contour.point(s.reshape(-1)).reshape(-1, 2, 2)
+    chord = base[:, 1] - base[:, 0]
+    chord /= np.maximum(np.linalg.norm(chord, axis=1), 1e-300)[:, None]
+    e = np.column_stack([-chord[:, 1], chord[:, 0]])[:, None, :]
+    length = contour.length
+    worst = np.full(s.shape[0], np.inf)
+    for frac in offsets:
+        delta = float(frac) * float(width)
+        arc = s.copy()
+        for step in range(OFFSET_STEPS + 1):
+            f = contour.evaluate(np.mod(arc, length).reshape(-1))
+            across = ((f.points.reshape(-1, 2, 2) - base) * e).sum(axis=2) - delta
+            if step == OFFSET_STEPS or np.abs(across).max() <= 1e-3 * tol:
+                break
+            slope = (f.tangents.reshape(-1, 2, 2) * e).sum(axis=2)
+            slope = np.where(np.abs(slope) > 1e-3, slope, np.copysign(1e-3, slope))
+            arc = arc - np.clip(across / slope, -abs(delta) - tol, abs(delta) + tol)
+        points = f.points.reshape(-1, 2, 2)
+        normals = f.normals.reshape(-1, 2, 2)
+        miss = np.abs(across).max(axis=1) > tol
+        line = points[:, 1] - points[:, 0]
+        line /= np.maximum(np.linalg.norm(line, axis=1), 1e-300)[:, None]
+        cos = np.stack([(normals[:, 0] * line).sum(axis=1),
+                        -(normals[:, 1] * line).sum(axis=1)], axis=1)
+        theta = np.arccos(np.clip(cos, -1.0, 1.0)).max(axis=1)
+        m = quality_of(theta, alpha)
+        worst = np.minimum(worst, np.where(miss, -np.inf, m))
+    return worst
 
 
 def _merge(a, b):
@@ -202,13 +281,15 @@ def _assess(contour, gripper, mu, s, theta, input_theta, samples, tol):
     arc = s[..., None] + length.reshape(s.shape)[..., None] * offsets
     kappa = contour.evaluate(arc.reshape(-1)).curvature.reshape(arc.shape).mean(axis=-1)
     stable = squeeze_stable(kappa, opening)
-    return points, fits, intrusion, length, opening, dist, lift, stable
+    robust = offset_quality(contour, s, width=gripper.width, alpha=float(np.arctan(mu)),
+                            tol=tol)
+    return points, fits, intrusion, length, opening, dist, lift, stable, robust
 
 
 def _execution(gripper, rank, scale, points, fits, intrusion, length, opening, dist, lift,
-               stable, k, ok):
+               stable, robust, k, ok):
     return Execution(gripper=gripper, opening=float(gripper.pregrasp_opening(opening[k])),
-                     stable=bool(stable[k]),
+                     stable=bool(stable[k]), offset_quality=float(robust[k]),
                      rectangle=gripper.rectangle(points[k, 0], points[k, 1]),
                      fits=fits[k].copy(), intrusion=intrusion[k].copy(),
                      contact_length=length[k].copy(), axis_distance=float(dist[k]),
@@ -286,15 +367,18 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
         samples = contact_samples(contour, tol)
         arrays = _assess(contour, gripper, problem.mu, batch.s[good], batch.theta[good],
                          input_theta, samples, tol)
-        points, fits, intrusion, length, opening, dist, lift, stable = arrays
+        points, fits, intrusion, length, opening, dist, lift, stable, robust = arrays
         ok = fits.all(axis=1)
         if ok.any():
             idx = np.nonzero(ok)[0]
             if rank == "lift":
-                # stable squeezes first, then those the gripper's grip force lifts, then the
-                # smaller pre-grasp opening, then the smaller lift force
+                # stable squeezes first, then those force closure wherever the pads land,
+                # then those the gripper's grip force lifts, then the smaller pre-grasp
+                # opening, then the smaller lift force
                 if stable[idx].any():
                     idx = idx[stable[idx]]
+                if (robust[idx] >= 0).any():
+                    idx = idx[robust[idx] >= 0]
                 held = idx[lift[idx] <= gripper.grip_force]
                 # openings closer than the contact tolerance are the same opening
                 width = np.floor(opening[held] / tol)
@@ -333,8 +417,10 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
     lift = lift_force(dist, length, theta.max()[None], problem.mu)
     kappa = contour.evaluate(free.s).curvature[None]
     stable = squeeze_stable(kappa, np.array([free.opening]))
+    robust = offset_quality(contour, free.s[None], width=gripper.width, alpha=problem.alpha,
+                            tol=tol)
     ex = _execution(gripper, rank, contour.scale, f.points[None], fits, intrusion, length,
-                    np.array([free.opening]), dist, lift, stable, 0, False)
+                    np.array([free.opening]), dist, lift, stable, robust, 0, False)
     if not free.force_closure and blocked == ("max_opening",):
         blocked = free.violated or ()
         status, reason = free.status, free.reason
