@@ -81,10 +81,11 @@ def boundary_samples(points: np.ndarray, spacing: float) -> np.ndarray:
     return pts[idx] + edges[idx] * (t / k[idx])[:, None]
 
 
-def _frames(points: np.ndarray):
-    """Contacts ``(2B, 2)`` and their closing directions ``(2B, 2)`` of pairs ``(B, 2, 2)``."""
+def _frames(points: np.ndarray, internal: bool = False):
+    """Contacts ``(2B, 2)`` and their closing directions ``(2B, 2)`` of pairs ``(B, 2, 2)``:
+    towards the other contact, or away from it for fingers opening outward (``internal``)."""
     p = np.asarray(points, dtype=float).reshape(-1, 2, 2)
-    d = p[:, 1] - p[:, 0]
+    d = p[:, 1] - p[:, 0] if not internal else p[:, 0] - p[:, 1]
     c = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-300)[:, None]
     return p.reshape(-1, 2), np.stack([c, -c], axis=1).reshape(-1, 2)
 
@@ -125,7 +126,7 @@ def _extent(across, patch, k, n):
 
 
 def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, tol: float,
-            alpha: float | None = None):
+            alpha: float | None = None, internal: bool = False):
     """Whether flat pads fit at contact pairs, and their contact lengths.
 
     A pad fits when nothing of the object stands proud of its contact inside
@@ -149,6 +150,9 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
         Contact tolerance.
     alpha : float, optional
         Friction-cone half-angle, radians.
+    internal : bool
+        The fingers open outward against the walls of a hole (an internal grasp):
+        each jaw's body lies on the side of the other contact.
 
     Returns
     -------
@@ -159,51 +163,33 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
     length : ndarray of shape (B, 2)
         Contact length.
     """
-    p, c = _frames(points)
-    n = p.shape[0]
-    reach = float(np.hypot(0.5 * jaw, clearance + jaw_depth + tol))
-    tree = _tree(samples)
-    k, m = _near(tree, p, reach)
-    rel = samples[m] - p[k]
-    along = np.einsum("ij,ij->i", rel, c[k])      # > 0: into the object, towards the other
-    across = rel[:, 1] * c[k, 0] - rel[:, 0] * c[k, 1]
-    strip = np.abs(across) <= 0.5 * jaw
-    body = strip & (along >= -(clearance + jaw_depth))
-    proud = np.where(body, -along, -np.inf)
-    protrusion = _group_max(proud, k, n, empty=0.0).clip(min=0.0)
-    fits = protrusion <= tol
-    if alpha is not None and not fits.all():
-        # what each pad touches first: the most proud sample of its strip
-        order = np.lexsort((-proud, k))
-        first = np.ones(order.size, dtype=bool)
-        first[1:] = k[order][1:] != k[order][:-1]
-        row = np.full(n, -1)
-        row[k[order][first]] = order[first]
-        own = tree.query(p)[1]
-        bad = np.nonzero(~fits & (row >= 0))[0]
-        r = row[bad]
-        # the face from the contact to it, against the pad's face: tilted by less than the
-        # friction angle, and the same face (within one pad width along the boundary)
-        tilt = np.arctan2(protrusion[bad], np.abs(across[r]))
-        steps = np.abs(m[r] - own[bad])
-        steps = np.minimum(steps, samples.shape[0] - steps)
-        seg = np.hypot(*np.diff(np.vstack([samples, samples[:1]]), axis=0).T)
-        fits[bad] = (tilt <= alpha) & (steps * seg.mean() <= jaw)
-    length = _extent(across, strip & (np.abs(along) <= tol), k, n)
+    from .._kernels.pads import pad_strips
+
+    p, c = _frames(points, internal)
+    samples = np.ascontiguousarray(samples, dtype=float)
+    spacing = float(np.hypot(*np.diff(np.vstack([samples, samples[:1]]), axis=0).T).mean())
+    fits, protrusion, length = pad_strips(samples, np.ascontiguousarray(p),
+                                          np.ascontiguousarray(c), 0.5 * float(jaw),
+                                          float(clearance) + float(jaw_depth), float(tol),
+                                          -1.0 if alpha is None else float(alpha), spacing,
+                                          float(jaw))
     shape = np.shape(points)[:-2] + (2,)
     return fits.reshape(shape), protrusion.reshape(shape), length.reshape(shape)
 
 
-def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, tol: float):
+def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, tol: float,
+                  internal: bool = False):
     """Whether round fingertips fit at contact pairs, and their contact lengths.
 
     Parameters
     ----------
     samples : ndarray of shape (M, 2)
     points, normals : ndarray of shape (B, 2, 2)
-        Contact pairs and their inward unit normals.
+        Contact pairs and their unit normals into the material.
     radius, clearance : float
     tol : float
+    internal : bool
+        The fingers open outward against the walls of a hole (:func:`pad_fit`).
 
     Returns
     -------
@@ -212,7 +198,7 @@ def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, 
         Deepest boundary point inside the swept fingertip (0 when none is).
     length : ndarray of shape (B, 2)
     """
-    p, c = _frames(points)
+    p, c = _frames(points, internal)
     n_c = p.shape[0]
     nrm = np.asarray(normals, dtype=float).reshape(-1, 2)
     centre = p - radius * nrm
@@ -236,13 +222,14 @@ def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, 
             length.reshape(shape))
 
 
-def finger_fit(gripper, samples, points, normals, *, tol: float, alpha: float | None = None):
+def finger_fit(gripper, samples, points, normals, *, tol: float, alpha: float | None = None,
+               internal: bool = False):
     """:func:`pad_fit` or :func:`fingertip_fit`, by the gripper's kind."""
     if gripper.kind == PARALLEL_JAW:
         return pad_fit(samples, points, jaw=gripper.jaw, clearance=gripper.clearance,
-                       jaw_depth=gripper.jaw_depth, tol=tol, alpha=alpha)
+                       jaw_depth=gripper.jaw_depth, tol=tol, alpha=alpha, internal=internal)
     return fingertip_fit(samples, points, normals, radius=gripper.finger_radius,
-                         clearance=gripper.clearance, tol=tol)
+                         clearance=gripper.clearance, tol=tol, internal=internal)
 
 
 def squeeze_stable(curvature, opening) -> np.ndarray:
