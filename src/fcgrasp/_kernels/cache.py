@@ -34,7 +34,8 @@ KERNELS = {
     "track": ("brute", "curve", "grasp", "law", "multi", "outline", "polygon", "track",
               "nearest", "tuples"),
 }
-KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"], reach=KERNELS["track"])
+KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"] + ("pads",),  # eval: a gripper
+               reach=KERNELS["track"])
 
 
 def _dispatchers(module):
