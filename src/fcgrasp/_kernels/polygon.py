@@ -1,7 +1,9 @@
-"""Polygon predicates, compiled: orientation, segment intersection, simplicity.
+"""Polygon predicates, compiled: orientation, segment intersection, simplicity; and the
+exact two-finger grasps of a polygon (:func:`polygon_grasps`).
 
 Used by :mod:`fcgrasp.geometry.polygon` on outlines a user gives and on
-sampled Fourier fits. Conventions: ``docs/conventions.md``.
+sampled Fourier fits, and by :mod:`fcgrasp.synthesis.verify` on polygons with
+sharp corners. Conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import numba
 import numpy as np
 
 __all__ = ["orient", "on_segment", "segments_meet", "self_intersects", "self_intersects_pairs",
-           "bin_edges"]
+           "bin_edges", "polygon_grasps"]
 
 
 @numba.njit(cache=True)
@@ -155,3 +157,246 @@ def self_intersects(xy):
                                  xy[j, 0], xy[j, 1], xy[j1, 0], xy[j1, 1]):
                     return True
     return False
+
+
+# --- the exact grasps of a polygon -----------------------------------------------------
+#
+# A contact on a polygon lies on one of its elements: the interior of an edge k (the
+# points of edge k, the one normal n_k) or a vertex k (the point v_k, every normal of the
+# shorter arc from n_{k-1} to n_k: a fingertip of any radius rests on a convex corner as
+# on a rounded one; in a concave corner it presses on both edges). For a pair of elements
+# A, B the errors of eq. (5)-(6) depend on the chord's direction alone,
+#
+#     theta(u) = max(dist(u, C_A), dist(-u, C_B)),
+#
+# dist the angle from a direction to an arc of normals, over the arc U of directions
+# ``q - p`` (p in A, q in B: the directions of the corners of the parallelogram B - A).
+# theta is piecewise linear in the angle of u (slopes -1, 0, 1), so its minimum over U is
+# at an end of U, an end of C_A or of -C_B, or where the two distances cross (a bisector
+# of an end of C_A and an end of -C_B): 14 candidates, every one evaluated.
+
+
+@numba.njit(cache=True, inline="always")
+def _wrap_pi(a):
+    """``a`` wrapped into ``(-pi, pi]``."""
+    return a - 2.0 * math.pi * math.ceil((a - math.pi) / (2.0 * math.pi))
+
+
+@numba.njit(cache=True, inline="always")
+def _arc_distance(phi, centre, half):
+    """Angle from direction ``phi`` to the arc ``centre +- half`` (0 inside)."""
+    return max(abs(_wrap_pi(phi - centre)) - half, 0.0)
+
+
+@numba.njit(cache=True)
+def _elements(v):
+    """The elements of a counter-clockwise polygon ``v`` (V, 2): edges ``0..V-1`` then
+    vertices ``V..2V-1``; each its first point, its direction (zero for a vertex) and its
+    arc of inward normals ``(centre, half-width)`` (angles)."""
+    n = v.shape[0]
+    pt = np.empty((2 * n, 2))
+    ed = np.zeros((2 * n, 2))
+    cone = np.zeros((2 * n, 2))
+    for k in range(n):
+        k1 = (k + 1) % n
+        ex = v[k1, 0] - v[k, 0]
+        ey = v[k1, 1] - v[k, 1]
+        pt[k, 0] = v[k, 0]
+        pt[k, 1] = v[k, 1]
+        ed[k, 0] = ex
+        ed[k, 1] = ey
+        cone[k, 0] = math.atan2(ex, -ey)  # the inward (left) normal (-ey, ex)
+    for k in range(n):
+        a = cone[(k - 1) % n, 0]
+        turn = _wrap_pi(cone[k, 0] - a)
+        pt[n + k, 0] = v[k, 0]
+        pt[n + k, 1] = v[k, 1]
+        cone[n + k, 0] = a + 0.5 * turn
+        cone[n + k, 1] = 0.5 * abs(turn)
+    return pt, ed, cone
+
+
+@numba.njit(cache=True, inline="always")
+def _cone_normal(phi, centre, half):
+    """The normal of the arc ``centre +- half`` nearest to direction ``phi`` (angle)."""
+    d = _wrap_pi(phi - centre)
+    return centre + min(max(d, -half), half)
+
+
+@numba.njit(cache=True)
+def _pair_direction(pa, ea, ca, pb, eb, cb):
+    """The chord direction (angle) of least ``theta`` between two elements, and that
+    ``theta``; ``nan`` when the elements admit no chord of one sign."""
+    # the arc of chord directions: the nonzero corners of B - A
+    ref = 0.0
+    lo = 0.0
+    hi = 0.0
+    seen = False
+    for i in range(2):
+        for j in range(2):
+            dx = pb[0] + j * eb[0] - pa[0] - i * ea[0]
+            dy = pb[1] + j * eb[1] - pa[1] - i * ea[1]
+            if dx == 0.0 and dy == 0.0:
+                continue
+            a = math.atan2(dy, dx)
+            if not seen:
+                ref = a
+                seen = True
+            r = _wrap_pi(a - ref)
+            lo = min(lo, r)
+            hi = max(hi, r)
+    if not seen or hi - lo >= math.pi:
+        return math.nan, math.nan
+    u_lo = ref + lo
+    span = hi - lo
+    cand = np.empty(14)
+    cand[0] = u_lo
+    cand[1] = u_lo + span
+    cbx = cb[0] + math.pi  # the arc of -n_B
+    ends_a = (ca[0] - ca[1], ca[0] + ca[1])
+    ends_b = (cbx - cb[1], cbx + cb[1])
+    cand[2] = ends_a[0]
+    cand[3] = ends_a[1]
+    cand[4] = ends_b[0]
+    cand[5] = ends_b[1]
+    m = 6
+    for a in ends_a:
+        for b in ends_b:
+            mid = a + 0.5 * _wrap_pi(b - a)
+            cand[m] = mid
+            cand[m + 1] = mid + math.pi
+            m += 2
+    best = math.inf
+    best_phi = math.nan
+    for c in range(14):
+        phi = cand[c]
+        r = _wrap_pi(phi - u_lo)
+        if r < 0.0:
+            r += 2.0 * math.pi
+        if c >= 2 and r > span:
+            continue  # outside the directions the pair can take
+        t = max(_arc_distance(phi, ca[0], ca[1]), _arc_distance(phi, cbx, cb[1]))
+        if t < best:
+            best = t
+            best_phi = phi
+    return best_phi, best
+
+
+@numba.njit(cache=True)
+def _chord(phi, pa, ea, pb, eb):
+    """The middle one of the chords of direction ``phi`` from element A to element B:
+    ``(r, s)`` with ``p = pa + r ea``, ``q = pb + s eb``; and the longest one's ``(r, s)``."""
+    ux = math.cos(phi)
+    uy = math.sin(phi)
+    c0 = ux * (pb[1] - pa[1]) - uy * (pb[0] - pa[0])
+    c_a = ux * ea[1] - uy * ea[0]
+    c_b = ux * eb[1] - uy * eb[0]
+    # c0 + s c_b - r c_a = 0 on [0, 1]^2: where the line meets the square's sides
+    rs = np.empty((4, 2))
+    k = 0
+    if c_a == 0.0 and c_b == 0.0:
+        rs[0, 0] = 0.0
+        rs[0, 1] = 0.0
+        k = 1
+    else:
+        if c_b != 0.0:
+            for r in (0.0, 1.0):
+                if c_a != 0.0 or r == 0.0:
+                    s = (r * c_a - c0) / c_b
+                    rs[k, 0] = r
+                    rs[k, 1] = min(max(s, 0.0), 1.0)
+                    k += 1
+        if c_a != 0.0:
+            for s in (0.0, 1.0):
+                if c_b != 0.0 or s == 0.0:
+                    r = (c0 + s * c_b) / c_a
+                    rs[k, 0] = min(max(r, 0.0), 1.0)
+                    rs[k, 1] = s
+                    k += 1
+    # the chords' lengths along u; the feasible ones (the line inside the square) are
+    # those whose equation holds after clamping
+    tol = 1e-9 * (abs(c0) + abs(c_a) + abs(c_b) + 1e-300)
+    lo_t = math.inf
+    hi_t = -math.inf
+    lo_i = -1
+    hi_i = -1
+    for i in range(k):
+        if abs(c0 + rs[i, 1] * c_b - rs[i, 0] * c_a) > tol + 1e-12 * (abs(c_a) + abs(c_b)):
+            continue
+        t = ux * (pb[0] + rs[i, 1] * eb[0] - pa[0] - rs[i, 0] * ea[0]) + \
+            uy * (pb[1] + rs[i, 1] * eb[1] - pa[1] - rs[i, 0] * ea[1])
+        if t < lo_t:
+            lo_t = t
+            lo_i = i
+        if t > hi_t:
+            hi_t = t
+            hi_i = i
+    if hi_i < 0:
+        return math.nan, math.nan, math.nan, math.nan
+    return (0.5 * (rs[lo_i, 0] + rs[hi_i, 0]), 0.5 * (rs[lo_i, 1] + rs[hi_i, 1]),
+            rs[hi_i, 0], rs[hi_i, 1])
+
+
+@numba.njit(cache=True)
+def polygon_grasps(v, min_d, max_d):
+    """The best two-finger grasp of every pair of elements of a polygon.
+
+    Parameters
+    ----------
+    v : ndarray of shape (V, 2)
+        Counter-clockwise corners (no two consecutive edges collinear).
+    min_d, max_d : float
+        Openings allowed: the middle chord of the pair's best direction, else its
+        longest, must be at least ``min_d`` and at most ``max_d``.
+
+    Returns
+    -------
+    ndarray of shape (P, 9)
+        One row per pair of elements ``(A, B)``, ``A < B`` (edges ``0..V-1``, vertices
+        ``V..2V-1``; not an edge with itself or with its own end vertices): ``theta1,
+        theta2`` (radians; NaN for a pair without a chord), the contacts ``x1, y1, x2,
+        y2``, the normals' angles ``phi1, phi2`` (the element's normal nearest to the
+        chord) and the number of contacts at a vertex (0, 1 or 2).
+    """
+    n = v.shape[0]
+    pt, ed, cone = _elements(v)
+    m = 2 * n
+    out = np.full((m * (m - 1) // 2, 9), np.nan)
+    row = 0
+    for a in range(m):
+        for b in range(a + 1, m):
+            r_ = row
+            row += 1
+            if a < n and b >= n and (b - n == a or b - n == (a + 1) % n):
+                continue  # an edge and its own end vertex: a chord along the edge
+            phi, _ = _pair_direction(pt[a], ed[a], cone[a], pt[b], ed[b], cone[b])
+            if phi != phi:
+                continue
+            r, s, r_far, s_far = _chord(phi, pt[a], ed[a], pt[b], ed[b])
+            if r != r:
+                continue
+            for attempt in range(2):
+                if attempt == 1:
+                    r = r_far
+                    s = s_far
+                x1 = pt[a, 0] + r * ed[a, 0]
+                y1 = pt[a, 1] + r * ed[a, 1]
+                x2 = pt[b, 0] + s * ed[b, 0]
+                y2 = pt[b, 1] + s * ed[b, 1]
+                d = math.sqrt((x2 - x1) ** 2 + (y2 - y1) ** 2)
+                if min_d <= d <= max_d:
+                    break
+            if not (min_d <= d <= max_d):
+                continue
+            # the errors of the chord as placed (not of the ideal direction)
+            w = math.atan2(y2 - y1, x2 - x1)
+            out[r_, 0] = _arc_distance(w, cone[a, 0], cone[a, 1])
+            out[r_, 1] = _arc_distance(w + math.pi, cone[b, 0], cone[b, 1])
+            out[r_, 2] = x1
+            out[r_, 3] = y1
+            out[r_, 4] = x2
+            out[r_, 5] = y2
+            out[r_, 6] = _cone_normal(w, cone[a, 0], cone[a, 1])
+            out[r_, 7] = _cone_normal(w + math.pi, cone[b, 0], cone[b, 1])
+            out[r_, 8] = (a >= n) + (b >= n)
+    return out

@@ -26,7 +26,7 @@ from .._kernels.outline import check_pairs, nearest, nearest_vertex, window_norm
 from .._kernels.polygon import bin_edges
 
 __all__ = ["Outline", "noise_level", "resample", "polygon_length", "vertex_distance",
-           "NORMAL_TILT"]
+           "polygon_corners", "NORMAL_TILT", "CORNER_TURN", "MAX_CORNERS", "CORNER_SHARE"]
 
 #: The local normal fit spans enough of the outline that its noise tilts the fitted
 #: line by at most about this angle (radians): half-width noise / tan(angle) ...
@@ -38,6 +38,15 @@ _NORMAL_SPACING = 2.0
 _CLEAN = 0.01
 #: ... and at most this fraction of R (the curve's own bend).
 _NORMAL_MAX = 0.25
+#: A vertex whose edges turn by less than this (radians) lies inside a straight side: float
+#: rounding of points placed on a line turns them by ~1e-12, sampled curves by far more.
+CORNER_TURN = 1e-7
+#: An outline is a polygon with straight sides (:meth:`Outline.corners`) when its corners
+#: are at most this many ...
+MAX_CORNERS = 512
+#: ... and at most this share of its vertices (the others lie on its straight sides: the
+#: input itself says that its sides are straight).
+CORNER_SHARE = 0.5
 
 
 def polygon_length(pts: np.ndarray) -> tuple[np.ndarray, float]:
@@ -133,6 +142,16 @@ def noise_level(pts: np.ndarray) -> float:
     return float(min(first, second))
 
 
+def polygon_corners(pts: np.ndarray) -> np.ndarray:
+    """Indices of the vertices of a closed polygon ``(N, 2)`` where it turns by at least
+    :data:`CORNER_TURN`: its corners, the others lying inside straight sides."""
+    e = np.roll(pts, -1, axis=0) - pts
+    prev = np.roll(e, 1, axis=0)
+    turn = np.arctan2(prev[:, 0] * e[:, 1] - prev[:, 1] * e[:, 0],
+                      np.einsum("ki,ki->k", prev, e))
+    return np.nonzero(np.abs(turn) >= CORNER_TURN)[0]
+
+
 class Outline:
     """A closed counter-clockwise input polygon, with the queries a check on it needs.
 
@@ -154,6 +173,7 @@ class Outline:
         self._bins = None
         self._polygon = None
         self._window = None  # (contour scale, window): the last asked
+        self._corners = False  # not computed yet
 
     @property
     def points(self) -> np.ndarray:
@@ -174,6 +194,30 @@ class Outline:
     def spacing(self) -> float:
         """float: the mean distance between consecutive vertices."""
         return self._length / self._pts.shape[0]
+
+    def corners(self) -> np.ndarray | None:
+        """The corners of a polygon with straight sides, else None.
+
+        An outline is such a polygon when it is clean (its noise below a hundredth of a
+        sample spacing) and at most :data:`MAX_CORNERS` of its vertices, and at most
+        :data:`CORNER_SHARE` of them, are corners (:func:`polygon_corners`): a polygon
+        sampled along its sides, as a drawing or a CAD outline gives it. A smooth curve's
+        samples all turn, a noisy outline's too: None.
+
+        Returns
+        -------
+        ndarray of shape (V, 2) or None
+            The corners in order (counter-clockwise, read-only).
+        """
+        if self._corners is False:
+            self._corners = None
+            if self._noise < _CLEAN * self.spacing:
+                k = polygon_corners(self._pts)
+                if 3 <= k.size <= min(MAX_CORNERS, CORNER_SHARE * self._pts.shape[0]):
+                    v = self._pts[k].copy()
+                    v.setflags(write=False)
+                    self._corners = v
+        return self._corners
 
     def _grid(self):
         if self._bins is None:

@@ -17,13 +17,14 @@ import numpy as np
 from .. import checks
 from .._kernels.grasp import assess, run_assess, run_checked, run_one
 from .._kernels.law import CONVERGED, STATUS_NAMES, TRAJECTORY_COLUMNS
+from .._kernels.nearest import nearest_batch
 from ..closure.constraints import build_constraints, constraint_terms
 from ..closure.problem import DEFAULT_TARGET_QUALITY, MIN_OPENING, STALL_STEP, Problem
 from ..geometry.contour import Contour
 from .result import Grasp
 from .starts import (DEFAULT_STARTS, _plain_start, check_start_fractions, default_starts,
                      shape_seeds, spread_starts, start_fractions)
-from .verify import check_on_input, checked, judged
+from .verify import check_on_input, checked, judged, polygon_grasp
 
 __all__ = ["synthesize", "run_starts", "StartsResult", "spread_starts", "shape_seeds",
            "check_start_fractions",
@@ -382,6 +383,11 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
     if pair is not None:  # one start of two plain numbers, already checked
         fractions = None
     elif start is None and starts is None:  # the default search: spread starts and seeds
+        exact = None if problem.constraints or contour.outline is None else polygon_grasp(
+            contour, alpha=problem.alpha, min_opening=problem.min_distance(contour),
+            tolerance=QUALITY_TOLERANCE)
+        if exact is not None:  # a polygon with straight sides: exact on the input itself
+            return _on_polygon(contour, problem, exact, t0)
         fractions = default_starts(contour, problem)
     else:
         fractions = start_fractions(start, starts)
@@ -418,6 +424,36 @@ def synthesize(contour, *, mu: float, start=None, starts=None, law=None,
         constraints=tuple(c.report(contour, s) for c in problem.constraints)
         if problem.constraints else (), hard_constraints=problem.hard_names,
         input_theta=input_theta)
+    fields["elapsed_s"] = time.perf_counter() - t0
+    return Grasp._of(fields)
+
+
+#: Samples of the coarse pass that carries a polygon grasp's contacts to the fit.
+_CARRY_SAMPLES = 256
+
+
+def _on_polygon(contour, problem, exact, t0) -> Grasp:
+    """The grasp of :func:`fcgrasp.synthesis.verify.polygon_grasp` as a result: its contacts,
+    normals and errors are the polygon's, ``s`` the arc lengths of the fit's points nearest
+    to them; no run (``iterations`` 0, a one-row trajectory at the grasp)."""
+    s = contour.wrap(nearest_batch(exact.points, contour.curve, _CARRY_SAMPLES))
+    theta_max = float(exact.theta.max())
+    where = {0: "both on sides", 1: "one at a corner", 2: "both at corners"}[exact.corners]
+    fields = {
+        "contour": contour, "mu": problem.mu, "s": s, "points": exact.points,
+        "normals": exact.normals, "theta": exact.theta,
+        "quality": float(problem.quality(theta_max)), "force_closure": True,
+        "status": "converged",
+        "reason": (f"the best grasp on the input polygon itself ({exact.n_corners} corners, "
+                   f"straight sides; contacts {where})"),
+        "iterations": 0, "law": problem.law.name, "start": s.copy(),
+        "trajectory": s[None].copy(), "trajectory_theta": exact.theta[None].copy(),
+        "target_quality": problem.target_quality, "n_starts": 0, "total_iterations": 0,
+        "trajectory_active": np.zeros((1, 0), dtype=bool), "constraints": (),
+        "hard_constraints": (), "violated": (), "input_theta": exact.theta, "execution": None}
+    for name in ("s", "points", "normals", "theta", "start", "trajectory", "trajectory_theta",
+                 "trajectory_active", "input_theta"):
+        fields[name].setflags(write=False)
     fields["elapsed_s"] = time.perf_counter() - t0
     return Grasp._of(fields)
 

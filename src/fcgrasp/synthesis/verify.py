@@ -11,17 +11,30 @@ on it is reported as force closure, :func:`check_on_input` checks it there:
   normals (a line fitted to the outline's vertices around the contact, over
   the noise scale), with the chord between the two points on the outline.
 
-A contour without an outline (an exact shape) is its own input. Conventions:
+A contour without an outline (an exact shape) is its own input.
+
+A polygon with straight sides and sharp corners (:meth:`fcgrasp.geometry.outline.Outline.corners`)
+is not followed by any smooth fit: within a few tolerances of a corner the fit is inside
+it, and its grasps there fail on the input. For such an input the default search is exact
+on the polygon itself (:func:`polygon_grasp`, compiled in
+:func:`fcgrasp._kernels.polygon.polygon_grasps`): every pair of its elements -- an edge
+with its one normal, a corner with the arc of normals between its two edges' (a
+fingertip sees a convex corner as a rounded one, and presses on both edges of a concave
+one) -- gets its best chord, and the best pair is the grasp. Conventions:
 ``docs/conventions.md``.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["InputCheck", "check_on_input", "checked", "judged", "CONTACT_DISTANCE"]
+from .._kernels.polygon import polygon_grasps
+
+__all__ = ["InputCheck", "PolygonGrasp", "check_on_input", "checked", "judged", "polygon_grasp",
+           "CONTACT_DISTANCE"]
 
 #: A contact may lie at most this many fit tolerances from the outline.
 CONTACT_DISTANCE = 3.0
@@ -100,3 +113,73 @@ def judged(contour, alpha: float, theta1: float, theta2: float, distance1: float
     limit = float(CONTACT_DISTANCE * contour.fit_tolerance)
     return (theta1 <= alpha and theta2 <= alpha and distance1 <= limit
             and distance2 <= limit), limit
+
+
+@dataclass(frozen=True)
+class PolygonGrasp:
+    """The best grasp on a polygon with straight sides (:func:`polygon_grasp`).
+
+    Attributes
+    ----------
+    points : ndarray of shape (2, 2)
+        The contacts, on the polygon's edges or at its corners.
+    normals : ndarray of shape (2, 2)
+        Inward unit normals: an edge's own, or at a corner the normal of its arc nearest
+        to the chord.
+    theta : ndarray of shape (2,)
+        Errors of eq. (5)-(6) by those normals (radians).
+    corners : int
+        How many of the two contacts are at a corner.
+    n_corners : int
+        The polygon's corners.
+    """
+
+    points: np.ndarray
+    normals: np.ndarray
+    theta: np.ndarray
+    corners: int
+    n_corners: int
+
+
+def polygon_grasp(contour, *, alpha: float, min_opening: float,
+                  max_opening: float = math.inf, tolerance: float = 0.0):
+    """The exact best grasp of a contour's input when it is a polygon with straight sides.
+
+    Every pair of elements of the polygon (edges, corners) is given its chord of least
+    ``max theta`` (:func:`fcgrasp._kernels.polygon.polygon_grasps`: the middle of the
+    parallel chords of that direction, within the openings); among the force-closure
+    pairs the best ``max theta`` wins, and among those within ``tolerance * alpha`` of it
+    (``tolerance`` in quality), fewer contacts at a corner (a side forgives a finger
+    placed a little off), then the smaller opening.
+
+    Parameters
+    ----------
+    contour : Contour
+    alpha : float
+        Friction-cone half-angle, radians.
+    min_opening, max_opening : float
+        Openings allowed.
+    tolerance : float
+        Qualities within this of the best tie.
+
+    Returns
+    -------
+    PolygonGrasp or None
+        None when the input is not such a polygon or has no force-closure pair.
+    """
+    outline = contour.outline
+    corners = None if outline is None else outline.corners()
+    if corners is None:
+        return None
+    rows = polygon_grasps(corners, float(min_opening), float(max_opening))
+    worst = np.fmax(rows[:, 0], rows[:, 1])  # NaN only where both are (no chord)
+    good = np.nonzero(worst <= alpha)[0]
+    if not good.size:
+        return None
+    tied = good[worst[good] <= worst[good].min() + tolerance * alpha]
+    r = rows[tied]
+    opening = np.hypot(r[:, 4] - r[:, 2], r[:, 5] - r[:, 3])
+    row = r[np.lexsort((opening, r[:, 8]))[0]]
+    normals = np.column_stack([np.cos(row[6:8]), np.sin(row[6:8])])
+    return PolygonGrasp(row[2:6].reshape(2, 2).copy(), normals, row[:2].copy(), int(row[8]),
+                        int(corners.shape[0]))
