@@ -207,3 +207,26 @@ def test_resample_keeps_the_first_point_and_is_uniform_in_arc_length(m):
     s = np.array(s)
     s[np.isclose(s, length, rtol=0, atol=1e-9 * length)] = 0.0
     np.testing.assert_allclose(np.sort(s), np.arange(m) * length / m, rtol=0, atol=1e-9 * length)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_corners_of_a_polygon_sampled_along_its_sides_are_its_vertices(seed):
+    rng = np.random.default_rng(seed)
+    v = star_polygon(rng, int(rng.integers(3, 40)))  # counter-clockwise
+    size = 10.0 ** rng.uniform(-3, 3)
+    c, s = math.cos(seed), math.sin(seed)
+    v = (v @ np.array([[c, -s], [s, c]]).T) * size + rng.uniform(-500, 500, 2) * size
+    pts = edge_sampled(v, rng.integers(2, 30, v.shape[0]))
+    corners = Outline(np.roll(pts, 7, axis=0)).corners()
+    assert corners is not None and corners.shape == v.shape
+    k = int(np.argmin(np.linalg.norm(v - corners[0], axis=1)))
+    np.testing.assert_array_equal(corners, np.roll(v, -k, axis=0))
+
+
+def test_corners_only_for_straight_sides():
+    v = star_polygon(np.random.default_rng(3), 12)
+    assert Outline(v).corners() is None  # its vertices alone: nothing says the sides are straight
+    noisy = edge_sampled(v, 20) + np.random.default_rng(0).normal(0, 1e-6, (240, 2))
+    assert Outline(noisy).corners() is None
+    curve = CURVES["limacon"]
+    assert Outline(curve.sample(_uniform(300))).corners() is None

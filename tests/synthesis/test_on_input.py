@@ -16,9 +16,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fcgrasp import Contour, brute_force, synthesize
+from fcgrasp.synthesis.verify import polygon_grasp
 from common import (FUZZ_KINDS, FuzzCase, RadialCurve, brute_self_intersects, edge_sampled,
-                    fuzz_case, polygon_case, random_triangle, regular_polygon, smooth_case,
-                    star_polygon)
+                    fuzz_case, polygon_case, polygon_edge_normals, random_triangle,
+                    regular_polygon, smooth_case, star_polygon)
 
 # A failing @given test makes hypothesis's pytest plugin import libcst (to print a patch),
 # whose import warns (DeprecationWarning, mypy_extensions.TypedDict): under
@@ -203,15 +204,23 @@ def test_triangle_of_180_points_holds_or_says_why(mu):
     _assert_holds_or_says_why(case, _synth(case))
 
 
-@pytest.mark.xfail(strict=True, reason="the fit of a 60-degree corner stays 3.5e-3 R inside it, "
-                   "beyond the contact limit of 3 fit tolerances (1.5e-3 R): every grasp of "
-                   "the fit fails on the input (status fails_on_input) while the polygon has "
-                   "the vertex-to-opposite-edge grasp of quality 1")
 @pytest.mark.parametrize("mu", [0.2, 0.364])
 def test_triangle_of_180_points_gets_a_grasp(mu):
+    """The fit of a 60-degree corner stays 3.5e-3 R inside it; the search on the polygon
+    itself finds the vertex-to-opposite-edge grasp: its contacts are the apex and the foot
+    of the altitude (computed here), the chord along the altitude, quality 1."""
     case = _triangle_case(mu)
     g = _synth(case)
     assert g.force_closure and case.check(g.points).holds
+    v = case.polygon
+    feet = []
+    for k in range(3):  # the apex k and the foot of its altitude on the opposite side
+        a, b = v[(k + 1) % 3], v[(k + 2) % 3]
+        t = np.dot(v[k] - a, b - a) / np.dot(b - a, b - a)
+        feet.append({tuple(np.round(v[k], 9)), tuple(np.round(a + t * (b - a), 9))})
+    assert {tuple(np.round(p, 9)) for p in g.points} in feet
+    assert g.quality == pytest.approx(1.0, abs=1e-12)
+    assert g.quality >= brute_force(g.contour, mu=mu, samples=1024).quality - 1e-9
 
 
 def _pentagon_case(mu):
@@ -273,3 +282,117 @@ def test_multi_start_is_at_least_brute_force_on_a_smooth_outline():
     g = synthesize(contour, mu=case.mu)
     b = brute_force(contour, mu=case.mu, samples=1024)
     assert g.force_closure and g.quality >= b.quality - 1e-6
+
+
+# ------------------------------------------------------------------ the exact polygon search
+
+def _brute_polygon_optimum(v, mu, per_edge=200):
+    """The best ``max theta`` over all pairs of points of a polygon sampled densely along its
+    edges (its vertices among them), each judged by the test's own admissible normals (an
+    edge's normal; at a vertex, the arc of its two edges' normals): independent of fcgrasp."""
+    pts = edge_sampled(v, per_edge)
+    n = polygon_edge_normals(v)
+    k = v.shape[0]
+    # per sample: the arc of admissible normals (angles), a point for an edge interior
+    idx = np.repeat(np.arange(k), per_edge)
+    at_vertex = np.tile(np.arange(per_edge) == 0, k)
+    ang = np.arctan2(n[:, 1], n[:, 0])
+    lo = ang[idx].copy()
+    width = np.zeros(pts.shape[0])
+    prev = ang[(idx - 1) % k]
+    turn = (ang[idx] - prev + np.pi) % (2 * np.pi) - np.pi
+    lo[at_vertex] = np.where(turn >= 0, prev, ang[idx])[at_vertex]
+    width[at_vertex] = np.abs(turn)[at_vertex]
+    d = pts[None, :, :] - pts[:, None, :]  # chord i -> j
+    phi = np.arctan2(d[..., 1], d[..., 0])
+
+    def to_arc(a, lo, width):
+        r = (a - lo) % (2 * np.pi)
+        return np.where(r <= width, 0.0, np.minimum(r - width, 2 * np.pi - r))
+
+    t1 = to_arc(phi, lo[:, None], width[:, None])
+    t2 = to_arc(phi + np.pi, lo[None, :], width[None, :])
+    worst = np.maximum(t1, t2)
+    worst[np.linalg.norm(d, axis=2) < 1e-9] = np.inf
+    return float(worst.min())
+
+
+def _polygon_contour(v, per_edge=20):
+    return Contour.from_points(edge_sampled(v, per_edge))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_polygon_search_is_the_dense_brute_force_optimum(seed):
+    rng = np.random.default_rng(seed)
+    v = star_polygon(rng, int(rng.integers(4, 12))) if seed % 2 else random_triangle(rng)
+    mu = 0.1 if seed < 3 else 0.05  # small cones: the optimum is a hard, exact corner case
+    contour = _polygon_contour(v)
+    alpha = math.atan(mu)
+    exact = polygon_grasp(contour, alpha=math.pi / 2, min_opening=1e-3 * contour.scale)
+    assert exact is not None
+    best = _brute_polygon_optimum(v, mu)
+    # exact is a true optimum (never worse than any sampled pair, up to rounding); the
+    # samples come within their spacing's angle of it
+    assert exact.theta.max() <= best + 1e-9
+    assert exact.theta.max() >= best - 2e-2
+    # the test's own check agrees on the reported pair and its errors
+    case = FuzzCase("polygon", edge_sampled(v, 20), float(math.tan(max(exact.theta.max(),
+                                                                      1e-12) + 1e-9)),
+                    polygon=v)
+    assert case.check(exact.points).holds
+    g = synthesize(contour, mu=mu)
+    if best <= alpha - 2e-2:
+        assert g.force_closure and case.check(g.points).holds
+        assert g.quality == pytest.approx((alpha - exact.theta.max()) / alpha, abs=1e-12)
+    assert g.force_closure == (exact.theta.max() <= alpha)
+
+
+def test_polygon_search_on_a_rectangle_takes_the_middle_of_the_long_sides():
+    v = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 1.0], [0.0, 1.0]])
+    g = synthesize(_polygon_contour(v), mu=0.2)
+    assert g.force_closure and g.quality == pytest.approx(1.0, abs=1e-12)
+    # quality 1 also from corner to corner across the width, or vertex to side; the sides
+    # win (no contact at a corner), and the middle of the parallel chords
+    assert sorted(map(tuple, np.round(g.points, 12))) == [(2.0, 0.0), (2.0, 1.0)]
+    np.testing.assert_allclose(np.abs(g.normals[:, 1]), [1.0, 1.0], atol=1e-12)
+    assert g.iterations == 0 and g.n_starts == 0 and "input polygon" in g.reason
+    # the reported s are the fit's nearest points to the contacts
+    np.testing.assert_allclose(g.contour.point(g.s), g.points, atol=5e-2)
+    assert np.all((g.s >= 0) & (g.s < g.contour.length))
+
+
+def test_polygon_search_uses_a_concave_corner_and_a_wedge():
+    # a thin wedge (10 degrees): quality 1 from a corner to the side it faces (the tip to
+    # the far side, a far corner to the opposite long side) beats the two far corners
+    # across (quality 1, two corners); among those, the smallest opening (1.74, not 10)
+    tip = np.array([[0.0, 0.0], [10.0, -0.875], [10.0, 0.875]])
+    g = synthesize(_polygon_contour(tip, 40), mu=0.2)
+    case = FuzzCase("polygon", edge_sampled(tip, 40), 0.2, polygon=tip)
+    assert g.force_closure and case.check(g.points).holds
+    assert g.quality == pytest.approx(1.0, abs=1e-12) and "one at a corner" in g.reason
+    assert g.opening == pytest.approx(1.75 * math.cos(math.atan(0.0875)), rel=1e-9)
+    # an L-shape: its concave corner presses on both edges
+    ell = np.array([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]], float)
+    for mu in (0.05, 0.2, 0.6):
+        g = synthesize(_polygon_contour(ell), mu=mu)
+        case = FuzzCase("polygon", edge_sampled(ell, 20), mu, polygon=ell)
+        assert g.force_closure and case.check(g.points).holds
+        best = _brute_polygon_optimum(ell, mu, 60)
+        assert g.quality >= (math.atan(mu) - best) / math.atan(mu) - 1e-9
+
+
+def test_polygon_search_only_for_straight_sides_and_the_default_search():
+    curve = RadialCurve([0.2], [0.0], size=1.0)
+    smooth = Contour.from_points(curve.sample(2 * math.pi * np.arange(300) / 300))
+    assert smooth.outline.corners() is None  # every sample turns: not a polygon
+    assert polygon_grasp(smooth, alpha=0.3, min_opening=0.0) is None
+    v = regular_polygon(5)
+    c = _polygon_contour(v)
+    assert c.outline.corners().shape == (5, 2)
+    noisy = Contour.from_points(edge_sampled(v, 20)
+                                + np.random.default_rng(0).normal(0, 1e-3, (100, 2)))
+    assert noisy.outline.corners() is None  # a noisy outline: its sides are not straight
+    # explicit starts or a constraint: the control law on the fit, as before
+    assert synthesize(c, mu=0.3, starts=8).n_starts == 8
+    assert synthesize(c, mu=0.3, max_opening=10.0).n_starts > 0
+    assert synthesize(c, mu=0.3).n_starts == 0

@@ -313,28 +313,35 @@ def _chord(phi, pa, ea, pb, eb):
                     rs[k, 0] = min(max(r, 0.0), 1.0)
                     rs[k, 1] = s
                     k += 1
-    # the chords' lengths along u; the feasible ones (the line inside the square) are
-    # those whose equation holds after clamping
+    # the feasible points (the line inside the square: its equation holds after clamping);
+    # the ends of the segment, along the line's direction (c_b, c_a) in (r, s); the longest
+    # chord (length along u, linear on the segment) at one of them
     tol = 1e-9 * (abs(c0) + abs(c_a) + abs(c_b) + 1e-300)
-    lo_t = math.inf
-    hi_t = -math.inf
+    lo_p = math.inf
+    hi_p = -math.inf
     lo_i = -1
     hi_i = -1
     for i in range(k):
-        if abs(c0 + rs[i, 1] * c_b - rs[i, 0] * c_a) > tol + 1e-12 * (abs(c_a) + abs(c_b)):
+        if abs(c0 + rs[i, 1] * c_b - rs[i, 0] * c_a) > tol:
             continue
-        t = ux * (pb[0] + rs[i, 1] * eb[0] - pa[0] - rs[i, 0] * ea[0]) + \
-            uy * (pb[1] + rs[i, 1] * eb[1] - pa[1] - rs[i, 0] * ea[1])
-        if t < lo_t:
-            lo_t = t
+        p = rs[i, 0] * c_b + rs[i, 1] * c_a
+        if p < lo_p:
+            lo_p = p
             lo_i = i
-        if t > hi_t:
-            hi_t = t
+        if p > hi_p:
+            hi_p = p
             hi_i = i
     if hi_i < 0:
         return math.nan, math.nan, math.nan, math.nan
+    far = hi_i
+    t_lo = ux * (pb[0] + rs[lo_i, 1] * eb[0] - pa[0] - rs[lo_i, 0] * ea[0]) + \
+        uy * (pb[1] + rs[lo_i, 1] * eb[1] - pa[1] - rs[lo_i, 0] * ea[1])
+    t_hi = ux * (pb[0] + rs[hi_i, 1] * eb[0] - pa[0] - rs[hi_i, 0] * ea[0]) + \
+        uy * (pb[1] + rs[hi_i, 1] * eb[1] - pa[1] - rs[hi_i, 0] * ea[1])
+    if t_lo > t_hi:
+        far = lo_i
     return (0.5 * (rs[lo_i, 0] + rs[hi_i, 0]), 0.5 * (rs[lo_i, 1] + rs[hi_i, 1]),
-            rs[hi_i, 0], rs[hi_i, 1])
+            rs[far, 0], rs[far, 1])
 
 
 @numba.njit(cache=True)
