@@ -11,7 +11,7 @@ import pytest
 
 from fcgrasp.geometry.outline import Outline, noise_level, resample, vertex_distance
 from common import (RadialCurve, brute_nearest, edge_sampled, polygon_edge_normals,
-                    segment_distances, star_polygon)
+                    segment_distances, star_polygon, uneven_phases)
 
 #: The difference-based estimator's spread over 2000 samples is a few %; allow 20 %.
 NOISE_RTOL = 0.2
@@ -41,10 +41,9 @@ def test_noise_level_recovers_white_normal_noise(name, n, sigma_r):
     assert est == pytest.approx(sigma, rel=NOISE_RTOL)
 
 
-@pytest.mark.xfail(strict=True, reason="noise_level reads the neighbours' chord as the "
-                   "tangent: with noise above the sample spacing (here 3e-3 R against "
-                   "1.3e-3 R) the chord tilts and the estimate is about 0.66 of the noise")
 def test_noise_level_recovers_noise_above_the_spacing():
+    """Noise above the sample spacing (3e-3 R against 1.3e-3 R) tilts the neighbours' chord
+    (the lag-1 estimate is 0.66 of the noise): the chords of farther vertices are used."""
     curve = CURVES["limacon"]
     sigma = 3e-3 * curve.scale
     est = noise_level(curve.sample(_uniform(5000), sigma, np.random.default_rng(1)))
@@ -61,13 +60,30 @@ def test_noise_level_of_clean_samples_is_about_zero(name, n):
     assert noise_level(edge_sampled(v, 25)) < 1e-9 * curve.scale
 
 
-@pytest.mark.xfail(strict=True, reason="noise_level on 30 clean samples of a smooth curve "
-                   "reads the curvature's variation between far-apart samples as noise "
-                   "(0.019 R on a five-lobed curve): the fit tolerance (1.5x) and the contact "
-                   "limit of the input check (4.5x, 0.087 R) grow with it")
 def test_noise_level_of_few_clean_samples_is_small():
+    """30 clean samples of a five-lobed curve: the differences read the curvature's variation
+    between far-apart samples as noise (8e-3 R), the top of the spectrum does not."""
     curve = CURVES["five_lobes"]
     assert noise_level(curve.sample(_uniform(30))) < 1e-3 * curve.scale
+
+
+@pytest.mark.parametrize("ratio", [10, 100, 1000])
+def test_noise_level_of_few_clean_uneven_samples_is_small(ratio):
+    curve = CURVES["three_harmonics"]
+    for seed in range(5):
+        phi = uneven_phases(np.random.default_rng(seed), 31, ratio)
+        assert noise_level(curve.sample(phi)) < 2e-3 * curve.scale
+
+
+@pytest.mark.parametrize("sigma_r", [3e-4, 1e-3])
+def test_noise_level_recovers_noise_on_uneven_samples(sigma_r):
+    """Gaps log-uniform over a ratio of 100: each difference is scaled by its own noise."""
+    curve = CURVES["three_harmonics"]
+    for seed in range(5):
+        rng = np.random.default_rng(seed)
+        phi = uneven_phases(rng, 400, 100)
+        est = noise_level(curve.sample(phi, sigma_r * curve.scale, rng))
+        assert est == pytest.approx(sigma_r * curve.scale, rel=NOISE_RTOL)
 
 
 def _random_polygons():

@@ -102,6 +102,103 @@ def _read_only(a) -> np.ndarray:
     return a
 
 
+#: Noise above this fraction of the mean sample spacing tilts the chord of a vertex's
+#: neighbours: the deviations are then taken from the chord of farther vertices ...
+_LAG_NOISE = 0.5
+#: ... ``lag`` of them away, with ``lag * spacing`` this many noise levels.
+_LAG_SPAN = 3.0
+#: The uneven-spacing estimate counts the vertices whose gaps are this many noise levels
+#: or more ...
+_UNEVEN_GAP = 2.0
+#: ... if at least this many are.
+_UNEVEN_MIN = 16
+#: The spectral estimate reads the top of the band: frequencies above this fraction of
+#: the Nyquist frequency (a smooth curve sampled at 4 or more points a wave is below it).
+_HIGH_BAND = 0.7
+
+
+def _deviations(pts: np.ndarray, lag: int) -> np.ndarray:
+    """Signed distance of each vertex from the chord of the vertices ``lag`` before and
+    after it."""
+    prev = np.roll(pts, lag, axis=0)
+    nxt = np.roll(pts, -lag, axis=0)
+    chord = nxt - prev
+    norm = np.linalg.norm(chord, axis=1)
+    norm = np.where(norm > 0.0, norm, 1.0)
+    return (chord[:, 0] * (pts[:, 1] - prev[:, 1])
+            - chord[:, 1] * (pts[:, 0] - prev[:, 0])) / norm
+
+
+def _difference_estimate(e: np.ndarray, lag: int) -> float:
+    """The noise from the differences of the deviations ``e`` (:func:`noise_level`)."""
+    d = np.diff(np.concatenate([e, e[:1]]))
+    first = 1.4826 * np.median(np.abs(d))
+    if lag > 1:  # e_i = n_i - (n_{i-lag} + n_{i+lag}) / 2: its differences have variance 3
+        return float(first / math.sqrt(3.0))
+    d2 = np.diff(np.concatenate([d, d[:1]]))
+    second = 1.4826 * np.median(np.abs(d2)) / math.sqrt(17.5)
+    return float(min(first / math.sqrt(5.0), second))
+
+
+def _uneven_estimate(pts: np.ndarray, e: np.ndarray, sigma: float) -> float:
+    """The noise from the differences of ``e_i / (a_i b_i)`` (``a_i, b_i`` the gaps before
+    and after vertex ``i``), each divided by its own noise deviation.
+
+    On a smooth curve ``e_i ~ kappa a_i b_i / 2``: unevenly spaced samples make ``e``
+    jump with the gaps, ``e / (a b)`` still varies slowly. Its noise is
+    ``n_i - w_i n_{i-1} - (1 - w_i) n_{i+1}``, ``w_i = b_i / (a_i + b_i)``, of variance
+    ``1 + w_i**2 + (1 - w_i)**2``, and consecutive ones have covariance
+    ``-w_{i+1} - (1 - w_i)`` (per ``sigma**2``), which give each difference's deviation.
+    For even spacing it is the first difference estimate of :func:`noise_level`.
+
+    Where a gap is not well above the noise the neighbours' chord tilts with it (the
+    deviation is then less than the noise): only differences whose vertices' gaps are all
+    at least :data:`_UNEVEN_GAP` times the noise count, with the larger of ``sigma`` (a
+    first estimate) and this one's own, twice (all of them if fewer than
+    :data:`_UNEVEN_MIN` remain)."""
+    gap = np.linalg.norm(np.roll(pts, -1, axis=0) - pts, axis=1)  # b_i; a_i = gap[i - 1]
+    a = np.roll(gap, 1)
+    g = a * gap
+    ok = g > 0.0
+    g = np.where(ok, g, 1.0)
+    w = np.where(ok, gap / np.where(ok, a + gap, 1.0), 0.5)
+    c = e / g
+    var = 1.0 + w * w + (1.0 - w) ** 2
+    g1, var1, w1 = np.roll(g, -1), np.roll(var, -1), np.roll(w, -1)
+    cov = -w1 - (1.0 - w)
+    sd = np.sqrt(var1 / g1 ** 2 + var / g ** 2 - 2.0 * cov / (g * g1))
+    z = np.abs(np.roll(c, -1) - c) / sd
+    small = np.minimum(np.minimum(a, gap), np.roll(np.minimum(a, gap), -1))
+    est = float(1.4826 * np.median(z))
+    for _ in range(2):
+        keep = small >= _UNEVEN_GAP * max(sigma, est)
+        if np.count_nonzero(keep) < _UNEVEN_MIN:
+            break
+        est = float(1.4826 * np.median(z[keep]))
+    return est
+
+
+def _spectral_estimate(e: np.ndarray) -> float:
+    """The noise from the top of the periodogram of the deviations ``e`` (lag 1).
+
+    ``e_i = n_i - (n_{i-1} + n_{i+1}) / 2`` filters white noise by
+    ``1 - cos(omega)``; each periodogram ordinate of white noise is exponential with
+    mean ``N sigma**2 (1 - cos omega)**2``, so the median of the ordinates above
+    :data:`_HIGH_BAND` of the Nyquist frequency, divided by their filter and by
+    ``N ln 2``, is ``sigma**2``. A smooth curve's own deviations vary slowly (a few
+    samples a wave at least) and hardly reach that band, however sparse the samples; a
+    corner reaches every frequency (the difference estimate, robust to corners, is the
+    other one)."""
+    n = e.shape[0]
+    spectrum = np.fft.rfft(e)
+    omega = 2.0 * math.pi * np.arange(spectrum.shape[0]) / n
+    band = omega >= _HIGH_BAND * math.pi
+    if not band.any():
+        return math.inf
+    power = np.abs(spectrum[band]) ** 2 / (1.0 - np.cos(omega[band])) ** 2 / n
+    return float(math.sqrt(np.median(power) / math.log(2.0)))
+
+
 def noise_level(pts: np.ndarray) -> float:
     """Standard deviation of the outline's noise normal to the curve, estimated from the points.
 
@@ -115,6 +212,17 @@ def noise_level(pts: np.ndarray) -> float:
     estimate robust to corners and to a few outliers (a difference-based
     variance estimator, as in nonparametric regression).
 
+    Two cases the differences misread are handled apart:
+
+    * noise above half a sample spacing tilts the neighbours' chord with the
+      noise (the estimate falls to about 0.6 of it): the chords are then taken
+      between the vertices ``lag`` away, ``lag`` spacings about three noise
+      levels (differences of variance ``3 sigma**2``);
+    * on sparse samples (a few a wave of the curve) the curve's own variation
+      of ``e`` reads as noise; the top of ``e``'s spectrum
+      (:func:`_spectral_estimate`, a smooth curve's ``e`` is slow) does not, and
+      the smaller of the two estimates is taken.
+
     Parameters
     ----------
     pts : ndarray of shape (N, 2)
@@ -126,20 +234,14 @@ def noise_level(pts: np.ndarray) -> float:
         ``sigma`` in the input's units (0 for a polygon whose vertices lie on
         a smooth curve, up to its curvature's variation).
     """
-    prev = np.roll(pts, 1, axis=0)
-    nxt = np.roll(pts, -1, axis=0)
-    chord = nxt - prev
-    norm = np.linalg.norm(chord, axis=1)
-    norm = np.where(norm > 0.0, norm, 1.0)
-    e = (chord[:, 0] * (pts[:, 1] - prev[:, 1]) - chord[:, 1] * (pts[:, 0] - prev[:, 0])) / norm
-    d = np.diff(np.concatenate([e, e[:1]]))
-    d2 = np.diff(np.concatenate([d, d[:1]]))
-    # first and second differences of e: white noise gives them variances 5 and 17.5
-    # sigma**2; the curve's own variation adds to both, less to the second where samples
-    # are sparse on a curved outline -- the smaller estimate is the less biased one
-    first = 1.4826 * np.median(np.abs(d)) / math.sqrt(5.0)
-    second = 1.4826 * np.median(np.abs(d2)) / math.sqrt(17.5)
-    return float(min(first, second))
+    e = _deviations(pts, 1)
+    sigma = _difference_estimate(e, 1)
+    n = pts.shape[0]
+    spacing = polygon_length(pts)[1] / n
+    if sigma > _LAG_NOISE * spacing:
+        lag = min(int(math.ceil(_LAG_SPAN * sigma / spacing)), max(n // 8, 2))
+        return _difference_estimate(_deviations(pts, lag), lag)
+    return min(sigma, _uneven_estimate(pts, e, sigma), _spectral_estimate(e))
 
 
 def polygon_corners(pts: np.ndarray) -> np.ndarray:
