@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from fcgrasp.geometry.outline import Outline, noise_level, resample, vertex_distance
+from fcgrasp.geometry.outline import Outline, edge_sagitta, noise_level, resample, vertex_distance
 from common import (RadialCurve, brute_nearest, edge_sampled, polygon_edge_normals,
                     segment_distances, star_polygon, uneven_phases)
 
@@ -246,3 +246,23 @@ def test_corners_only_for_straight_sides():
     assert Outline(noisy).corners() is None
     curve = CURVES["limacon"]
     assert Outline(curve.sample(_uniform(300))).corners() is None
+
+
+def test_edge_sagitta_of_a_sampled_circle_and_of_straight_sides():
+    for n, r in [(12, 1.0), (40, 3.0), (400, 0.01)]:
+        t = 2 * math.pi * np.arange(n) / n
+        pts = np.column_stack([r * np.cos(t), r * np.sin(t)])
+        exact = r * (1 - math.cos(math.pi / n))  # the arc's distance from its chord
+        np.testing.assert_allclose(edge_sagitta(pts), exact, rtol=0.05)
+    # uneven samples: each edge's own sagitta l**2 / (8 r)
+    t = np.sort(np.random.default_rng(0).uniform(0, 2 * math.pi, 60))
+    pts = np.column_stack([np.cos(t), np.sin(t)])
+    chord = np.linalg.norm(np.roll(pts, -1, axis=0) - pts, axis=1)
+    np.testing.assert_allclose(edge_sagitta(pts), chord ** 2 / 8, rtol=0.1)
+    # a polygon sampled along its sides: its sides are their own curve
+    v = star_polygon(np.random.default_rng(2), 9)
+    assert np.all(edge_sagitta(edge_sampled(v, 6)) == 0.0)
+    # turns the noise could make imply no curvature
+    line = np.column_stack([np.linspace(0, 1, 50), np.random.default_rng(1).normal(0, 1e-4, 50)])
+    closed = np.vstack([line, [[1.0, 1.0], [0.0, 1.0]]])
+    assert edge_sagitta(closed, 1e-4)[5:45].max() == 0.0

@@ -81,7 +81,7 @@ def run_checked(s1, s2, curve, problem, traj, rows, polygon, half_width):
     """:func:`run_one`, then, if the final pair is a grasp, its check on the input polygon
     (:func:`fcgrasp._kernels.outline.check_pairs`), in one call.
 
-    ``polygon`` is ``(xy, cum, length, origin, cell, side, start, edges)``
+    ``polygon`` is ``(xy, cum, length, origin, cell, side, start, edges, sagitta)``
     (:meth:`fcgrasp.geometry.outline.Outline.polygon`). Returns :func:`run_one`'s
     ``(status, iterations, violated_mask, grasp)`` and the check's ``theta1, theta2,
     distance1, distance2`` (zeros when the pair is no grasp: not checked).
@@ -89,9 +89,9 @@ def run_checked(s1, s2, curve, problem, traj, rows, polygon, half_width):
     status, it, mask, grasp = run_one(s1, s2, curve, problem, traj, rows)
     if not grasp:
         return status, it, mask, grasp, 0.0, 0.0, 0.0, 0.0
-    xy, cum, length, origin, cell, side, start, edges = polygon
+    xy, cum, length, origin, cell, side, start, edges, sagitta = polygon
     out = check_pairs(rows[0:1], curve, xy, cum, length, origin, cell, side, start, edges,
-                      half_width)
+                      sagitta, half_width)
     return status, it, mask, grasp, out[0, 0], out[0, 1], out[0, 2], out[0, 3]
 
 

@@ -213,8 +213,23 @@ def window_normals(arc, half_width, xy, cum, length):
     return out
 
 
+@numba.njit(cache=True, inline="always")
+def _edge_at(s, cum):
+    """The edge under arc length ``s`` in ``[0, length)``: the last vertex at or before it."""
+    lo = 0
+    hi = cum.shape[0]
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if cum[mid] <= s:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
 @numba.njit(cache=True)
-def check_pairs(s, curve, xy, cum, length, origin, cell, side, start, edges, half_width):
+def check_pairs(s, curve, xy, cum, length, origin, cell, side, start, edges, sagitta,
+                half_width):
     """Contact pairs ``s`` (B, 2) of ``curve`` checked on the polygon ``xy``.
 
     Each contact is carried to its nearest point on the polygon; the errors of
@@ -222,7 +237,8 @@ def check_pairs(s, curve, xy, cum, length, origin, cell, side, start, edges, hal
     (:func:`window_normals`) and the chord between the two polygon points.
 
     Returns ``(B, 4)``: ``theta1, theta2`` (radians; ``pi`` for a chord of
-    length 0) and the two contacts' distances to the polygon.
+    length 0) and the two contacts' distances to the polygon beyond the
+    ``sagitta`` (N,) of the edge they are nearest to (0 within it).
     """
     curve = Curve(*curve)
     out = np.empty((s.shape[0], 4))
@@ -244,6 +260,6 @@ def check_pairs(s, curve, xy, cum, length, origin, cell, side, start, edges, hal
         else:
             out[b, 0] = math.pi
             out[b, 1] = math.pi
-        out[b, 2] = d1
-        out[b, 3] = d2
+        out[b, 2] = max(d1 - sagitta[_edge_at(a1, cum)], 0.0)
+        out[b, 3] = max(d2 - sagitta[_edge_at(a2, cum)], 0.0)
     return out

@@ -1,5 +1,5 @@
 """Polygon predicates, compiled: orientation, segment intersection, simplicity; and the
-exact two-finger grasps of a polygon (:func:`polygon_grasps`).
+exact two-finger grasp of a polygon (:func:`best_polygon_grasp`).
 
 Used by :mod:`fcgrasp.geometry.polygon` on outlines a user gives and on
 sampled Fourier fits, and by :mod:`fcgrasp.synthesis.verify` on polygons with
@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 __all__ = ["orient", "on_segment", "segments_meet", "self_intersects", "self_intersects_pairs",
-           "bin_edges", "polygon_grasps"]
+           "bin_edges", "best_polygon_grasp"]
 
 
 @numba.njit(cache=True)
@@ -223,11 +223,11 @@ def _cone_normal(phi, centre, half):
     return centre + min(max(d, -half), half)
 
 
-@numba.njit(cache=True)
-def _pair_direction(pa, ea, ca, pb, eb, cb):
-    """The chord direction (angle) of least ``theta`` between two elements, and that
-    ``theta``; ``nan`` when the elements admit no chord of one sign."""
-    # the arc of chord directions: the nonzero corners of B - A
+@numba.njit(cache=True, inline="always")
+def _corner_angles(pa, ea, pb, eb):
+    """The arc of chord directions ``q - p`` between two elements: its first angle and its
+    span (the nonzero corners of the parallelogram ``B - A``); span NaN if there is none,
+    or none of one sign (the elements cross)."""
     ref = 0.0
     lo = 0.0
     hi = 0.0
@@ -246,40 +246,57 @@ def _pair_direction(pa, ea, ca, pb, eb, cb):
             lo = min(lo, r)
             hi = max(hi, r)
     if not seen or hi - lo >= math.pi:
+        return 0.0, math.nan
+    return ref + lo, hi - lo
+
+
+@numba.njit(cache=True)
+def _pair_direction(pa, ea, ca, pb, eb, cb):
+    """The chord direction (angle) of least ``theta`` between two elements, and that
+    ``theta``; ``nan`` when the elements admit no chord of one sign."""
+    u_lo, span = _corner_angles(pa, ea, pb, eb)
+    if span != span:
         return math.nan, math.nan
-    u_lo = ref + lo
-    span = hi - lo
-    cand = np.empty(14)
-    cand[0] = u_lo
-    cand[1] = u_lo + span
     cbx = cb[0] + math.pi  # the arc of -n_B
-    ends_a = (ca[0] - ca[1], ca[0] + ca[1])
-    ends_b = (cbx - cb[1], cbx + cb[1])
-    cand[2] = ends_a[0]
-    cand[3] = ends_a[1]
-    cand[4] = ends_b[0]
-    cand[5] = ends_b[1]
-    m = 6
-    for a in ends_a:
-        for b in ends_b:
-            mid = a + 0.5 * _wrap_pi(b - a)
-            cand[m] = mid
-            cand[m + 1] = mid + math.pi
-            m += 2
+    a0 = ca[0] - ca[1]
+    a1 = ca[0] + ca[1]
+    b0 = cbx - cb[1]
+    b1 = cbx + cb[1]
+    m00 = a0 + 0.5 * _wrap_pi(b0 - a0)
+    m01 = a0 + 0.5 * _wrap_pi(b1 - a0)
+    m10 = a1 + 0.5 * _wrap_pi(b0 - a1)
+    m11 = a1 + 0.5 * _wrap_pi(b1 - a1)
+    cand = (u_lo, u_lo + span, a0, a1, b0, b1, m00, m00 + math.pi, m01, m01 + math.pi,
+            m10, m10 + math.pi, m11, m11 + math.pi)
     best = math.inf
     best_phi = math.nan
-    for c in range(14):
-        phi = cand[c]
+    c = 0
+    for phi in cand:
         r = _wrap_pi(phi - u_lo)
         if r < 0.0:
             r += 2.0 * math.pi
-        if c >= 2 and r > span:
-            continue  # outside the directions the pair can take
-        t = max(_arc_distance(phi, ca[0], ca[1]), _arc_distance(phi, cbx, cb[1]))
-        if t < best:
-            best = t
-            best_phi = phi
+        if c < 2 or r <= span:  # inside the directions the pair can take
+            t = max(_arc_distance(phi, ca[0], ca[1]), _arc_distance(phi, cbx, cb[1]))
+            if t < best:
+                best = t
+                best_phi = phi
+        c += 1
     return best_phi, best
+
+
+@numba.njit(cache=True, inline="always")
+def _line_point(which, c0, c_a, c_b):
+    """Where the line ``c0 + s c_b - r c_a = 0`` meets side ``which`` of the unit square
+    (0, 1: ``r = 0, 1``; 2, 3: ``s = 0, 1``), clamped into it; ``(r, s, ok)``."""
+    if which < 2:
+        r = float(which)
+        if c_b == 0.0:
+            return r, 0.0, False
+        return r, min(max((r * c_a - c0) / c_b, 0.0), 1.0), True
+    s = float(which - 2)
+    if c_a == 0.0:
+        return 0.0, s, False
+    return min(max((c0 + s * c_b) / c_a, 0.0), 1.0), s, True
 
 
 @numba.njit(cache=True)
@@ -291,62 +308,79 @@ def _chord(phi, pa, ea, pb, eb):
     c0 = ux * (pb[1] - pa[1]) - uy * (pb[0] - pa[0])
     c_a = ux * ea[1] - uy * ea[0]
     c_b = ux * eb[1] - uy * eb[0]
-    # c0 + s c_b - r c_a = 0 on [0, 1]^2: where the line meets the square's sides
-    rs = np.empty((4, 2))
-    k = 0
-    if c_a == 0.0 and c_b == 0.0:
-        rs[0, 0] = 0.0
-        rs[0, 1] = 0.0
-        k = 1
-    else:
-        if c_b != 0.0:
-            for r in (0.0, 1.0):
-                if c_a != 0.0 or r == 0.0:
-                    s = (r * c_a - c0) / c_b
-                    rs[k, 0] = r
-                    rs[k, 1] = min(max(s, 0.0), 1.0)
-                    k += 1
-        if c_a != 0.0:
-            for s in (0.0, 1.0):
-                if c_b != 0.0 or s == 0.0:
-                    r = (c0 + s * c_b) / c_a
-                    rs[k, 0] = min(max(r, 0.0), 1.0)
-                    rs[k, 1] = s
-                    k += 1
+    if c_a == 0.0 and c_b == 0.0:  # two points, or two edges along the chord
+        return 0.0, 0.0, 0.0, 0.0
     # the feasible points (the line inside the square: its equation holds after clamping);
     # the ends of the segment, along the line's direction (c_b, c_a) in (r, s); the longest
     # chord (length along u, linear on the segment) at one of them
-    tol = 1e-9 * (abs(c0) + abs(c_a) + abs(c_b) + 1e-300)
+    tol = 1e-9 * (abs(c0) + abs(c_a) + abs(c_b))
     lo_p = math.inf
     hi_p = -math.inf
-    lo_i = -1
-    hi_i = -1
-    for i in range(k):
-        if abs(c0 + rs[i, 1] * c_b - rs[i, 0] * c_a) > tol:
+    r_lo = s_lo = r_hi = s_hi = 0.0
+    for which in range(4):
+        r, s, ok = _line_point(which, c0, c_a, c_b)
+        if not ok or abs(c0 + s * c_b - r * c_a) > tol:
             continue
-        p = rs[i, 0] * c_b + rs[i, 1] * c_a
+        p = r * c_b + s * c_a
         if p < lo_p:
             lo_p = p
-            lo_i = i
+            r_lo = r
+            s_lo = s
         if p > hi_p:
             hi_p = p
-            hi_i = i
-    if hi_i < 0:
+            r_hi = r
+            s_hi = s
+    if hi_p == -math.inf:
         return math.nan, math.nan, math.nan, math.nan
-    far = hi_i
-    t_lo = ux * (pb[0] + rs[lo_i, 1] * eb[0] - pa[0] - rs[lo_i, 0] * ea[0]) + \
-        uy * (pb[1] + rs[lo_i, 1] * eb[1] - pa[1] - rs[lo_i, 0] * ea[1])
-    t_hi = ux * (pb[0] + rs[hi_i, 1] * eb[0] - pa[0] - rs[hi_i, 0] * ea[0]) + \
-        uy * (pb[1] + rs[hi_i, 1] * eb[1] - pa[1] - rs[hi_i, 0] * ea[1])
-    if t_lo > t_hi:
-        far = lo_i
-    return (0.5 * (rs[lo_i, 0] + rs[hi_i, 0]), 0.5 * (rs[lo_i, 1] + rs[hi_i, 1]),
-            rs[far, 0], rs[far, 1])
+    t_lo = ux * (pb[0] + s_lo * eb[0] - pa[0] - r_lo * ea[0]) + \
+        uy * (pb[1] + s_lo * eb[1] - pa[1] - r_lo * ea[1])
+    t_hi = ux * (pb[0] + s_hi * eb[0] - pa[0] - r_hi * ea[0]) + \
+        uy * (pb[1] + s_hi * eb[1] - pa[1] - r_hi * ea[1])
+    r_far, s_far = (r_lo, s_lo) if t_lo > t_hi else (r_hi, s_hi)
+    return 0.5 * (r_lo + r_hi), 0.5 * (s_lo + s_hi), r_far, s_far
 
 
 @numba.njit(cache=True)
-def polygon_grasps(v, min_d, max_d):
-    """The best two-finger grasp of every pair of elements of a polygon.
+def _pair_grasp(a, b, pt, ed, cone, min_d, max_d, out):
+    """The best chord between elements ``a`` and ``b`` into ``out`` (9,) (the row of
+    :func:`best_polygon_grasp`); False if the pair has none within the openings."""
+    phi, _ = _pair_direction(pt[a], ed[a], cone[a], pt[b], ed[b], cone[b])
+    if phi != phi:
+        return False
+    r, s, r_far, s_far = _chord(phi, pt[a], ed[a], pt[b], ed[b])
+    if r != r:
+        return False
+    x1 = y1 = x2 = y2 = 0.0
+    for attempt in range(2):
+        if attempt == 1:
+            r = r_far
+            s = s_far
+        x1 = pt[a, 0] + r * ed[a, 0]
+        y1 = pt[a, 1] + r * ed[a, 1]
+        x2 = pt[b, 0] + s * ed[b, 0]
+        y2 = pt[b, 1] + s * ed[b, 1]
+        d = math.sqrt((x2 - x1) ** 2 + (y2 - y1) ** 2)
+        if min_d <= d <= max_d:
+            break
+    if not (min_d <= d <= max_d):
+        return False
+    # the errors of the chord as placed (not of the ideal direction)
+    w = math.atan2(y2 - y1, x2 - x1)
+    out[0] = _arc_distance(w, cone[a, 0], cone[a, 1])
+    out[1] = _arc_distance(w + math.pi, cone[b, 0], cone[b, 1])
+    out[2] = x1
+    out[3] = y1
+    out[4] = x2
+    out[5] = y2
+    out[6] = _cone_normal(w, cone[a, 0], cone[a, 1])
+    out[7] = _cone_normal(w + math.pi, cone[b, 0], cone[b, 1])
+    out[8] = (a >= pt.shape[0] // 2) + (b >= pt.shape[0] // 2)
+    return True
+
+
+@numba.njit(cache=True)
+def best_polygon_grasp(v, min_d, max_d, alpha, tie):
+    """The best two-finger grasp of a polygon, over every pair of its elements.
 
     Parameters
     ----------
@@ -355,55 +389,59 @@ def polygon_grasps(v, min_d, max_d):
     min_d, max_d : float
         Openings allowed: the middle chord of the pair's best direction, else its
         longest, must be at least ``min_d`` and at most ``max_d``.
+    alpha : float
+        Only grasps of ``max theta <= alpha`` count.
+    tie : float
+        Pairs within ``tie`` (radians) of the least ``max theta`` tie; of them, fewer
+        contacts at a corner win, then the smaller opening.
 
     Returns
     -------
-    ndarray of shape (P, 9)
-        One row per pair of elements ``(A, B)``, ``A < B`` (edges ``0..V-1``, vertices
-        ``V..2V-1``; not an edge with itself or with its own end vertices): ``theta1,
-        theta2`` (radians; NaN for a pair without a chord), the contacts ``x1, y1, x2,
-        y2``, the normals' angles ``phi1, phi2`` (the element's normal nearest to the
-        chord) and the number of contacts at a vertex (0, 1 or 2).
+    ndarray of shape (9,)
+        ``theta1, theta2`` (radians), the contacts ``x1, y1, x2, y2``, the normals'
+        angles ``phi1, phi2`` (the element's normal nearest to the chord) and the number
+        of contacts at a corner (0, 1 or 2); all NaN if no pair is a grasp.
+
+    Notes
+    -----
+    Elements: edges ``0..V-1``, vertices ``V..2V-1``; not an edge with itself or with its
+    own end vertices (a chord along the edge). ``theta >= dist(C_A, -C_B) / 2`` (half the
+    angle between the two arcs of normals) skips most pairs unseen: in the first pass
+    those that cannot beat the best so far, in the second those that cannot tie it.
     """
     n = v.shape[0]
     pt, ed, cone = _elements(v)
     m = 2 * n
-    out = np.full((m * (m - 1) // 2, 9), np.nan)
-    row = 0
-    for a in range(m):
-        for b in range(a + 1, m):
-            r_ = row
-            row += 1
-            if a < n and b >= n and (b - n == a or b - n == (a + 1) % n):
-                continue  # an edge and its own end vertex: a chord along the edge
-            phi, _ = _pair_direction(pt[a], ed[a], cone[a], pt[b], ed[b], cone[b])
-            if phi != phi:
-                continue
-            r, s, r_far, s_far = _chord(phi, pt[a], ed[a], pt[b], ed[b])
-            if r != r:
-                continue
-            for attempt in range(2):
-                if attempt == 1:
-                    r = r_far
-                    s = s_far
-                x1 = pt[a, 0] + r * ed[a, 0]
-                y1 = pt[a, 1] + r * ed[a, 1]
-                x2 = pt[b, 0] + s * ed[b, 0]
-                y2 = pt[b, 1] + s * ed[b, 1]
-                d = math.sqrt((x2 - x1) ** 2 + (y2 - y1) ** 2)
-                if min_d <= d <= max_d:
-                    break
-            if not (min_d <= d <= max_d):
-                continue
-            # the errors of the chord as placed (not of the ideal direction)
-            w = math.atan2(y2 - y1, x2 - x1)
-            out[r_, 0] = _arc_distance(w, cone[a, 0], cone[a, 1])
-            out[r_, 1] = _arc_distance(w + math.pi, cone[b, 0], cone[b, 1])
-            out[r_, 2] = x1
-            out[r_, 3] = y1
-            out[r_, 4] = x2
-            out[r_, 5] = y2
-            out[r_, 6] = _cone_normal(w, cone[a, 0], cone[a, 1])
-            out[r_, 7] = _cone_normal(w + math.pi, cone[b, 0], cone[b, 1])
-            out[r_, 8] = (a >= n) + (b >= n)
-    return out
+    row = np.empty(9)
+    best = np.full(9, np.nan)
+    least = alpha  # the first pass: the least max theta, at most alpha
+    found = False
+    for sweep in range(2):
+        bound = least if sweep == 0 else least + tie
+        key_c = 3.0
+        key_d = math.inf
+        for a in range(m):
+            for b in range(a + 1, m):
+                if a < n and b >= n and (b - n == a or b - n == (a + 1) % n):
+                    continue  # an edge and its own end vertex
+                gap = abs(_wrap_pi(cone[b, 0] + math.pi - cone[a, 0])) - cone[a, 1] - cone[b, 1]
+                if gap > 2.0 * bound:
+                    continue  # the arcs of normals are too far from opposite
+                if not _pair_grasp(a, b, pt, ed, cone, min_d, max_d, row):
+                    continue
+                t = max(row[0], row[1])
+                if sweep == 0:
+                    if t <= least:
+                        least = t
+                        found = True
+                    continue
+                if t > bound:
+                    continue
+                d = math.sqrt((row[4] - row[2]) ** 2 + (row[5] - row[3]) ** 2)
+                if row[8] < key_c or (row[8] == key_c and d < key_d):
+                    key_c = row[8]
+                    key_d = d
+                    best[:] = row
+        if not found:
+            break
+    return best

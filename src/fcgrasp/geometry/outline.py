@@ -26,7 +26,7 @@ from .._kernels.outline import check_pairs, nearest, nearest_vertex, window_norm
 from .._kernels.polygon import bin_edges
 
 __all__ = ["Outline", "noise_level", "resample", "polygon_length", "vertex_distance",
-           "polygon_corners", "NORMAL_TILT", "CORNER_TURN", "MAX_CORNERS", "CORNER_SHARE"]
+           "polygon_corners", "edge_sagitta", "NORMAL_TILT", "CORNER_TURN", "MAX_CORNERS", "CORNER_SHARE"]
 
 #: The local normal fit spans enough of the outline that its noise tilts the fitted
 #: line by at most about this angle (radians): half-width noise / tan(angle) ...
@@ -41,9 +41,12 @@ _NORMAL_MAX = 0.25
 #: A vertex whose edges turn by less than this (radians) lies inside a straight side: float
 #: rounding of points placed on a line turns them by ~1e-12, sampled curves by far more.
 CORNER_TURN = 1e-7
+#: A vertex's turn within this many times ``noise (1 / l_before + 1 / l_after)`` may be
+#: the noise's (:func:`edge_sagitta`).
+_SAGITTA_NOISE = 3.0
 #: An outline is a polygon with straight sides (:meth:`Outline.corners`) when its corners
 #: are at most this many ...
-MAX_CORNERS = 512
+MAX_CORNERS = 128
 #: ... and at most this share of its vertices (the others lie on its straight sides: the
 #: input itself says that its sides are straight).
 CORNER_SHARE = 0.5
@@ -244,13 +247,58 @@ def noise_level(pts: np.ndarray) -> float:
     return min(sigma, _uneven_estimate(pts, e, sigma), _spectral_estimate(e))
 
 
-def polygon_corners(pts: np.ndarray) -> np.ndarray:
-    """Indices of the vertices of a closed polygon ``(N, 2)`` where it turns by at least
-    :data:`CORNER_TURN`: its corners, the others lying inside straight sides."""
+def _turns(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The turning angle at each vertex of a closed polygon and the length of each edge
+    (edge ``k`` from vertex ``k`` to ``k + 1``)."""
     e = np.roll(pts, -1, axis=0) - pts
     prev = np.roll(e, 1, axis=0)
     turn = np.arctan2(prev[:, 0] * e[:, 1] - prev[:, 1] * e[:, 0],
                       np.einsum("ki,ki->k", prev, e))
+    return turn, np.linalg.norm(e, axis=1)
+
+
+def edge_sagitta(pts: np.ndarray, noise: float = 0.0) -> np.ndarray:
+    """How far a smooth curve through the vertices may stray from each edge: the sagitta
+    ``l**2 kappa / 8`` of the edge's length ``l`` at the smaller of the two curvatures its
+    end vertices imply (``kappa_j = turn_j / ((l_{j-1} + l_j) / 2)``).
+
+    Between two far-apart samples of a curve the input says nothing closer: a contact
+    there may lie that far from the edge. A circle sampled at ``N`` even points gives each
+    edge its own sagitta ``R (1 - cos(pi / N))`` to second order. A turn the noise could
+    make (within :data:`_SAGITTA_NOISE` times ``noise (1 / l_{j-1} + 1 / l_j)``) implies no
+    curvature; the smaller end's curvature, so that one noisy short neighbour does not
+    bend a long edge. An edge with a vertex that does not turn (below
+    :data:`CORNER_TURN`) is part of a straight side, and a side is its own curve: 0, also
+    next to a corner (the smooth curve rounding a polygon's corner does not follow the
+    input).
+
+    Parameters
+    ----------
+    pts : ndarray of shape (N, 2)
+    noise : float
+        The outline's noise level.
+
+    Returns
+    -------
+    ndarray of shape (N,)
+        Edge ``k`` from vertex ``k`` to ``k + 1``.
+    """
+    turn, length = _turns(pts)
+    before = np.roll(length, 1)
+    bend = np.abs(turn)
+    noisy = _SAGITTA_NOISE * noise * (1.0 / np.maximum(before, 1e-300)
+                                      + 1.0 / np.maximum(length, 1e-300))
+    bend = np.where(bend > noisy, bend, 0.0)
+    kappa = bend / np.maximum(0.5 * (before + length), 1e-300)
+    sag = length ** 2 * np.minimum(kappa, np.roll(kappa, -1)) / 8.0
+    straight = np.minimum(np.abs(turn), np.abs(np.roll(turn, -1))) < CORNER_TURN
+    return np.where(straight, 0.0, sag)
+
+
+def polygon_corners(pts: np.ndarray) -> np.ndarray:
+    """Indices of the vertices of a closed polygon ``(N, 2)`` where it turns by at least
+    :data:`CORNER_TURN`: its corners, the others lying inside straight sides."""
+    turn = _turns(pts)[0]
     return np.nonzero(np.abs(turn) >= CORNER_TURN)[0]
 
 
@@ -300,11 +348,12 @@ class Outline:
     def corners(self) -> np.ndarray | None:
         """The corners of a polygon with straight sides, else None.
 
-        An outline is such a polygon when it is clean (its noise below a hundredth of a
-        sample spacing) and at most :data:`MAX_CORNERS` of its vertices, and at most
-        :data:`CORNER_SHARE` of them, are corners (:func:`polygon_corners`): a polygon
-        sampled along its sides, as a drawing or a CAD outline gives it. A smooth curve's
-        samples all turn, a noisy outline's too: None.
+        An outline is such a polygon when at most :data:`MAX_CORNERS` of its vertices,
+        and at most :data:`CORNER_SHARE` of them, are corners (:func:`polygon_corners`):
+        the others lie on straight lines to rounding (no noise), a polygon sampled along
+        its sides, as a drawing or a CAD outline gives it. A smooth curve's samples all
+        turn, a noisy outline's too: None. (The noise level is not asked: with few
+        samples a side, the corners spoil its median.)
 
         Returns
         -------
@@ -313,12 +362,11 @@ class Outline:
         """
         if self._corners is False:
             self._corners = None
-            if self._noise < _CLEAN * self.spacing:
-                k = polygon_corners(self._pts)
-                if 3 <= k.size <= min(MAX_CORNERS, CORNER_SHARE * self._pts.shape[0]):
-                    v = self._pts[k].copy()
-                    v.setflags(write=False)
-                    self._corners = v
+            k = polygon_corners(self._pts)
+            if 3 <= k.size <= min(MAX_CORNERS, CORNER_SHARE * self._pts.shape[0]):
+                v = self._pts[k].copy()
+                v.setflags(write=False)
+                self._corners = v
         return self._corners
 
     def _grid(self):
@@ -358,19 +406,20 @@ class Outline:
         """Contact pairs ``s`` (B, 2) of ``contour`` on this polygon: ``(B, 4)`` of
         ``theta1, theta2`` by the polygon's own normals and the contacts' distances
         (:func:`fcgrasp._kernels.outline.check_pairs`)."""
-        side, origin, cell, start, edges = self._grid()
-        return check_pairs(np.ascontiguousarray(s, dtype=float), contour.curve, self._pts,
-                           self._cum, self._length, origin, cell, side, start, edges,
-                           float(half_width))
+        return check_pairs(np.ascontiguousarray(s, dtype=float), contour.curve,
+                           *self.polygon(), float(half_width))
 
     def polygon(self) -> tuple:
         """The polygon as the compiled checks take it, a plain tuple: ``(xy, cum, length,
-        origin, cell, side, start, edges)`` (vertices, arc length at each, perimeter, the
-        edge grid of :func:`fcgrasp._kernels.polygon.bin_edges`); built once."""
+        origin, cell, side, start, edges, sagitta)`` (vertices, arc length at each,
+        perimeter, the edge grid of :func:`fcgrasp._kernels.polygon.bin_edges`, each
+        edge's :func:`edge_sagitta`); built once."""
         if self._polygon is None:
             side, origin, cell, start, edges = self._grid()
+            sag = edge_sagitta(self._pts, self._noise)
+            sag.setflags(write=False)
             self._polygon = (self._pts, self._cum, self._length, origin, cell, side, start,
-                             edges)
+                             edges, sag)
         return self._polygon
 
     def window(self, contour_scale: float) -> float:

@@ -17,7 +17,7 @@ A polygon with straight sides and sharp corners (:meth:`fcgrasp.geometry.outline
 is not followed by any smooth fit: within a few tolerances of a corner the fit is inside
 it, and its grasps there fail on the input. For such an input the default search is exact
 on the polygon itself (:func:`polygon_grasp`, compiled in
-:func:`fcgrasp._kernels.polygon.polygon_grasps`): every pair of its elements -- an edge
+:func:`fcgrasp._kernels.polygon.best_polygon_grasp`): every pair of its elements -- an edge
 with its one normal, a corner with the arc of normals between its two edges' (a
 fingertip sees a convex corner as a rounded one, and presses on both edges of a concave
 one) -- gets its best chord, and the best pair is the grasp. Conventions:
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._kernels.polygon import polygon_grasps
+from .._kernels.polygon import best_polygon_grasp
 
 __all__ = ["InputCheck", "PolygonGrasp", "check_on_input", "checked", "judged", "polygon_grasp",
            "CONTACT_DISTANCE"]
@@ -146,7 +146,7 @@ def polygon_grasp(contour, *, alpha: float, min_opening: float,
     """The exact best grasp of a contour's input when it is a polygon with straight sides.
 
     Every pair of elements of the polygon (edges, corners) is given its chord of least
-    ``max theta`` (:func:`fcgrasp._kernels.polygon.polygon_grasps`: the middle of the
+    ``max theta`` (:func:`fcgrasp._kernels.polygon.best_polygon_grasp`: the middle of the
     parallel chords of that direction, within the openings); among the force-closure
     pairs the best ``max theta`` wins, and among those within ``tolerance * alpha`` of it
     (``tolerance`` in quality), fewer contacts at a corner (a side forgives a finger
@@ -171,15 +171,10 @@ def polygon_grasp(contour, *, alpha: float, min_opening: float,
     corners = None if outline is None else outline.corners()
     if corners is None:
         return None
-    rows = polygon_grasps(corners, float(min_opening), float(max_opening))
-    worst = np.fmax(rows[:, 0], rows[:, 1])  # NaN only where both are (no chord)
-    good = np.nonzero(worst <= alpha)[0]
-    if not good.size:
+    row = best_polygon_grasp(corners, float(min_opening), float(max_opening), float(alpha),
+                             float(tolerance * alpha))
+    if row[0] != row[0]:
         return None
-    tied = good[worst[good] <= worst[good].min() + tolerance * alpha]
-    r = rows[tied]
-    opening = np.hypot(r[:, 4] - r[:, 2], r[:, 5] - r[:, 3])
-    row = r[np.lexsort((opening, r[:, 8]))[0]]
     normals = np.column_stack([np.cos(row[6:8]), np.sin(row[6:8])])
     return PolygonGrasp(row[2:6].reshape(2, 2).copy(), normals, row[:2].copy(), int(row[8]),
                         int(corners.shape[0]))
