@@ -223,8 +223,12 @@ def noise_level(pts: np.ndarray) -> float:
       levels (differences of variance ``3 sigma**2``);
     * on sparse samples (a few a wave of the curve) the curve's own variation
       of ``e`` reads as noise; the top of ``e``'s spectrum
-      (:func:`_spectral_estimate`, a smooth curve's ``e`` is slow) does not, and
-      the smaller of the two estimates is taken.
+      (:func:`_spectral_estimate`, a smooth curve's ``e`` is slow) does not, nor
+      do the differences of ``e / (a b)`` on uneven samples
+      (:func:`_uneven_estimate`), and the smallest of the three estimates is
+      taken -- for samples of a curve, whose every vertex turns: an outline with
+      straight runs (a polygon sampled along its sides, a pixel staircase, whose
+      deviations are structured, not slow) keeps the difference estimate.
 
     Parameters
     ----------
@@ -244,6 +248,8 @@ def noise_level(pts: np.ndarray) -> float:
     if sigma > _LAG_NOISE * spacing:
         lag = min(int(math.ceil(_LAG_SPAN * sigma / spacing)), max(n // 8, 2))
         return _difference_estimate(_deviations(pts, lag), lag)
+    if np.count_nonzero(np.abs(_turns(pts)[0]) < CORNER_TURN):
+        return sigma  # straight runs (a polygon's sides, a pixel staircase): not a sampled curve
     return min(sigma, _uneven_estimate(pts, e, sigma), _spectral_estimate(e))
 
 

@@ -15,7 +15,8 @@ A contour without an outline (an exact shape) is its own input.
 
 A polygon with straight sides and sharp corners (:meth:`fcgrasp.geometry.outline.Outline.corners`)
 is not followed by any smooth fit: within a few tolerances of a corner the fit is inside
-it, and its grasps there fail on the input. For such an input the default search is exact
+it, and its grasps there fail on the input. For such an input (the fit farther from it than
+the contact limit) the default search is exact
 on the polygon itself (:func:`polygon_grasp`, compiled in
 :func:`fcgrasp._kernels.polygon.best_polygon_grasp`): every pair of its elements -- an edge
 with its one normal, a corner with the arc of normals between its two edges' (a
@@ -165,12 +166,15 @@ def polygon_grasp(contour, *, alpha: float, min_opening: float,
     Returns
     -------
     PolygonGrasp or None
-        None when the input is not such a polygon or has no force-closure pair.
+        None when the input is not such a polygon, when the fit follows it within the
+        input check's limit (:data:`CONTACT_DISTANCE` fit tolerances: the grasps of the
+        fit hold there; a pixel staircase is such a polygon, its corners are the
+        pixels' and not the object's), or when it has no force-closure pair.
     """
     outline = contour.outline
     corners = None if outline is None else outline.corners()
-    if corners is None:
-        return None
+    if corners is None or contour.fit_max <= CONTACT_DISTANCE * contour.fit_tolerance:
+        return None  # not such a polygon, or one whose corners the fit follows
     row = best_polygon_grasp(corners, float(min_opening), float(max_opening), float(alpha),
                              float(tolerance * alpha))
     if row[0] != row[0]:
