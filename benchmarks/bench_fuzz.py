@@ -15,9 +15,11 @@ check on the input (``FuzzCase.check``, independent of ``fcgrasp.synthesis.verif
   spacings (the library's normal window; how many failures are contacts near a corner);
 * results that are not force closure, by status; refusals (``ValueError`` from the fit:
   ``ok`` if the test's own sweep confirms the input crosses itself); other exceptions by type;
-* ``ms>=bf``: the multi-start result against ``brute_force(contour, samples=1024)`` on the
-  same fitted contour -- the reported quality when the result is force closure (it passed
-  the library's input check), else none; brute force's best pair as it comes (no input
+* ``ms>=bf``: the default search's result against ``brute_force(contour, samples=1024)`` on
+  the same fitted contour -- the reported quality when the result is force closure (it
+  passed the library's input check, or, for a polygon with straight sides the fit does not
+  follow, it is the exact search on the polygon: ``fcgrasp.synthesis.verify.polygon_grasp``),
+  else none; brute force's best pair as it comes (no input
   check), none if it is not force closure; counted when ``ms >= bf - 1e-6`` (none >= none).
   ``miss``: brute force has a grasp that holds on the input (the test's check) and the
   multi-start result is worse: what a user lost;
