@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from fcgrasp.geometry.outline import Outline, noise_level, resample, vertex_distance
+from fcgrasp.geometry.outline import Outline, edge_sagitta, noise_level, resample, vertex_distance
 from common import (RadialCurve, brute_nearest, edge_sampled, polygon_edge_normals,
-                    segment_distances, star_polygon)
+                    segment_distances, star_polygon, uneven_phases)
 
 #: The difference-based estimator's spread over 2000 samples is a few %; allow 20 %.
 NOISE_RTOL = 0.2
@@ -41,10 +41,9 @@ def test_noise_level_recovers_white_normal_noise(name, n, sigma_r):
     assert est == pytest.approx(sigma, rel=NOISE_RTOL)
 
 
-@pytest.mark.xfail(strict=True, reason="noise_level reads the neighbours' chord as the "
-                   "tangent: with noise above the sample spacing (here 3e-3 R against "
-                   "1.3e-3 R) the chord tilts and the estimate is about 0.66 of the noise")
 def test_noise_level_recovers_noise_above_the_spacing():
+    """Noise above the sample spacing (3e-3 R against 1.3e-3 R) tilts the neighbours' chord
+    (the lag-1 estimate is 0.66 of the noise): the chords of farther vertices are used."""
     curve = CURVES["limacon"]
     sigma = 3e-3 * curve.scale
     est = noise_level(curve.sample(_uniform(5000), sigma, np.random.default_rng(1)))
@@ -61,13 +60,30 @@ def test_noise_level_of_clean_samples_is_about_zero(name, n):
     assert noise_level(edge_sampled(v, 25)) < 1e-9 * curve.scale
 
 
-@pytest.mark.xfail(strict=True, reason="noise_level on 30 clean samples of a smooth curve "
-                   "reads the curvature's variation between far-apart samples as noise "
-                   "(0.019 R on a five-lobed curve): the fit tolerance (1.5x) and the contact "
-                   "limit of the input check (4.5x, 0.087 R) grow with it")
 def test_noise_level_of_few_clean_samples_is_small():
+    """30 clean samples of a five-lobed curve: the differences read the curvature's variation
+    between far-apart samples as noise (8e-3 R), the top of the spectrum does not."""
     curve = CURVES["five_lobes"]
     assert noise_level(curve.sample(_uniform(30))) < 1e-3 * curve.scale
+
+
+@pytest.mark.parametrize("ratio", [10, 100, 1000])
+def test_noise_level_of_few_clean_uneven_samples_is_small(ratio):
+    curve = CURVES["three_harmonics"]
+    for seed in range(5):
+        phi = uneven_phases(np.random.default_rng(seed), 31, ratio)
+        assert noise_level(curve.sample(phi)) < 2e-3 * curve.scale
+
+
+@pytest.mark.parametrize("sigma_r", [3e-4, 1e-3])
+def test_noise_level_recovers_noise_on_uneven_samples(sigma_r):
+    """Gaps log-uniform over a ratio of 100: each difference is scaled by its own noise."""
+    curve = CURVES["three_harmonics"]
+    for seed in range(5):
+        rng = np.random.default_rng(seed)
+        phi = uneven_phases(rng, 400, 100)
+        est = noise_level(curve.sample(phi, sigma_r * curve.scale, rng))
+        assert est == pytest.approx(sigma_r * curve.scale, rel=NOISE_RTOL)
 
 
 def _random_polygons():
@@ -207,3 +223,46 @@ def test_resample_keeps_the_first_point_and_is_uniform_in_arc_length(m):
     s = np.array(s)
     s[np.isclose(s, length, rtol=0, atol=1e-9 * length)] = 0.0
     np.testing.assert_allclose(np.sort(s), np.arange(m) * length / m, rtol=0, atol=1e-9 * length)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_corners_of_a_polygon_sampled_along_its_sides_are_its_vertices(seed):
+    rng = np.random.default_rng(seed)
+    v = star_polygon(rng, int(rng.integers(3, 40)))  # counter-clockwise
+    size = 10.0 ** rng.uniform(-3, 3)
+    c, s = math.cos(seed), math.sin(seed)
+    v = (v @ np.array([[c, -s], [s, c]]).T) * size + rng.uniform(-500, 500, 2) * size
+    pts = edge_sampled(v, rng.integers(2, 30, v.shape[0]))
+    corners = Outline(np.roll(pts, 7, axis=0)).corners()
+    assert corners is not None and corners.shape == v.shape
+    k = int(np.argmin(np.linalg.norm(v - corners[0], axis=1)))
+    np.testing.assert_array_equal(corners, np.roll(v, -k, axis=0))
+
+
+def test_corners_only_for_straight_sides():
+    v = star_polygon(np.random.default_rng(3), 12)
+    assert Outline(v).corners() is None  # its vertices alone: nothing says the sides are straight
+    noisy = edge_sampled(v, 20) + np.random.default_rng(0).normal(0, 1e-6, (240, 2))
+    assert Outline(noisy).corners() is None
+    curve = CURVES["limacon"]
+    assert Outline(curve.sample(_uniform(300))).corners() is None
+
+
+def test_edge_sagitta_of_a_sampled_circle_and_of_straight_sides():
+    for n, r in [(12, 1.0), (40, 3.0), (400, 0.01)]:
+        t = 2 * math.pi * np.arange(n) / n
+        pts = np.column_stack([r * np.cos(t), r * np.sin(t)])
+        exact = r * (1 - math.cos(math.pi / n))  # the arc's distance from its chord
+        np.testing.assert_allclose(edge_sagitta(pts), exact, rtol=0.05)
+    # uneven samples: each edge's own sagitta l**2 / (8 r)
+    t = np.sort(np.random.default_rng(0).uniform(0, 2 * math.pi, 60))
+    pts = np.column_stack([np.cos(t), np.sin(t)])
+    chord = np.linalg.norm(np.roll(pts, -1, axis=0) - pts, axis=1)
+    np.testing.assert_allclose(edge_sagitta(pts), chord ** 2 / 8, rtol=0.1)
+    # a polygon sampled along its sides: its sides are their own curve
+    v = star_polygon(np.random.default_rng(2), 9)
+    assert np.all(edge_sagitta(edge_sampled(v, 6)) == 0.0)
+    # turns the noise could make imply no curvature
+    line = np.column_stack([np.linspace(0, 1, 50), np.random.default_rng(1).normal(0, 1e-4, 50)])
+    closed = np.vstack([line, [[1.0, 1.0], [0.0, 1.0]]])
+    assert edge_sagitta(closed, 1e-4)[5:45].max() == 0.0
