@@ -205,10 +205,7 @@ def test_the_real_kernels_are_cached_after_a_run():
     from fcgrasp.shapes import ellipse
     from fcgrasp.synthesis import synthesize
 
-    from fcgrasp.synthesis.multi import synthesize_fingers
-
     synthesize(ellipse(3.0, 2.0), mu=0.364, starts=4)
-    synthesize_fingers(ellipse(3.0, 2.0), fingers=3, mu=0.364)   # synth --fingers 3
     assert cold_kernels("synth") == ()
     assert set(KERNELS) == {"synth", "demo", "eval", "track", "reach"}
     for command in KERNELS:

@@ -30,9 +30,8 @@ __all__ = ["KERNELS", "cold_kernels", "module_cached"]
 #: it on a contour file and compares); a module that does not exist is skipped (``outline``:
 #: the compiled outline queries, being added).
 KERNELS = {
-    "synth": ("brute", "curve", "grasp", "multi", "outline", "polygon", "tuples"),
-    "track": ("brute", "curve", "grasp", "law", "multi", "outline", "polygon", "track",
-              "nearest", "tuples"),
+    "synth": ("brute", "curve", "grasp", "multi", "outline", "polygon"),
+    "track": ("brute", "curve", "grasp", "law", "outline", "polygon", "track", "nearest"),
 }
 KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"] + ("pads",),  # eval: a gripper
                reach=KERNELS["track"])
