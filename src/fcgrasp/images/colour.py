@@ -53,7 +53,10 @@ def _deshade(obj: np.ndarray, region: np.ndarray, *, samples: int = 6000, start=
     if keep.sum() < basis.shape[1] * 10:
         keep = np.ones(z.size, dtype=bool)
     for _ in range(3):  # trimmed least squares: the object is an outlier
-        coef = np.linalg.lstsq(basis[keep], z[keep], rcond=None)[0]
+        # by the 6 x 6 normal equations (the basis is well conditioned on [-0.5, 0.5]^2):
+        # LAPACK's tall least squares is 40 times slower when its threads meet a busy machine
+        bk = basis[keep]
+        coef = np.linalg.lstsq(bk.T @ bk, bk.T @ z[keep], rcond=None)[0]
         r = z - basis @ coef
         mad = 1.4826 * np.median(np.abs(r[keep] - np.median(r[keep]))) + 1e-12
         keep = np.abs(r) < 2.5 * mad

@@ -40,6 +40,7 @@ from scipy import ndimage
 from ..checks import integer, non_negative, points, positive
 from ..io.images import decode_image
 from .colour import colour_cue
+from .morphology import dilate, opening
 from .silhouette import _fill_holes, _reaching_border, segment, to_gray
 
 __all__ = ["Segmentation", "segment_photo", "table_fit", "TableFit", "table_height", "read_depth", "parse_roi",
@@ -374,7 +375,7 @@ def _depth_cue(depth, rs, cs, height_threshold):
     h = np.nan_to_num(fit.height[rs, cs], nan=0.0)
     above = h > height_threshold
     above &= ~_walls(above, h, STEP_FACTOR * height_threshold)
-    above = _off_border(ndimage.binary_opening(above, iterations=2))
+    above = _off_border(opening(above, 2))
     return above, fit
 
 
@@ -472,20 +473,19 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
                     # a colour region that holds a raised pixel is taken whole (a thin
                     # object's depth shows in parts), unless it reaches the frame (a
                     # wall or floor around it): then only near what is raised
-                    near = ndimage.binary_dilation(above, iterations=4)
+                    near = dilate(above, 4)
                     held = _grown(mask, above)
                     mask = (_off_border(held) | (held & near) | above)
                     strong = strong | above
                     background = background & ~near
                 else:
-                    mask, strong, background = above, above, ~ndimage.binary_dilation(
-                        above, iterations=4)
+                    mask, strong, background = above, above, ~dilate(above, 4)
                 methods.append("depth")
             else:
                 above = None
         if not methods:
             raise ValueError("image: no object found (the image is uniform)")
-        mask = ndimage.binary_opening(mask, iterations=1)
+        mask = opening(mask, 1)
         method = "+".join(methods)
     if not mask.any():
         raise ValueError("image: no object found")

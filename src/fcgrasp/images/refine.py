@@ -31,6 +31,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from .morphology import dilate, erode
+
 __all__ = ["refine", "shadow_like", "SHADOW_FLOOR", "BAND"]
 
 #: The watershed decides a band this many pixels either side of the candidate's edge
@@ -108,9 +110,9 @@ def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.
     rgb = img if img.ndim == 3 else img[..., None]
     rgb = rgb[..., :3]
     # the object's edge is within BAND pixels of the candidate's; farther out is background
-    outer = ndimage.binary_dilation(reg, iterations=BAND)
+    outer = dilate(reg, BAND)
     bg = ~outer | (background[win] & ~reg) | ((labels[win] != 0) & ~reg)
-    seeds = ndimage.binary_erosion(reg, iterations=BAND)
+    seeds = erode(reg, BAND)
     ring = outer & ~reg
     if rgb.shape[2] == 3 and (bg & ring).sum() >= 20:
         shade = shadow_like(rgb, bg & ring)
@@ -119,7 +121,7 @@ def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.
             seeds = kept
     if above is not None:
         # what stands up is object
-        seeds |= ndimage.binary_erosion(above[win]) & reg
+        seeds |= erode(above[win]) & reg
     if not seeds.any():
         return region
     markers = np.zeros(reg.shape, dtype=np.int32)
