@@ -282,18 +282,20 @@ def prune_strands(region: np.ndarray) -> np.ndarray:
 
 
 def _prune(region: np.ndarray) -> np.ndarray:
-    r_in = float(ndimage.distance_transform_edt(np.pad(region, 1)).max())
-    r = STRAND_FRACTION * r_in
+    # the distance of each pixel to the background, outside the box being background
+    inside = ndimage.distance_transform_edt(np.pad(region, 1))
+    r = STRAND_FRACTION * float(inside.max())
     if r < 1.5:
         return region
     k = int(round(r))
     # the opening by the disc x^2 + y^2 <= k^2, by exact distance transforms: a pixel
     # stays in the erosion when no background pixel is within k of it, and is in the
     # dilation of a set when one of its pixels is (the same sets as binary_opening with
-    # that disc, in time linear in the pixels instead of their number times the disc's)
+    # that disc, in time linear in the pixels instead of their number times the disc's).
+    # The erosion is the distance above, padded: the nearest background of a pixel is
+    # the same however wide the background around the box
     pad = k + 2
-    padded = np.pad(region, pad)
-    eroded = ndimage.distance_transform_edt(padded) > k
+    eroded = np.pad(inside > k, pad - 1)
     opened = (ndimage.distance_transform_edt(~eroded) <= k)[pad:-pad, pad:-pad]
     lab, n = ndimage.label(opened)
     if n == 0:

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from ..checks import integer, non_negative, points, positive
+from ..checks import boolean, integer, non_negative, points, positive
 from ..io.images import decode_image
 from .colour import colour_cue
 from .morphology import dilate, opening
@@ -392,7 +392,7 @@ def _grown(weak, strong):
 
 def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIGHT_THRESHOLD,
                   colour_threshold: float = COLOUR_THRESHOLD, colour_floor: float = 0.05,
-                  point=None, object_rank=None) -> Segmentation:
+                  point=None, object_rank=None, silhouette: bool | None = None) -> Segmentation:
     """Segment the object of a photo (plain background), optionally with depth.
 
     Parameters
@@ -414,6 +414,12 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
         Take the candidate under this pixel (:func:`fcgrasp.images.objects.choose`).
     object_rank : int, optional
         Take the candidate of this rank (0: the first).
+    silhouette : bool, optional
+        Whether the image is a silhouette (two grey levels, or two with soft
+        edges: :func:`~fcgrasp.images.silhouette.segment`) or a photo (the cues);
+        by default decided from the image (region). Tracking decides it on a
+        whole frame and keeps it for the regions it searches after
+        (:mod:`fcgrasp.tracking.frames`). Not with ``depth``.
 
     Returns
     -------
@@ -434,6 +440,10 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
         integer(object_rank, "object_rank", low=0)
     if point is not None:
         point = points(point, "point", shape=(2,))
+    if silhouette is not None:
+        boolean(silhouette, "silhouette")
+        if silhouette and depth is not None:
+            raise ValueError("silhouette: a silhouette has no depth; give one or the other")
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype == np.uint8:
         # only to tell binary images: the channels' sum (exact in 16 bits)
@@ -450,9 +460,11 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
     sub_gray = gray[rs, cs]
     sub_img = img[rs, cs]
     lo, hi = float(sub_gray.min()), float(sub_gray.max())
-    binary = not np.any((sub_gray != lo) & (sub_gray != hi))
+    if silhouette is None:
+        binary = not np.any((sub_gray != lo) & (sub_gray != hi))
+        silhouette = depth is None and (binary or _two_tone(sub_gray, lo, hi))
     above = fit = None
-    if depth is None and (binary or _two_tone(sub_gray, lo, hi)):
+    if silhouette:
         # two grey levels, or two with soft edges (a rendered or compressed frame)
         mask = segment(sub_gray)
         strong = background = None

@@ -137,7 +137,8 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
                        height_threshold: float = HEIGHT_THRESHOLD,
                        colour_threshold: float = COLOUR_THRESHOLD,
                        nodes: int = DEFAULT_NODES, point=None,
-                       object_rank: int | None = None) -> ImageContour:
+                       object_rank: int | None = None,
+                       silhouette: bool | None = None) -> ImageContour:
     """Segment the object of an image array and fit its contour.
 
     Parameters
@@ -160,6 +161,9 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
     object_rank : int, optional
         Trace the candidate object of this rank (0: the first; see
         :mod:`fcgrasp.images.objects`).
+    silhouette : bool, optional
+        A silhouette or a photo; by default decided from the image
+        (:func:`~fcgrasp.images.photo.segment_photo`).
 
     Returns
     -------
@@ -168,7 +172,7 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
     seg: Segmentation = segment_photo(image, depth=depth, roi=roi,
                                       height_threshold=height_threshold,
                                       colour_threshold=colour_threshold, point=point,
-                                      object_rank=object_rank)
+                                      object_rank=object_rank, silhouette=silhouette)
     outline = outline_from_mask(seg.mask)
     tol = noise_tolerance(outline.points) if harmonics is None else PIXEL_TOLERANCE
     contour = Contour.from_points(outline.points, harmonics=harmonics, tolerance=tol,

@@ -202,12 +202,18 @@ def outline_from_mask(mask: np.ndarray) -> Outline:
         raise ValueError("image: no object found in the image")
     if mask.all():
         raise ValueError("image: the whole image is one object (no background)")
-    labels, n = ndimage.label(mask)
+    # only the box of the mask's pixels: every region is in it (a photo's mask is one
+    # object in a wide frame)
+    rows = np.nonzero(mask.any(axis=1))[0]
+    cols = np.nonzero(mask.any(axis=0))[0]
+    outer = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
+    labels, n = ndimage.label(mask[outer])
     sizes = np.bincount(labels.ravel())[1:]
     largest = int(np.argmax(sizes)) + 1
     n_objects = int(np.sum(sizes >= max(16, 0.01 * sizes.max())))
-    box = ndimage.find_objects(labels, max_label=largest)[largest - 1]  # trace its box only
-    crop = _fill_holes(labels[box] == largest)
+    inner = ndimage.find_objects(labels, max_label=largest)[largest - 1]  # trace its box only
+    box = tuple(slice(o.start + i.start, o.start + i.stop) for o, i in zip(outer, inner))
+    crop = _fill_holes(labels[inner] == largest)
     obj = np.zeros_like(mask)
     obj[box] = crop
     padded = np.pad(crop.astype(float), 1)

@@ -9,6 +9,23 @@ unreadable file) is a :class:`FrameResult` with its ``error``, and the tracker
 goes on with the next one. Frames come from :func:`fcgrasp.io.frames.open_frames`
 or any iterable of arrays.
 
+**Following the object.** A frame need not be segmented from scratch when
+the last frame's object says where it is: the next frame is searched only in a
+region around the last object's box (:func:`search_region`), grown by
+:data:`FOLLOW_MARGIN` pixels, by :data:`FOLLOW_MOTION` times the largest move of
+the box's sides over the last frame, and, for a photo, by :data:`FOLLOW_CONTEXT`
+of the box's size (the colour cue fits the paper's shading around the object).
+The region's result is kept only when (:func:`kept_in_region`) the object lies
+:data:`FOLLOW_GUARD` pixels or more inside every side of the region that is not
+the image's (else it may go on outside), its area changed by less than
+:data:`FOLLOW_AREA`, and its centroid moved by less than the region's margin.
+Otherwise -- and on the first frame, after a bad frame, and where the region
+would be the whole image -- the whole frame is segmented, as ``fcgrasp synth``
+segments it. Whether a frame is a silhouette or a photo is decided on the whole
+frame and kept for the regions. Each frame's region depends only on the frames
+before it, so the results do not depend on the threads; the frames' image
+stages are one chain, run by one thread beside the tracker's.
+
 Everything is in the pixel coordinates of :mod:`fcgrasp.images`: ``x`` =
 column, ``y`` = row (``docs/conventions.md``).
 """
@@ -23,19 +40,136 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..checks import instance, integer
+from ..checks import boolean, instance, integer
 from ..closure.contacts import Contacts
 from ..closure.problem import DEFAULT_TARGET_QUALITY
 from ..images.pipeline import contour_from_array
 from .tracker import Tracker, check_tracker_options
 
-__all__ = ["FrameResult", "track_frames", "DEFAULT_WORKERS", "FRAME_NODES"]
+__all__ = ["FrameResult", "track_frames", "search_region", "kept_in_region", "Followed",
+           "DEFAULT_WORKERS", "FRAME_NODES", "FOLLOW_MARGIN", "FOLLOW_MOTION", "FOLLOW_CONTEXT",
+           "FOLLOW_GUARD", "FOLLOW_AREA"]
 
 #: Threads of the image pipeline in :func:`track_frames`.
 DEFAULT_WORKERS = 2
 #: Arc-length table of the per-frame contours: 512 intervals are accurate to
 #: 5e-8 of the perimeter (far below a pixel) and 4x cheaper than the default.
 FRAME_NODES = 512
+
+#: The search region of the next frame: the last object's box grown by this many pixels
+#: (the seeded watershed's band and its window, :mod:`fcgrasp.images.refine`, twice) ...
+FOLLOW_MARGIN = 8
+#: ... and by this many times the largest move of a side of the box over the last frame
+#: (the object may speed up to twice its last motion) ...
+FOLLOW_MOTION = 2.0
+#: ... and, for a photo, by this fraction of the box's larger side: the colour cue needs the
+#: paper around the object (at least a fifth of the region, :mod:`fcgrasp.images.colour`).
+FOLLOW_CONTEXT = 0.25
+#: A region's object must lie this many pixels inside every side of the region that is not
+#: the image's; nearer, it may go on outside ...
+FOLLOW_GUARD = 4
+#: ... and its area must differ from the last frame's by less than this fraction.
+FOLLOW_AREA = 0.3
+
+
+@dataclass(frozen=True)
+class Followed:
+    """What one frame's object says about where to search the next frame.
+
+    Attributes
+    ----------
+    box : tuple of int
+        ``(x0, y0, x1, y1)``, end exclusive, of the object's mask.
+    area : int
+        Pixels of the mask.
+    centroid : ndarray of shape (2,)
+        ``(x, y)`` of the mask's pixels.
+    motion : float
+        Largest move of a side of ``box`` since the frame before, pixels (0 when
+        that frame had no object).
+    silhouette : bool
+        The frames are silhouettes (else photos), as the whole frame said.
+    """
+
+    box: tuple
+    area: int
+    centroid: np.ndarray
+    motion: float
+    silhouette: bool
+
+    @classmethod
+    def of(cls, traced, before=None):
+        """The :class:`Followed` of an :class:`~fcgrasp.images.pipeline.ImageContour`.
+
+        ``before`` is the last frame's (for the motion), or ``None``.
+        """
+        mask = traced.mask
+        cols = np.nonzero(mask.any(axis=0))[0]
+        rows = np.nonzero(mask.any(axis=1))[0]
+        box = (int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)
+        yy, xx = np.nonzero(mask[box[1]:box[3], box[0]:box[2]])
+        centroid = np.array([xx.mean() + box[0], yy.mean() + box[1]])
+        motion = 0.0 if before is None else float(np.max(np.abs(np.subtract(box, before.box))))
+        return cls(box=box, area=int(xx.size), centroid=centroid, motion=motion,
+                   silhouette=traced.method == "silhouette")
+
+
+def search_region(last: Followed, shape) -> tuple | None:
+    """The region of the next frame to search for the object ``last`` describes.
+
+    Parameters
+    ----------
+    last : Followed
+    shape : (rows, cols)
+        Of the frames.
+
+    Returns
+    -------
+    (x0, y0, x1, y1) or None
+        End exclusive, within the image (module docstring); ``None`` when it
+        would be the whole image.
+    """
+    rows, cols = shape[:2]
+    x0, y0, x1, y1 = last.box
+    m = FOLLOW_MARGIN + FOLLOW_MOTION * last.motion
+    if not last.silhouette:
+        m += FOLLOW_CONTEXT * max(x1 - x0, y1 - y0)
+    m = int(np.ceil(m))
+    region = (max(0, x0 - m), max(0, y0 - m), min(cols, x1 + m), min(rows, y1 + m))
+    return None if region == (0, 0, cols, rows) else region
+
+
+def kept_in_region(now: Followed, last: Followed, region, shape) -> str | None:
+    """Why a region's object cannot stand for the whole frame's, or ``None`` if it can.
+
+    Parameters
+    ----------
+    now : Followed
+        The object found in ``region``.
+    last : Followed
+        The last frame's, from which ``region`` was drawn (:func:`search_region`).
+    region : (x0, y0, x1, y1)
+    shape : (rows, cols)
+
+    Returns
+    -------
+    str or None
+        The reason for segmenting the whole frame instead (module docstring).
+    """
+    rows, cols = shape[:2]
+    rx0, ry0, rx1, ry1 = region
+    x0, y0, x1, y1 = now.box
+    g = FOLLOW_GUARD
+    if ((rx0 > 0 and x0 - rx0 < g) or (ry0 > 0 and y0 - ry0 < g)
+            or (rx1 < cols and rx1 - x1 < g) or (ry1 < rows and ry1 - y1 < g)):
+        return "the object reaches the edge of the searched region"
+    if abs(now.area - last.area) >= FOLLOW_AREA * last.area:
+        return f"the area changed from {last.area} to {now.area} pixels"
+    step = float(np.hypot(*(now.centroid - last.centroid)))
+    reach = FOLLOW_MARGIN + FOLLOW_MOTION * last.motion
+    if step >= reach:
+        return f"the object moved {step:.1f} pixels (the region allowed {reach:.1f})"
+    return None
 
 
 @dataclass(frozen=True)
@@ -56,6 +190,10 @@ class FrameResult:
         Wall time spent reading (decoding) the frame, seconds.
     image : ndarray
         The decoded frame.
+    searched : tuple of int or None
+        ``(x0, y0, x1, y1)``: the region segmented (the whole frame, or the region
+        around the last frame's object: module docstring); ``None`` for an
+        unreadable frame.
     """
 
     index: int
@@ -64,6 +202,7 @@ class FrameResult:
     image_s: float
     read_s: float
     image: np.ndarray = field(repr=False, default=None)
+    searched: tuple | None = None
 
     @property
     def ok(self) -> bool:
@@ -94,14 +233,38 @@ class FrameResult:
                 "opening": t.opening, "reason": t.reason}
 
 
-def _contour_of(image, harmonics, nodes):
-    """The image pipeline of one frame: ``(contour or None, error or None, seconds)``."""
+def _contour_of(image, harmonics, nodes, last=None, follow=True):
+    """The image pipeline of one frame, searching around ``last`` (a :class:`Followed`).
+
+    Returns ``(contour or None, error or None, seconds, searched region, Followed or None)``.
+    """
     t0 = time.perf_counter()
-    try:
-        contour = contour_from_array(image, harmonics=harmonics, nodes=nodes).contour
-    except ValueError as exc:
-        return None, str(exc), time.perf_counter() - t0
-    return contour, None, time.perf_counter() - t0
+    shape = np.shape(image)[:2]
+    region = None if last is None or not follow else search_region(last, shape)
+    traced = None
+    if region is not None:
+        try:
+            traced = contour_from_array(image, roi=region, harmonics=harmonics, nodes=nodes,
+                                        silhouette=last.silhouette)
+        except ValueError:  # nothing there: the whole frame decides
+            traced = None
+        if traced is not None:
+            now = Followed.of(traced, last)
+            if kept_in_region(now, last, region, shape) is not None:
+                traced = None
+    if traced is None:
+        region = (0, 0, shape[1], shape[0])
+        try:
+            traced = contour_from_array(image, harmonics=harmonics, nodes=nodes)
+        except ValueError as exc:
+            return None, str(exc), time.perf_counter() - t0, region, None
+        now = Followed.of(traced, last)
+    return traced.contour, None, time.perf_counter() - t0, region, now
+
+
+def _value(prepared):
+    """The result of a frame's image stage, a ``Future`` or :class:`_Done`."""
+    return prepared.result()
 
 
 class _Done:
@@ -119,6 +282,7 @@ class _Done:
 
 def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int = FRAME_NODES,
                  workers: int | None = None, gripper=None, rank: str = "lift",
+                 follow: bool = True,
                  **options):
     """Track a grasp through a stream of images.
 
@@ -140,8 +304,9 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         fit), which releases the GIL in its heavy parts: frames ahead are
         prepared while the tracker, which must go in order, works on the
         current one. Default :data:`DEFAULT_WORKERS` (at most the number of
-        CPUs); 1 runs everything in the calling thread. The results do not
-        depend on it.
+        CPUs); 1 runs everything in the calling thread. Following the object
+        (``follow``), each frame's stage needs the last one's: one thread runs
+        them, beside the tracker's. The results do not depend on it.
     gripper : Gripper, optional
         The hand the grasp must fit: the first frame's grasp is the one it can
         execute (:func:`~fcgrasp.synthesis.choice.grasp_for_gripper`, as ``fcgrasp
@@ -149,6 +314,10 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         hard ``max_opening`` constraint through the frames.
     rank : {"lift", "quality"}
         With a gripper: how the first grasp is chosen.
+    follow : bool
+        Search each frame around the last frame's object, the whole frame only
+        when it is not found there (module docstring); ``False``: every frame
+        whole.
     **options
         Keywords of :class:`~fcgrasp.tracking.Tracker`.
 
@@ -177,15 +346,16 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
     check_tracker_options(mu=mu, **options)
     workers = (min(DEFAULT_WORKERS, os.cpu_count() or 1) if workers is None
                else integer(workers, "workers", low=1))
+    follow = boolean(follow, "follow")
     tracker = None
 
     def finish(index, image, error, read_s, prepared):
         nonlocal tracker
-        contour, image_s = None, 0.0
+        contour, image_s, searched = None, 0.0, None
         if error is None:
-            contour, error, image_s = prepared.result() if workers > 1 else prepared
+            contour, error, image_s, searched, _ = _value(prepared)
         if error is not None:
-            return FrameResult(index, None, error, image_s, read_s, image)
+            return FrameResult(index, None, error, image_s, read_s, image, searched)
         if tracker is None:
             first = dict(options)
             if gripper is not None:
@@ -200,13 +370,20 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
             frame = tracker.frame
         else:
             frame = tracker.update(contour)
-        return FrameResult(index, frame, None, image_s, read_s, image)
+        return FrameResult(index, frame, None, image_s, read_s, image, searched)
 
-    pool = ThreadPoolExecutor(workers, thread_name_prefix="fcgrasp-frames") \
+    def prepare(image, harmonics, previous):
+        # the region to search follows the last frame's object: one chain, in order
+        last = None if previous is None else _value(previous)[4]
+        return _contour_of(image, harmonics, nodes, last, follow)
+
+    # following, the frames' image stages are a chain: one thread beside the tracker's
+    pool = ThreadPoolExecutor(1 if follow else workers, thread_name_prefix="fcgrasp-frames") \
         if workers > 1 else None
     pending = collections.deque()
     stream = iter(frames)
     index = -1
+    previous = None  # the last frame's image stage (None after a bad frame)
     try:
         while True:
             t0 = time.perf_counter()
@@ -223,13 +400,14 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
             if error is None and harmonics is None:
                 # the first frame with an object chooses the harmonics for all: a per-frame
                 # choice follows the pixel noise and jumps between frames of the same object
-                done = _contour_of(image, None, nodes)
+                done = prepare(image, None, previous)
                 if done[0] is not None:
                     harmonics = done[0].harmonics
-                prepared = _Done(done) if pool else done
+                prepared = _Done(done)
             elif error is None:
-                prepared = (pool.submit(_contour_of, image, harmonics, nodes) if pool
-                            else _contour_of(image, harmonics, nodes))
+                prepared = (pool.submit(prepare, image, harmonics, previous) if pool
+                            else _Done(prepare(image, harmonics, previous)))
+            previous = prepared if follow else None
             pending.append((index, image, error, read_s, prepared))
             if len(pending) > 2 * (workers - 1):  # keep the workers busy, memory bounded
                 yield finish(*pending.popleft())
