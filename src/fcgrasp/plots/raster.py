@@ -30,6 +30,30 @@ def _line(out, p, q, color):
     out[r[ok], c[ok]] = color
 
 
+def _outline_pixels(x, y, shape):
+    """``(rows, cols)`` of the closed polygon through the pixels nearest ``(x, y)``, in the image.
+
+    The pixels of :func:`skimage.draw.polygon_perimeter` (Bresenham lines from each
+    vertex to the next and from the last back to the first), drawn in one pass: the
+    vertices, and a line only where two vertices are more than one pixel apart
+    (rare for points a pixel apart along the curve).
+    """
+    from skimage.draw import line
+
+    r = np.round(y).astype(np.intp)
+    c = np.round(x).astype(np.intp)
+    r1, c1 = np.roll(r, -1), np.roll(c, -1)
+    far = np.nonzero(np.maximum(np.abs(r1 - r), np.abs(c1 - c)) > 1)[0]
+    rr, cc = [r], [c]
+    for i in far:
+        lr, lc = line(r[i], c[i], r1[i], c1[i])
+        rr.append(lr)
+        cc.append(lc)
+    rr, cc = np.concatenate(rr), np.concatenate(cc)
+    ok = (rr >= 0) & (rr < shape[0]) & (cc >= 0) & (cc < shape[1])
+    return rr[ok], cc[ok]
+
+
 def draw_overlay(image, result) -> np.ndarray:
     """A frame with the traced outline, the contacts and their normals drawn on it.
 
@@ -45,7 +69,7 @@ def draw_overlay(image, result) -> np.ndarray:
         The joining line of the contacts is green for a grasp, yellow on a
         re-synthesised frame, red without force closure.
     """
-    from skimage.draw import disk, polygon_perimeter
+    from skimage.draw import disk
 
     out = rgb_frame(image).copy()
     frame = getattr(result, "track", result)  # a FrameResult holds its TrackFrame
@@ -56,10 +80,8 @@ def draw_overlay(image, result) -> np.ndarray:
         return out
     contour = frame.contour
     pts = contour.sample(int(min(4096, max(64, contour.length))))
-    r, c = polygon_perimeter(pts[:, 1].round(), pts[:, 0].round(), shape=(rows, cols),
-                             clip=False)
-    ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
-    out[r[ok], c[ok]] = _OUTLINE
+    r, c = _outline_pixels(pts[:, 0], pts[:, 1], (rows, cols))
+    out[r, c] = _OUTLINE
     color = _YELLOW if frame.recovered else (_GREEN if frame.force_closure else _RED)
     _line(out, frame.points[0], frame.points[1], color)
     size = 0.25 * contour.scale
