@@ -1,6 +1,6 @@
 """Speed of grasp tracking (Section VI): the control update per frame, and whole-video throughput.
 
-Run:  python3 benchmarks/bench_tracking.py [--quick]
+Run:  python3 benchmarks/bench_tracking.py [--quick] [--pipeline]
 
 Prints two tables.
 
@@ -12,11 +12,14 @@ Prints two tables.
    after (caches warm). Medians are the best of the runs, p90 over all. Target: <= 10 us.
 2. The whole pipeline on 640x480 frames decoded from an MP4 (synthetic videos rendered first:
    two silhouettes, and an object on textured paper): decoding, segmentation, outline and EFD
-   contour (``fcgrasp.tracking.frames.track_frames``: the pipeline of ``synth``, two threads, frames
-   ahead), the tracker, and the JSON line; then the same with the overlay video written.
-   ``image ms`` is per frame and thread; ``control`` is the tracker's own time per frame there:
-   the image processing around each update evicts the caches, so it is several times the
-   back-to-back figure. Target: >= 30 frames per second.
+   contour (``fcgrasp.tracking.frames.track_frames``: the pipeline of ``synth``, frames ahead in a
+   second thread), the tracker, and the JSON line; then the same with the overlay video written.
+   ``search`` is ``follow`` (the default: each frame searched around the last frame's object,
+   ``region`` the share of frames done so) or ``whole`` (every frame segmented whole, the old
+   way, measured in the same run for comparison). ``image ms`` is per frame; ``control`` is the
+   tracker's own time per frame there: the image processing around each update evicts the
+   caches, so it is several times the back-to-back figure. Targets: >= 60 frames per second
+   with JSON lines, >= 30 with the MP4 overlay.
 
 Timings are wall-clock medians on this machine (2 cores, shared); compiled kernels warmed up.
 """
@@ -48,7 +51,7 @@ from rendering import render_photo, render_silhouette  # noqa: E402  (test helpe
 
 MU = 0.364
 TARGET_US = 10.0
-TARGET_FPS = 30.0
+TARGET_FPS = {"jsonl": 60.0, "jsonl + mp4": 30.0}
 SIZE = (480, 640)
 
 
@@ -151,24 +154,26 @@ def make_videos(folder, frames):
     return paths
 
 
-def pipeline(path, overlay_to=None):
+def pipeline(path, overlay_to=None, follow=True):
     """Frames per second of read + outline + contour + track + JSON (+ overlay video)."""
     source = open_frames(path)
     t0 = time.perf_counter()
     results = []
     if overlay_to is None:
-        for r in track_frames(source, mu=MU):
+        for r in track_frames(source, mu=MU, follow=follow):
             json.dumps(r.to_dict())
             results.append(r)
     else:
         with VideoWriter(overlay_to, fps=source.fps or 30) as w:
-            for r in track_frames(source, mu=MU):
+            for r in track_frames(source, mu=MU, follow=follow):
                 json.dumps(r.to_dict())
                 w.write(draw_overlay(r.image, r))
                 results.append(r)
     wall = time.perf_counter() - t0
     good = [r for r in results if r.ok]
+    whole = (0, 0) + tuple(results[0].image.shape[1::-1])
     return {"fps": len(results) / wall, "read": np.median([r.read_s for r in results]) * 1e3,
+            "region": float(np.mean([r.searched not in (None, whole) for r in results])),
             "image": np.median([r.image_s for r in results]) * 1e3,
             "control": np.median([r.track.elapsed_s for r in good[1:]]) * 1e6,
             "fc": sum(r.track.force_closure for r in good) / len(results),
@@ -178,10 +183,12 @@ def pipeline(path, overlay_to=None):
 
 def pipeline_table(quick):
     frames = 60 if quick else 150
-    print(f"\n2. Whole pipeline on {SIZE[1]}x{SIZE[0]} frames (target >= {TARGET_FPS:g} fps); "
-          f"{frames} frames per video")
-    head = (f"{'video':10s} {'output':14s} {'H':>3s} {'read ms':>8s} {'image ms':>9s} "
-            f"{'control us':>11s} {'FC frames':>9s} {'fps':>7s} {'target':>7s}")
+    print(f"\n2. Whole pipeline on {SIZE[1]}x{SIZE[0]} frames (targets >= "
+          f"{TARGET_FPS['jsonl']:g} fps with JSON lines, >= {TARGET_FPS['jsonl + mp4']:g} with the "
+          f"MP4 overlay); {frames} frames per video")
+    head = (f"{'video':10s} {'output':14s} {'search':>7s} {'region':>7s} {'H':>3s} "
+            f"{'read ms':>8s} {'image ms':>9s} {'control us':>11s} {'FC frames':>9s} "
+            f"{'fps':>7s} {'target':>7s}")
     print(head)
     print("-" * len(head))
     with tempfile.TemporaryDirectory() as folder:
@@ -189,19 +196,23 @@ def pipeline_table(quick):
         for name, path in videos.items():
             pipeline(path)  # warm up (compilation, caches)
             for label, out in (("jsonl", None), ("jsonl + mp4", os.path.join(folder, "o.mp4"))):
-                r = pipeline(path, out)
-                ok = "ok" if r["fps"] >= TARGET_FPS else "MISSED"
-                print(f"{name:10s} {label:14s} {r['harmonics']:3d} {r['read']:8.2f} "
-                      f"{r['image']:9.2f} {r['control']:11.1f} {100 * r['fc']:8.1f}% "
-                      f"{r['fps']:7.1f} {ok:>7s}")
+                for follow in (True, False):
+                    r = pipeline(path, out, follow=follow)
+                    ok = "ok" if r["fps"] >= TARGET_FPS[label] else "MISSED"
+                    print(f"{name:10s} {label:14s} {'follow' if follow else 'whole':>7s} "
+                          f"{100 * r['region']:6.0f}% {r['harmonics']:3d} {r['read']:8.2f} "
+                          f"{r['image']:9.2f} {r['control']:11.1f} {100 * r['fc']:8.1f}% "
+                          f"{r['fps']:7.1f} {ok:>7s}")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer frames and repeats")
+    parser.add_argument("--pipeline", action="store_true", help="only the whole-pipeline table")
     args = parser.parse_args()
     print(__doc__.split("\n\n")[0])
-    control_table(args.quick)
+    if not args.pipeline:
+        control_table(args.quick)
     pipeline_table(args.quick)
 
 
