@@ -362,3 +362,22 @@ def test_a_ring_keeps_its_hole_and_is_grasped_across_its_rim(tmp_path):
     # without --holes: the ring is grasped from outside, across its whole width
     assert main(["synth", str(path), "--json", str(out)]) == 0
     assert "kind" not in json.loads(out.read_text())
+
+
+def test_the_kind_of_image_can_be_given():
+    """``silhouette=`` says what the image is instead of the image: a photo read as a photo
+    (the default) and given as one are the same; a two-level frame given as a photo goes
+    through the cues and finds the same object."""
+    mask = _ellipse_mask()
+    photo = _photo(mask, floor=False)
+    np.testing.assert_array_equal(segment_photo(photo, silhouette=False).mask,
+                                  segment_photo(photo).mask)
+    two = np.where(mask, 255, 0).astype(np.uint8)
+    assert segment_photo(two).method == "silhouette"
+    as_photo = segment_photo(two, silhouette=False)
+    assert as_photo.method != "silhouette"
+    assert (as_photo.mask != mask).sum() <= 0.02 * mask.sum()
+    with pytest.raises(ValueError, match="silhouette"):
+        segment_photo(photo, silhouette="no")
+    with pytest.raises(ValueError, match="silhouette: a silhouette has no depth"):
+        segment_photo(photo, depth=np.ones((ROWS, COLS)), silhouette=True)

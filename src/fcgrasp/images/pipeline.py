@@ -20,7 +20,8 @@ from ..io.images import read_color_image
 from .photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, Segmentation, read_depth, segment_photo
 from .silhouette import PIXEL_TOLERANCE, outline_from_mask
 
-__all__ = ["ImageContour", "contour_from_image", "contour_from_array", "hole_contours",
+__all__ = ["ImageContour", "contour_from_image", "contour_from_array",
+           "contour_from_segmentation", "hole_contours",
            "noise_tolerance",
            "frame_arcs", "read_color_image"]
 
@@ -173,6 +174,24 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
                                       height_threshold=height_threshold,
                                       colour_threshold=colour_threshold, point=point,
                                       object_rank=object_rank, silhouette=silhouette)
+    return contour_from_segmentation(seg, harmonics=harmonics, nodes=nodes)
+
+
+def contour_from_segmentation(seg: Segmentation, *, harmonics: int | None = None,
+                              nodes: int = DEFAULT_NODES) -> ImageContour:
+    """The second half of :func:`contour_from_array`: trace a segmentation's object, fit it.
+
+    Parameters
+    ----------
+    seg : Segmentation
+        From :func:`~fcgrasp.images.photo.segment_photo`.
+    harmonics, nodes
+        As :func:`contour_from_array`'s.
+
+    Returns
+    -------
+    ImageContour
+    """
     outline = outline_from_mask(seg.mask)
     tol = noise_tolerance(outline.points) if harmonics is None else PIXEL_TOLERANCE
     contour = Contour.from_points(outline.points, harmonics=harmonics, tolerance=tol,

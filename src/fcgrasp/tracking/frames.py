@@ -1,9 +1,11 @@
 """A grasp tracked through a stream of images: each frame through the image pipeline, then the tracker.
 
-:func:`track_frames` sends every frame through
-:func:`fcgrasp.images.pipeline.contour_from_array` -- the pipeline of
-``fcgrasp synth`` and ``eval``, so a frame gives the same object and the same
-contour as the same picture given to ``synth`` -- and then through
+:func:`track_frames` sends every frame through the image pipeline
+(:func:`~fcgrasp.images.photo.segment_photo`, then
+:func:`~fcgrasp.images.pipeline.contour_from_segmentation`: the two halves of
+:func:`fcgrasp.images.pipeline.contour_from_array`, the pipeline of ``fcgrasp
+synth`` and ``eval``, so a frame segmented whole gives the same object and the
+same contour as the same picture given to ``synth``) and then through
 :class:`~fcgrasp.tracking.Tracker`. A frame that fails (no object, an
 unreadable file) is a :class:`FrameResult` with its ``error``, and the tracker
 goes on with the next one. Frames come from :func:`fcgrasp.io.frames.open_frames`
@@ -23,8 +25,10 @@ Otherwise -- and on the first frame, after a bad frame, and where the region
 would be the whole image -- the whole frame is segmented, as ``fcgrasp synth``
 segments it. Whether a frame is a silhouette or a photo is decided on the whole
 frame and kept for the regions. Each frame's region depends only on the frames
-before it, so the results do not depend on the threads; the frames' image
-stages are one chain, run by one thread beside the tracker's.
+before it, so the results do not depend on the threads: the segmentations are
+one chain, run in order by one thread, and each frame's outline and contour
+fit (:func:`~fcgrasp.images.pipeline.contour_from_segmentation`) by another,
+beside the tracker's.
 
 Everything is in the pixel coordinates of :mod:`fcgrasp.images`: ``x`` =
 column, ``y`` = row (``docs/conventions.md``).
@@ -43,7 +47,8 @@ import numpy as np
 from ..checks import boolean, instance, integer
 from ..closure.contacts import Contacts
 from ..closure.problem import DEFAULT_TARGET_QUALITY
-from ..images.pipeline import contour_from_array
+from ..images.photo import segment_photo
+from ..images.pipeline import contour_from_segmentation
 from .tracker import Tracker, check_tracker_options
 
 __all__ = ["FrameResult", "track_frames", "search_region", "kept_in_region", "Followed",
@@ -63,8 +68,9 @@ FOLLOW_MARGIN = 8
 #: (the object may speed up to twice its last motion) ...
 FOLLOW_MOTION = 2.0
 #: ... and, for a photo, by this fraction of the box's larger side: the colour cue needs the
-#: paper around the object (at least a fifth of the region, :mod:`fcgrasp.images.colour`).
-FOLLOW_CONTEXT = 0.25
+#: paper around the object (at least a fifth of the region, :mod:`fcgrasp.images.colour`; an
+#: object that fills its box leaves it 1 - 1/1.2^2 = 30%).
+FOLLOW_CONTEXT = 0.1
 #: A region's object must lie this many pixels inside every side of the region that is not
 #: the image's; nearer, it may go on outside ...
 FOLLOW_GUARD = 4
@@ -233,33 +239,49 @@ class FrameResult:
                 "opening": t.opening, "reason": t.reason}
 
 
-def _contour_of(image, harmonics, nodes, last=None, follow=True):
-    """The image pipeline of one frame, searching around ``last`` (a :class:`Followed`).
+def _segment_of(image, last=None, follow=True):
+    """The segmentation of one frame, searching around ``last`` (a :class:`Followed`).
 
-    Returns ``(contour or None, error or None, seconds, searched region, Followed or None)``.
+    Returns ``(Segmentation or None, error or None, seconds, searched region, Followed or
+    None)``.
     """
     t0 = time.perf_counter()
     shape = np.shape(image)[:2]
     region = None if last is None or not follow else search_region(last, shape)
-    traced = None
+    seg = None
     if region is not None:
         try:
-            traced = contour_from_array(image, roi=region, harmonics=harmonics, nodes=nodes,
-                                        silhouette=last.silhouette)
+            seg = segment_photo(image, roi=region, silhouette=last.silhouette)
         except ValueError:  # nothing there: the whole frame decides
-            traced = None
-        if traced is not None:
-            now = Followed.of(traced, last)
+            seg = None
+        if seg is not None:
+            now = Followed.of(seg, last)
             if kept_in_region(now, last, region, shape) is not None:
-                traced = None
-    if traced is None:
+                seg = None
+    if seg is None:
         region = (0, 0, shape[1], shape[0])
         try:
-            traced = contour_from_array(image, harmonics=harmonics, nodes=nodes)
+            seg = segment_photo(image)
         except ValueError as exc:
             return None, str(exc), time.perf_counter() - t0, region, None
-        now = Followed.of(traced, last)
-    return traced.contour, None, time.perf_counter() - t0, region, now
+        now = Followed.of(seg, last)
+    return seg, None, time.perf_counter() - t0, region, now
+
+
+def _contour_of(segmented, harmonics, nodes):
+    """The contour of a frame's segmentation (:func:`_segment_of`'s result, or a ``Future``
+    of it): ``(contour or None, error or None, seconds, searched region, Followed or None)``."""
+    seg, error, seconds, region, now = _value(segmented)
+    if seg is None:
+        return None, error, seconds, region, now
+    t0 = time.perf_counter()
+    contour = contour_from_segmentation(seg, harmonics=harmonics, nodes=nodes).contour
+    return contour, None, seconds + time.perf_counter() - t0, region, now
+
+
+def _whole_frame(image, harmonics, nodes):
+    """A frame's contour, segmented whole (not following)."""
+    return _contour_of(_Done(_segment_of(image, None, False)), harmonics, nodes)
 
 
 def _value(prepared):
@@ -305,8 +327,9 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         prepared while the tracker, which must go in order, works on the
         current one. Default :data:`DEFAULT_WORKERS` (at most the number of
         CPUs); 1 runs everything in the calling thread. Following the object
-        (``follow``), each frame's stage needs the last one's: one thread runs
-        them, beside the tracker's. The results do not depend on it.
+        (``follow``), each frame's segmentation needs the last one's: one
+        thread runs them in order, another the outlines and contour fits. The
+        results do not depend on it.
     gripper : Gripper, optional
         The hand the grasp must fit: the first frame's grasp is the one it can
         execute (:func:`~fcgrasp.synthesis.choice.grasp_for_gripper`, as ``fcgrasp
@@ -372,18 +395,23 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
             frame = tracker.update(contour)
         return FrameResult(index, frame, None, image_s, read_s, image, searched)
 
-    def prepare(image, harmonics, previous):
+    def segment(image, previous):
         # the region to search follows the last frame's object: one chain, in order
         last = None if previous is None else _value(previous)[4]
-        return _contour_of(image, harmonics, nodes, last, follow)
+        return _segment_of(image, last, follow)
 
-    # following, the frames' image stages are a chain: one thread beside the tracker's
-    pool = ThreadPoolExecutor(1 if follow else workers, thread_name_prefix="fcgrasp-frames") \
-        if workers > 1 else None
+    # following, the frames' segmentations are a chain, run by one thread; the outlines
+    # and contour fits by another, beside the tracker's (frame k's fit with frame k + 1's
+    # segmentation)
+    chain = fits = None
+    if workers > 1:
+        chain = ThreadPoolExecutor(1 if follow else workers, thread_name_prefix="fcgrasp-frames")
+        if follow:
+            fits = ThreadPoolExecutor(1, thread_name_prefix="fcgrasp-fits")
     pending = collections.deque()
     stream = iter(frames)
     index = -1
-    previous = None  # the last frame's image stage (None after a bad frame)
+    previous = None  # the last frame's segmentation (None after a bad frame)
     try:
         while True:
             t0 = time.perf_counter()
@@ -396,26 +424,29 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
                 index, image, error = item
             else:
                 index, image, error = index + 1, item, None
-            prepared = None
+            prepared = segmented = None
             if error is None and harmonics is None:
                 # the first frame with an object chooses the harmonics for all: a per-frame
                 # choice follows the pixel noise and jumps between frames of the same object
-                done = prepare(image, None, previous)
-                if done[0] is not None:
-                    harmonics = done[0].harmonics
-                prepared = _Done(done)
+                segmented = _Done(segment(image, previous))
+                prepared = _Done(_contour_of(segmented, None, nodes))
+                if prepared.value[0] is not None:
+                    harmonics = prepared.value[0].harmonics
+            elif error is None and chain is None:
+                segmented = _Done(segment(image, previous))
+                prepared = _Done(_contour_of(segmented, harmonics, nodes))
+            elif error is None and follow:
+                segmented = chain.submit(segment, image, previous)
+                prepared = fits.submit(_contour_of, segmented, harmonics, nodes)
             elif error is None:
-                prepared = (pool.submit(prepare, image, harmonics, previous) if pool
-                            else _Done(prepare(image, harmonics, previous)))
-            previous = prepared if follow else None
+                prepared = chain.submit(_whole_frame, image, harmonics, nodes)
+            previous = segmented if follow else None
             pending.append((index, image, error, read_s, prepared))
-            if len(pending) > 2 * (workers - 1):  # keep the workers busy, memory bounded
+            if len(pending) > 2 * (workers - 1) + (fits is not None):  # busy workers, bounded memory
                 yield finish(*pending.popleft())
         while pending:
             yield finish(*pending.popleft())
     finally:
-        if pool is not None:
-            for *_, prepared in pending:
-                if prepared is not None:
-                    prepared.cancel()
-            pool.shutdown(wait=True)
+        for pool in (chain, fits):  # the segmentations first: a fit waits for its own
+            if pool is not None:
+                pool.shutdown(wait=True, cancel_futures=True)
