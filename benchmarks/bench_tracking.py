@@ -129,24 +129,26 @@ def control_table(quick):
 
 def make_videos(folder, frames):
     """Synthetic 640x480 MP4s: an ellipse and a phone-like outline (silhouettes), and an
-    ellipse on textured paper, moving and deforming."""
+    ellipse on textured paper, moving and deforming. Encoded with x264's ``medium`` preset,
+    the writer's default until the overlays moved to a faster one: the same input frames
+    as before."""
     phone = rounded_rectangle_outline(190.0, 360.0, 28.0, n=800)
     paths = {}
-    with VideoWriter(os.path.join(folder, "ellipse.mp4"), fps=30) as w:
+    with VideoWriter(os.path.join(folder, "ellipse.mp4"), fps=30, preset="medium") as w:
         for t in np.linspace(0.0, 1.0, frames):
             pts = _ellipse_points(170 - 30 * t, 110 - 40 * t, 720, 0.0, t * math.pi / 3,
                                   (260 + 120 * t, 240 + 20 * t))
             w.write(render_silhouette(Contour.from_points(pts, harmonics=1), SIZE,
                                       supersample=2))
         paths["ellipse"] = w.path
-    with VideoWriter(os.path.join(folder, "phone.mp4"), fps=30) as w:
+    with VideoWriter(os.path.join(folder, "phone.mp4"), fps=30, preset="medium") as w:
         for t in np.linspace(0.0, 1.0, frames):
             c, s = math.cos(t * math.pi / 2), math.sin(t * math.pi / 2)
             pts = phone * (1.0 - 0.15 * t) @ np.array([[c, s], [-s, c]]) + (300 + 40 * t, 240)
             w.write(render_silhouette(Contour.from_points(pts, harmonics=64), SIZE,
                                       supersample=2))
         paths["phone"] = w.path
-    with VideoWriter(os.path.join(folder, "paper.mp4"), fps=30) as w:
+    with VideoWriter(os.path.join(folder, "paper.mp4"), fps=30, preset="medium") as w:
         for k, t in enumerate(np.linspace(0.0, 1.0, frames)):
             c = ellipse(110 - 20 * t, 60 + 10 * t, center=(280 + 80 * t, 240), angle=t)
             w.write(render_photo(c, SIZE, colour=(60, 50, 140), seed=k, supersample=2))

@@ -210,3 +210,18 @@ def test_options_reach_the_tracker(tmp_path, gif_video, run):
     assert len(docs) == N_FRAMES and all(d["iterations"] == 0 for d in docs[1:])
     assert not docs[-1]["force_closure"] and "resynthesized" not in {d["status"] for d in docs}
     assert r.stderr == ""  # --progress auto: not a terminal
+
+
+def test_the_writer_s_x264_preset(tmp_path, frames):
+    import imageio_ffmpeg
+
+    from fcgrasp.io.video import X264_PRESET, VideoWriter
+
+    for preset in (X264_PRESET, "medium"):
+        path = tmp_path / f"{preset}.mp4"
+        with VideoWriter(path, fps=10, preset=preset) as w:
+            for f in frames[:5]:
+                w.write(f)
+        assert imageio_ffmpeg.count_frames_and_secs(str(path))[0] == 5
+    with pytest.raises(ValueError, match="preset: unknown x264 preset 'quick'"):
+        VideoWriter(tmp_path / "x.mp4", preset="quick")

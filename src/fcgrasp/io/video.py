@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-from ..checks import in_range, positive
+from ..checks import in_range, one_of, positive
 from .atomic import atomic_path
 
 __all__ = ["OUTPUT_VIDEO_SUFFIXES", "VideoWriter", "rgb_frame"]
@@ -24,6 +24,9 @@ OUTPUT_VIDEO_SUFFIXES = (".mp4", ".gif")
 #: than the default ``medium`` and, on the overlays of ``fcgrasp track``, into a file no
 #: larger (no 40-frame look-ahead to flush when the writer closes).
 X264_PRESET = "veryfast"
+#: x264's presets, fastest first.
+X264_PRESETS = ("ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow",
+                "slower", "veryslow")
 
 
 def rgb_frame(image) -> np.ndarray:
@@ -66,6 +69,9 @@ class VideoWriter:
         Frame rate.
     quality : float, optional
         MP4 only: ffmpeg's quality from 0 to 10 (imageio's scale; default 5).
+    preset : str
+        MP4 only: x264's speed preset (``ultrafast`` ... ``veryslow``); default
+        :data:`X264_PRESET`.
 
     Examples
     --------
@@ -80,7 +86,8 @@ class VideoWriter:
     3
     """
 
-    def __init__(self, path, *, fps: float = 10.0, quality: float | None = None):
+    def __init__(self, path, *, fps: float = 10.0, quality: float | None = None,
+                 preset: str = X264_PRESET):
         path = os.fspath(path)
         suffix = os.path.splitext(path)[1].lower()
         if suffix not in OUTPUT_VIDEO_SUFFIXES:
@@ -90,6 +97,7 @@ class VideoWriter:
         self.fps = positive(fps, "fps")
         self.quality = None if quality is None else in_range(quality, "quality", 0, 10,
                                                               closed="both")
+        self.preset = one_of(preset, "preset", X264_PRESETS, what="x264 preset")
         self._suffix = suffix
         self._ctx = None
         self._writer = None
@@ -111,7 +119,7 @@ class VideoWriter:
                 self._writer = iio2.get_writer(tmp, format="FFMPEG", fps=self.fps,
                                                codec="libx264", pixelformat="yuv420p",
                                                macro_block_size=1, ffmpeg_log_level="error",
-                                               output_params=["-preset", X264_PRESET], **extra)
+                                               output_params=["-preset", self.preset], **extra)
         except BaseException:
             self._ctx.__exit__(*sys.exc_info())
             raise
