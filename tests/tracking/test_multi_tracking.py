@@ -214,13 +214,35 @@ def test_cli_tracks_three_fingers_through_a_video(gif, tmp_path, capsys):
         assert eps > 0.0, f"frame {d['frame']}: not force closure on the exact ellipse"
 
 
+def test_cli_draws_three_fingers_into_the_video(gif, tmp_path, capsys):
+    import imageio.v3 as iio
+
+    out, video = tmp_path / "track.jsonl", tmp_path / "track.gif"
+    code, stdout, err = call_cli(capsys, "track", gif, "--fingers", "3", "--jsonl", out,
+                                 "--video", video)
+    assert code == 0, err
+    docs = [json.loads(line) for line in out.read_text().splitlines()]
+    frames = iio.imread(video)
+    assert frames.shape[0] == N_VIDEO
+    for d, drawn in zip(docs, frames):
+        # each contact's disk in its own colour (blue, red, orange), the triangle between them
+        for c, colour in zip(d["contacts"], ((30, 120, 255), (255, 60, 60), (255, 150, 0))):
+            x, y = np.rint(c["point"]).astype(int)
+            assert tuple(drawn[y, x, :3]) == colour
+        pts = [np.array(c["point"]) for c in d["contacts"]]
+        line = (250, 200, 0) if d["status"] in ("regained", "resynthesized") else (40, 200, 60)
+        for i in range(3):   # each edge of the triangle: its middle, within a pixel
+            x, y = np.rint(0.5 * (pts[i] + pts[(i + 1) % 3])).astype(int)
+            near = drawn[y - 1:y + 2, x - 1:x + 2, :3].reshape(-1, 3)
+            assert any(tuple(v) == line for v in near), (d["frame"], i)
+
+
 @pytest.mark.parametrize("args, flag", [
     (("--fingers", "3", "--gripper", "parallel"), "--gripper"),
     (("--fingers", "3", "--jaw", "40"), "--jaw"),
     (("--fingers", "3", "--prefer-center"), "--prefer-center"),
     (("--fingers", "3", "--law", "tanh"), "--law"),
     (("--fingers", "3", "--target-quality", "0.3"), "--target-quality"),
-    (("--fingers", "3", "--video", "out.mp4"), "--video"),
     (("--fingers", "3", "--plot", "fig.png"), "--plot"),
     (("--fingers", "3", "--opening-goal", "50"), "opening"),
     (("--fingers", "1"), "--fingers"),

@@ -25,9 +25,9 @@ _PAIR_ONLY = (("--gripper", "gripper"), ("--jaw", "jaw"), ("--clearance", "clear
               ("--jaw-depth", "jaw_depth"), ("--finger-radius", "finger_radius"),
               ("--prefer-center", "prefer_center"), ("--prefer-flat", "prefer_flat"),
               ("--start", "start"), ("--jsonl", "jsonl"), ("--depth-pattern", "depth_pattern"))
-#: The options of ``fcgrasp track`` that describe two fingers, or draw two (the video
-#: overlay and the figure draw a pair's contacts).
-_PAIR_ONLY_TRACK = _PAIR_ONLY[:7] + (("--video", "video"), ("--plot", "plot"))
+#: The options of ``fcgrasp track`` that describe two fingers, or draw two (the figure
+#: draws a pair's contacts and m; the video overlay draws N).
+_PAIR_ONLY_TRACK = _PAIR_ONLY[:7] + (("--plot", "plot"),)
 
 
 def add_fingers_option(p) -> None:
@@ -85,7 +85,7 @@ def refuse_pair_options(args, flags=_PAIR_ONLY) -> None:
 
 def check_track_fingers(args) -> None:
     """The usage checks of ``fcgrasp track --fingers N > 2``: no gripper option, soft
-    preference, ``--video`` or ``--plot`` (they draw a pair), tanh law or
+    preference, ``--plot`` (it draws a pair), tanh law or
     ``--target-quality`` (the pair's ``m``)."""
     from ..synthesis.synthesize import DEFAULT_TARGET_QUALITY
 

@@ -17,7 +17,9 @@ __all__ = ["draw_overlay"]
 _GREEN = (40, 200, 60)
 _RED = (230, 40, 40)
 _YELLOW = (250, 200, 0)
-_CONTACT = ((30, 120, 255), (255, 60, 60))
+#: The contacts' colours, in finger order (two fingers: blue and red, as the figures).
+_CONTACT = ((30, 120, 255), (255, 60, 60), (255, 150, 0), (160, 60, 220), (0, 170, 170),
+            (220, 0, 150), (120, 120, 0), (90, 90, 90))
 _OUTLINE = (0, 230, 230)
 
 
@@ -60,14 +62,15 @@ def draw_overlay(image, result) -> np.ndarray:
     Parameters
     ----------
     image : array_like of shape (rows, cols) or (rows, cols, 3|4)
-    result : FrameResult or TrackFrame or None
+    result : FrameResult or TrackFrame or FingerTrackFrame or None
         ``None`` or a bad frame: the frame gets a red border.
 
     Returns
     -------
     ndarray of uint8, shape (rows, cols, 3)
-        The joining line of the contacts is green for a grasp, yellow on a
-        re-synthesised frame, red without force closure.
+        The line joining two contacts (the polygon through N, in finger order)
+        is green for a grasp, yellow on a re-synthesised frame, red without
+        force closure.
     """
     from skimage.draw import disk
 
@@ -83,11 +86,14 @@ def draw_overlay(image, result) -> np.ndarray:
     r, c = _outline_pixels(pts[:, 0], pts[:, 1], (rows, cols))
     out[r, c] = _OUTLINE
     color = _YELLOW if frame.recovered else (_GREEN if frame.force_closure else _RED)
-    _line(out, frame.points[0], frame.points[1], color)
+    points = np.asarray(frame.points)
+    n = points.shape[0]
+    for i in range(n if n > 2 else 1):
+        _line(out, points[i], points[(i + 1) % n], color)
     size = 0.25 * contour.scale
     radius = max(2.5, 0.01 * min(rows, cols))
-    for p, n, col in zip(frame.points, frame.normals, _CONTACT):
-        _line(out, p, p + size * n, col)
+    for p, normal, col in zip(points, frame.normals, _CONTACT):
+        _line(out, p, p + size * normal, col)
         rr, cc = disk((p[1], p[0]), radius, shape=(rows, cols))
         out[rr, cc] = col
     return out
