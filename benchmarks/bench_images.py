@@ -12,6 +12,13 @@ the cornell gripper for the photos). Target: under 100 ms per image.
 
 from __future__ import annotations
 
+import os
+
+# BLAS on one thread, as the command line runs it (fcgrasp.cli.main.BLAS_THREADS): set
+# before numpy is imported
+for _name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
+
 import glob
 import os
 import sys

@@ -26,6 +26,13 @@ Timings are wall-clock medians on this machine (2 cores, shared); compiled kerne
 
 from __future__ import annotations
 
+import os
+
+# BLAS on one thread, as the command line runs it (fcgrasp.cli.main.BLAS_THREADS): set
+# before numpy is imported
+for _name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
+
 import argparse
 import json
 import math

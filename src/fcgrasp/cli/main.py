@@ -10,6 +10,13 @@ Each subcommand is a module of this package (see :mod:`fcgrasp.cli.common`).
 
 Only the chosen command's options are built, so that ``fcgrasp --help`` and a
 command that needs neither images nor figures never import them.
+
+A command line runs BLAS on one thread (:data:`BLAS_THREADS`, unless the environment
+says otherwise): fcgrasp's linear algebra is small (a table fit of a few thousand
+pixels by ten terms, 6 x 6 normal equations), where BLAS threads gain nothing and, spinning
+after each call, take the cores from the compiled kernels' own threads and from other
+processes (``benchmarks/bench_images.py``: 192 against 87 ms per Cornell photo with one
+other busy process). Worker processes started by the command inherit it.
 """
 
 from __future__ import annotations
@@ -26,7 +33,7 @@ import threading
 from .common import EXIT_USAGE, UsageError
 
 __all__ = ["main", "build_parser", "cli_message", "COMMANDS", "EXIT_INTERRUPTED",
-           "EXIT_TERMINATED", "EXIT_BROKEN_PIPE"]
+           "EXIT_TERMINATED", "EXIT_BROKEN_PIPE", "BLAS_THREADS"]
 
 #: Subcommand modules, in the order of ``fcgrasp --help``; each lists its commands and their
 #: one-line help in ``COMMANDS`` and fills a command's parser with ``register(parser, name)``.
@@ -36,6 +43,10 @@ COMMANDS = ("synth", "batch", "eval", "track", "reach")
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
 EXIT_BROKEN_PIPE = 141
+
+#: Thread-count variables of the BLAS libraries numpy and scipy may load, set to 1 for a
+#: command line before numpy is imported (kept when the environment sets them).
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
 
 #: Library argument names that stand for a command's positional input.
 _INPUT_NAMES = ("input", "path", "source", "xy", "image", "points")
@@ -209,6 +220,8 @@ def main(argv=None) -> int:
     real = argv is None
     if real:
         gc.disable()
+        for name in BLAS_THREADS:
+            os.environ.setdefault(name, "1")
     try:
         with _signals():
             return _run(argv, starting=real)
