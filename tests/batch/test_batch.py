@@ -44,9 +44,13 @@ def test_plain_loop_gives_one_row_per_item_with_errors_as_rows(folder, tmp_path)
             assert row["force_closure"] and len(row["s"]) == len(row["points"]) == 2
             assert len(row["normals"][0]) == 2 and row["harmonics"] > 0
             assert row["total_s"] >= row["synth_s"] > 0
+            assert row["cpu_s"] > 0
     assert rows["s0.png"]["segmentation"] and rows["s0.png"]["n_objects"] >= 1
     s = result.summary()
     assert s["errors"] == 3 and s["items"] == 12
+    # cpu_s: the CPU time of each job on the one thread that ran them all, so no more in all
+    # than the run's wall time
+    assert 0 < sum(r["cpu_s"] for r in rows.values()) <= result.elapsed_s
 
 
 def test_rows_hold_the_grasp_synth_gives(folder, tmp_path, capsys):

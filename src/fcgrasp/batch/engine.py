@@ -1,9 +1,10 @@
 """Run the per-item job over many items on Dask, resumably: :func:`run`.
 
 Items go to the workers in chunks (one task each); as each chunk finishes, the client writes
-its rows as one Parquet part, whole (:mod:`fcgrasp.io.atomic`), in the folder
-``OUT.parts/`` beside the output. Each row carries its item's key: a hash of the input, its
-depth, ROI and gripper and of the run's settings (:func:`fcgrasp.batch.job.settings_hash`).
+its rows as one Parquet part, whole, in the folder ``OUT.parts/`` beside the output (a local
+file or an fsspec URL: :mod:`fcgrasp.batch.store`). Each row carries its item's key: a hash
+of the input, its depth, ROI and gripper and of the run's settings
+(:func:`fcgrasp.batch.job.settings_hash`).
 A run first reads the keys of the parts already there and skips those items, so a run that
 was stopped (Ctrl-C, a lost client, a killed job) goes on where it stopped, losing at most
 the chunks in flight. Dask reruns the tasks of a worker that died; a chunk's result reaches
@@ -12,9 +13,10 @@ twice. At the end the rows of this run's items, in input order, are written whol
 ``OUT``; the parts stay as the run's ledger (delete ``OUT.parts`` to start afresh).
 
 Each worker loads the compiled kernels once, when it starts
-(:class:`fcgrasp.batch.plugin.KernelWarmup`), not per
-item; a chunk holds enough items that the scheduler's cost per task (about a millisecond)
-stays small against the work.
+(:class:`fcgrasp.batch.plugin.KernelWarmup`), not per item; a local cluster's workers are
+set up to run the job as fast as a plain loop does (:mod:`fcgrasp.batch.cluster`); a chunk
+holds enough items that the scheduler's cost per task (about a millisecond) stays small
+against the work.
 """
 
 from __future__ import annotations
@@ -25,18 +27,15 @@ import os
 import time
 from dataclasses import dataclass
 
+from .cluster import local_client
 from .items import Item, expand_items
 from .job import Settings, settings_hash
 from .local import fetch_local
-from .rows import ERROR, error_row, grasp_row, schema
+from .rows import ERROR, error_row, grasp_row
+from .store import Store, parts_folder, table_of
 
 __all__ = ["run", "BatchResult", "run_chunk", "item_key",
            "parts_folder", "default_chunk_size", "map_ordered", "local_client"]
-
-
-def parts_folder(out) -> str:
-    """Where the parts of ``out`` are written."""
-    return os.fspath(out) + ".parts"
 
 
 def item_key(item: Item, settings: Settings) -> tuple[str, str]:
@@ -60,33 +59,39 @@ def run_chunk(chunk, settings: Settings) -> list:
     """The rows of ``chunk``, a list of ``(item, key, settings hash)`` (run on a worker).
 
     Every item gives a row: one that cannot be read, fitted or grasped gives its error.
+    A row's ``cpu_s`` is the CPU time of its whole job on this thread (reading to row).
     """
-    from .job import grasp_item, item_payload
-
     worker = _worker_name()
     rows = []
     for item, key, h in chunk:
-        if item.error is not None:
-            rows.append(error_row(item, key, h, item.error, worker=worker))
-            continue
-        s = settings.with_item(roi=item.roi, gripper=item.gripper)
-        t0 = time.perf_counter()
-        try:
-            with fetch_local(item.input, item.depth) as (path, depth):
-                done = grasp_item(path, s, depth=depth)
-            payload = item_payload(done.grasp, done.traced, s.scale, gripper=s.gripper)
-            payload.pop("compile_ms")
-            rows.append(grasp_row(item, key, h, payload, load_s=done.load_s,
-                                  synth_s=done.synth_s, worker=worker))
-        except (ValueError, OSError) as exc:
-            msg = str(exc) if isinstance(exc, ValueError) else \
-                f"{exc.strerror or exc}: {exc.filename or item.input}"
-            rows.append(error_row(item, key, h, msg, load_s=time.perf_counter() - t0,
-                                  worker=worker))
-        except Exception as exc:  # a bug on one item must not end the run: its row says it
-            rows.append(error_row(item, key, h, f"{type(exc).__name__}: {exc}",
-                                  load_s=time.perf_counter() - t0, worker=worker))
+        c0 = time.thread_time()
+        row = _item_row(item, key, h, settings, worker)
+        row["cpu_s"] = time.thread_time() - c0
+        rows.append(row)
     return rows
+
+
+def _item_row(item, key, h, settings, worker) -> dict:
+    from .job import grasp_item, item_payload
+
+    if item.error is not None:
+        return error_row(item, key, h, item.error, worker=worker)
+    s = settings.with_item(roi=item.roi, gripper=item.gripper)
+    t0 = time.perf_counter()
+    try:
+        with fetch_local(item.input, item.depth) as (path, depth):
+            done = grasp_item(path, s, depth=depth)
+        payload = item_payload(done.grasp, done.traced, s.scale, gripper=s.gripper)
+        payload.pop("compile_ms")
+        return grasp_row(item, key, h, payload, load_s=done.load_s, synth_s=done.synth_s,
+                         worker=worker)
+    except (ValueError, OSError) as exc:
+        msg = str(exc) if isinstance(exc, ValueError) else \
+            f"{exc.strerror or exc}: {exc.filename or item.input}"
+        return error_row(item, key, h, msg, load_s=time.perf_counter() - t0, worker=worker)
+    except Exception as exc:  # a bug on one item must not end the run: its row says it
+        return error_row(item, key, h, f"{type(exc).__name__}: {exc}",
+                         load_s=time.perf_counter() - t0, worker=worker)
 
 
 @dataclass(frozen=True)
@@ -141,55 +146,6 @@ def default_chunk_size(todo: int, workers: int) -> int:
     return max(1, min(16, math.ceil(todo / (4 * max(1, workers)))))
 
 
-def _done_keys(folder) -> set:
-    import pyarrow.parquet as pq
-
-    keys = set()
-    if not os.path.isdir(folder):
-        return keys
-    for name in sorted(os.listdir(folder)):
-        if name.endswith(".parquet") and not name.startswith("."):
-            keys.update(pq.read_table(os.path.join(folder, name), columns=["key"])
-                        .column("key").to_pylist())
-    return keys
-
-
-def _write_table(table, path) -> None:
-    import pyarrow.parquet as pq
-
-    from ..io.atomic import atomic_path
-
-    with atomic_path(path, suffix=".parquet") as tmp:
-        pq.write_table(table, tmp)
-
-
-def _write_part(rows, folder) -> None:
-    import pyarrow as pa
-
-    name = hashlib.sha256("\0".join(r["key"] for r in rows).encode()).hexdigest()[:20]
-    os.makedirs(folder, exist_ok=True)
-    _write_table(pa.Table.from_pylist(rows, schema=schema()), os.path.join(folder,
-                                                                            f"part-{name}.parquet"))
-
-
-def _collect(keys, folder, fresh) -> object:
-    """One row per key of ``keys``, in their order, from the parts and this run's rows."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    found = {}
-    if folder is not None and os.path.isdir(folder):
-        wanted = set(keys)
-        for name in sorted(os.listdir(folder)):
-            if name.endswith(".parquet") and not name.startswith("."):
-                for row in pq.read_table(os.path.join(folder, name)).to_pylist():
-                    if row["key"] in wanted:
-                        found.setdefault(row["key"], row)
-    for row in fresh:
-        found.setdefault(row["key"], row)
-    return pa.Table.from_pylist([found[k] for k in keys if k in found], schema=schema())
-
-
 def _chunks(todo, size):
     return [todo[i:i + size] for i in range(0, len(todo), size)]
 
@@ -232,10 +188,10 @@ def map_ordered(client, function, values, done=None, *, chunk_size: int | None =
     :func:`fcgrasp.evaluation.evaluate_cornell`)."""
     from distributed import as_completed
 
-    from .plugin import KernelWarmup
+    from .plugin import ensure_warm
 
     values = list(values)
-    client.register_plugin(KernelWarmup(), name=KernelWarmup.name)
+    ensure_warm(client)
     n_workers = max(1, len(client.scheduler_info().get("workers", {})))
     chunks = _chunks(values, chunk_size or default_chunk_size(len(values), n_workers))
     futures = {client.submit(_apply, function, c, pure=False): k for k, c in enumerate(chunks)}
@@ -245,27 +201,6 @@ def map_ordered(client, function, values, done=None, *, chunk_size: int | None =
         if done is not None:
             done(len(out[futures[future]]))
     return [x for chunk in out for x in chunk]
-
-
-def local_client(workers: int):
-    """A ``Client`` on a new ``LocalCluster`` of ``workers`` processes (one thread each);
-    closing the client closes the cluster."""
-    import logging
-
-    import dask
-    from distributed import Client
-
-    # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536 (to hand memory back to
-    # the system): every image-sized array freed is then unmapped and the next one faulted in
-    # again, which halved the image pipeline's speed on a worker; glibc's own default
-    # (128 KiB, raised as large blocks are freed) is what the plain loop runs with
-    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ"))
-    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
-        client = Client(n_workers=workers, threads_per_worker=1, processes=True,
-                        dashboard_address=":0", silence_logs=logging.ERROR)
-    client.wait_for_workers(workers, timeout=120)
-    return client
 
 
 def run(items, *, client=None, workers: int | None = None, out=None, settings=None,
@@ -309,14 +244,16 @@ def run(items, *, client=None, workers: int | None = None, out=None, settings=No
     if chunk_size is not None:
         chunk_size = checks.integer(chunk_size, "chunk_size", low=1)
     keyed = [(item, *item_key(item, settings)) for item in expand_items(items)]
-    folder = None if out is None else parts_folder(out)
-    done = _done_keys(folder) if folder is not None and resume else set()
+    store = None if out is None else Store(out)
+    if store is not None:
+        store.prepare()
+    done = store.done_keys() if store is not None and resume else set()
     todo = [k for k in keyed if k[1] not in done]
     fresh = []
 
     def sink(rows):
-        if folder is not None:
-            _write_part(rows, folder)
+        if store is not None:
+            store.write_part(rows)
         else:
             fresh.extend(rows)
 
@@ -328,9 +265,9 @@ def run(items, *, client=None, workers: int | None = None, out=None, settings=No
         if client is None and workers is not None and todo:
             client = own = local_client(workers)
         if client is not None and todo:
-            from .plugin import KernelWarmup
+            from .plugin import ensure_warm
 
-            client.register_plugin(KernelWarmup(), name=KernelWarmup.name)
+            ensure_warm(client)
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
             size = chunk_size or default_chunk_size(len(todo), n_workers)
             t0 = time.perf_counter()
@@ -345,9 +282,10 @@ def run(items, *, client=None, workers: int | None = None, out=None, settings=No
     finally:
         if own is not None:
             own.close()
-    table = _collect([k for _, k, _ in keyed], folder, fresh)
-    if out is not None:
-        _write_table(table, out)
+    keys = [k for _, k, _ in keyed]
+    table = table_of(keys, fresh) if store is None else store.collect(keys, fresh)
+    if store is not None:
+        store.write_table(table)
     return BatchResult(table=table, computed=len(todo), skipped=len(keyed) - len(todo),
                        elapsed_s=elapsed, workers=n_workers,
                        out=None if out is None else os.fspath(out))

@@ -31,7 +31,8 @@ SCHEMA_FIELDS = {
     "gripper": "string", "executable": "bool", "lift_force": "float64",
     "pregrasp_opening": "float64", "rectangle": "list<list<float64>>",
     "n_objects": "int64", "segmentation": "string",
-    "load_s": "float64", "synth_s": "float64", "total_s": "float64", "worker": "string",
+    "load_s": "float64", "synth_s": "float64", "total_s": "float64", "cpu_s": "float64",
+    "worker": "string",
     "epsilon": "float64", "kind": "string", "json": "string",
 }
 

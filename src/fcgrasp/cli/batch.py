@@ -134,6 +134,31 @@ def _write_jsonl(path, table) -> None:
             out.write(json_text(line) + "\n")
 
 
+def _check_out(args, sources) -> None:
+    """``--out`` (a local file, a ``file://`` or an fsspec URL) and ``--jsonl``, before any
+    work: a URL's filesystem must load and take the parts folder."""
+    from ..batch.items import is_url
+    from ..batch.store import Store
+
+    out = args.out
+    local = out[len("file://"):] if out.startswith("file://") else out
+    remote = is_url(local)
+    check_outputs([("--out", None if remote else local,
+                    {"stdout": False, "suffixes": (".parquet",)}),
+                   ("--jsonl", args.jsonl, {})], inputs=sources)
+    if remote and os.path.splitext(local)[1].lower() not in (".parquet", ""):
+        raise UsageError(f"--out: expected a file ending in .parquet, got {out!r}")
+    parts = local + ".parts"
+    if not remote and os.path.exists(parts) and not os.path.isdir(parts):
+        raise UsageError(f"--out: {parts!r} (its parts folder) exists and is not a folder")
+    try:
+        store = Store(out)
+        if remote:  # a local folder was checked above
+            store.prepare()
+    except ValueError as exc:
+        raise UsageError("--out" + str(exc)[len("out"):]) from None
+
+
 def run(args) -> int:
     from .gripper import gripper_from_args
     from .jobs import settings_from_args
@@ -145,11 +170,7 @@ def run(args) -> int:
     check_synthesis_options(args, constraints)
     settings = settings_from_args(args, constraints, gripper)
     items, sources = _items(args)
-    check_outputs([("--out", args.out, {"stdout": False, "suffixes": (".parquet",)}),
-                   ("--jsonl", args.jsonl, {})], inputs=sources)
-    parts = args.out + ".parts"
-    if os.path.exists(parts) and not os.path.isdir(parts):
-        raise UsageError(f"--out: {parts!r} (its parts folder) exists and is not a folder")
+    _check_out(args, sources)
     client, _ = connect(args)
     workers = None if client is not None else (args.workers or os.cpu_count() or 1)
     from ..batch import run as run_batch

@@ -1,0 +1,99 @@
+"""The local cluster of a batch: worker processes that run the per-item job as fast as a
+plain loop in one process does (:func:`local_client`).
+
+A Dask worker differs from a plain Python process in ways that cost the job time; each
+change below is one of :data:`WORKER_TUNING`, and ``benchmarks/bench_batch.py`` measures
+what each saves by running without it:
+
+``"malloc-trim"``
+    Dask's nanny starts workers with ``MALLOC_TRIM_THRESHOLD_=65536`` (to hand memory back
+    to the system): every image-sized array freed is then unmapped and the next one faulted
+    in again, which halved the image pipeline's speed. Dropped: glibc's own default (128 KiB,
+    raised as large blocks are freed) is what the plain loop runs with.
+``"numba-threads"``
+    The nanny limits OpenMP, MKL and OpenBLAS to one thread per worker process, but not
+    numba, whose parallel kernels (the multi-start's batches) would start one thread per
+    core in every worker: ``NUMBA_NUM_THREADS=1``, one per worker thread.
+``"profiler"``
+    Every 10 ms a worker's event loop takes the GIL from the task to sample its stack (for
+    the dashboard's profile page, which a batch does not use): off.
+``"gc-freeze"``
+    After the kernels are warm, what the worker holds (its modules, Dask's state) is frozen
+    (:func:`gc.freeze`), so that the collector does not walk it on every collection
+    (:class:`fcgrasp.batch.plugin.KernelWarmup`).
+
+A cluster the user brings (``--scheduler``) is theirs: its workers get the warm kernels and
+the frozen heap (the plugin); the rest is how its workers are started (``NUMBA_NUM_THREADS``
+in their environment, ``distributed.worker.profile.enabled: false`` in their Dask config).
+"""
+
+from __future__ import annotations
+
+import os
+
+__all__ = ["WORKER_TUNING", "local_client", "worker_config"]
+
+#: The changes from Dask's defaults that a batch's local workers get (see the module).
+WORKER_TUNING = ("malloc-trim", "numba-threads", "profiler", "gc-freeze")
+
+
+def worker_config(tuning=WORKER_TUNING) -> dict:
+    """The Dask configuration (``dask.config.set`` keys) of local workers with ``tuning``."""
+    import dask
+
+    unknown = sorted(set(tuning) - set(WORKER_TUNING))
+    if unknown:
+        raise ValueError(f"tuning: unknown {unknown[0]!r}; expected some of {WORKER_TUNING}")
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ"))
+    if "malloc-trim" in tuning:
+        environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    if "numba-threads" in tuning:
+        environ["NUMBA_NUM_THREADS"] = "1"
+    config = {"distributed.nanny.pre-spawn-environ": environ}
+    if "profiler" in tuning:
+        config["distributed.worker.profile.enabled"] = False
+    return config
+
+
+def local_client(workers: int, *, tuning=WORKER_TUNING):
+    """A ``Client`` on a new ``LocalCluster`` of ``workers`` processes (one thread each),
+    with the kernels warm on each (:class:`~fcgrasp.batch.plugin.KernelWarmup`); closing
+    the client closes the cluster.
+
+    Parameters
+    ----------
+    workers : int
+    tuning : sequence of str
+        Which of :data:`WORKER_TUNING` to apply (all by default; fewer only to measure them).
+    """
+    import logging
+
+    import dask
+    from distributed import Client
+
+    from .plugin import KernelWarmup
+
+    config = worker_config(tuning)
+    # the nanny writes its pre-spawn environment into this process's os.environ for good,
+    # and a variable already there overrides the configuration: then a cluster started
+    # after another would inherit the other's MALLOC_TRIM_THRESHOLD_ or NUMBA_NUM_THREADS
+    saved = dict(os.environ)
+    if "malloc-trim" in tuning:
+        os.environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    try:
+        with dask.config.set(config):
+            client = Client(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address=":0", silence_logs=logging.ERROR)
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
+        if "malloc-trim" in tuning:  # nor does a worker the nanny starts again
+            os.environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    try:
+        client.wait_for_workers(workers, timeout=120)
+        client.register_plugin(KernelWarmup(freeze="gc-freeze" in tuning),
+                               name=KernelWarmup.name)
+    except BaseException:
+        client.close()
+        raise
+    return client
