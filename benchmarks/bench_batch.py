@@ -228,7 +228,7 @@ def main():
             rate, cpu, _, free = results[name][-1]
             print(f"  repeat {r + 1}: {name:34s} {rate:6.2f} items/s ({free:6.2f} not waiting "
                   f"for a CPU), job CPU {1e3 * cpu:5.1f} ms/item (load {load:.1f})", flush=True)
-    report(a, n, rows, results, bench.costs)
+        report(a, n, rows, results, bench.costs, r + 1)  # after each repeat: stop any time
     return 0
 
 
@@ -236,17 +236,17 @@ WALL, CPU, START, FREE = range(4)
 PLAIN, W1, W2 = "plain loop, 1 thread", "batch --workers 1", "batch --workers 2"
 
 
-def report(a, n, rows, results, costs):
+def report(a, n, rows, results, costs, done):
     """The table, the task cost and chunk size, what each fix saves, and the targets."""
     from fcgrasp.batch.cluster import WORKER_TUNING
 
     def ratio(name, base=PLAIN, k=WALL):
-        return [x[k] / y[k] for x, y in zip(results[name], results[base])]
+        return [x[k] / y[k] for x, y in zip(results[name][:done], results[base][:done])]
 
     def pct(values):
         return _span([100 * v for v in values], "+.1f")
 
-    print(f"\n{n} items ({a.data}); {os.cpu_count()} cores; {a.repeat} repeat(s): median "
+    print(f"\n{n} items ({a.data}); {os.cpu_count()} cores; {done} repeat(s): median "
           "(min-max). 'free': the rate without the time the job's thread waited for a CPU "
           "(what an idle machine would give)")
     print(f"{'run':34s} {'items/s':>19s} {'vs loop':>16s} {'free items/s':>19s} "
