@@ -28,3 +28,7 @@ Modules, from the bottom up:
 Conventions (shapes, orientation, units, the named tuples): ``docs/conventions.md``,
 section "The compiled kernels".
 """
+
+#: The environment variable that sets how many threads the parallel kernels start; read when
+#: numba loads, so a process (a Dask worker) must have it in its environment from the start.
+THREADS_VARIABLE = "NUMBA_NUM_THREADS"

@@ -10,10 +10,11 @@ what each saves by running without it:
     to the system): every image-sized array freed is then unmapped and the next one faulted
     in again, which halved the image pipeline's speed. Dropped: glibc's own default (128 KiB,
     raised as large blocks are freed) is what the plain loop runs with.
-``"numba-threads"``
-    The nanny limits OpenMP, MKL and OpenBLAS to one thread per worker process, but not
-    numba, whose parallel kernels (the multi-start's batches) would start one thread per
-    core in every worker: ``NUMBA_NUM_THREADS=1``, one per worker thread.
+``"kernel-threads"``
+    The nanny limits OpenMP, MKL and OpenBLAS to one thread per worker process, but not the
+    compiled kernels, whose parallel loops (the multi-start's batches) would start one thread
+    per core in every worker: one per worker thread
+    (:data:`fcgrasp._kernels.THREADS_VARIABLE`; ``docs/conventions.md``).
 ``"profiler"``
     Every 10 ms a worker's event loop takes the GIL from the task to sample its stack (for
     the dashboard's profile page, which a batch does not use): off.
@@ -23,18 +24,21 @@ what each saves by running without it:
     (:class:`fcgrasp.batch.plugin.KernelWarmup`).
 
 A cluster the user brings (``--scheduler``) is theirs: its workers get the warm kernels and
-the frozen heap (the plugin); the rest is how its workers are started (``NUMBA_NUM_THREADS``
-in their environment, ``distributed.worker.profile.enabled: false`` in their Dask config).
+the frozen heap (the plugin); the rest is how its workers are started (the kernels' threads
+variable in their environment, ``distributed.worker.profile.enabled: false`` in their Dask
+config).
 """
 
 from __future__ import annotations
 
 import os
 
+from .._kernels import THREADS_VARIABLE
+
 __all__ = ["WORKER_TUNING", "local_client", "worker_config"]
 
 #: The changes from Dask's defaults that a batch's local workers get (see the module).
-WORKER_TUNING = ("malloc-trim", "numba-threads", "profiler", "gc-freeze")
+WORKER_TUNING = ("malloc-trim", "kernel-threads", "profiler", "gc-freeze")
 
 
 def worker_config(tuning=WORKER_TUNING) -> dict:
@@ -47,8 +51,8 @@ def worker_config(tuning=WORKER_TUNING) -> dict:
     environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ"))
     if "malloc-trim" in tuning:
         environ.pop("MALLOC_TRIM_THRESHOLD_", None)
-    if "numba-threads" in tuning:
-        environ["NUMBA_NUM_THREADS"] = "1"
+    if "kernel-threads" in tuning:
+        environ[THREADS_VARIABLE] = "1"
     config = {"distributed.nanny.pre-spawn-environ": environ}
     if "profiler" in tuning:
         config["distributed.worker.profile.enabled"] = False
@@ -76,7 +80,7 @@ def local_client(workers: int, *, tuning=WORKER_TUNING):
     config = worker_config(tuning)
     # the nanny writes its pre-spawn environment into this process's os.environ for good,
     # and a variable already there overrides the configuration: then a cluster started
-    # after another would inherit the other's MALLOC_TRIM_THRESHOLD_ or NUMBA_NUM_THREADS
+    # after another would inherit the other's MALLOC_TRIM_THRESHOLD_ or kernel threads
     saved = dict(os.environ)
     if "malloc-trim" in tuning:
         os.environ.pop("MALLOC_TRIM_THRESHOLD_", None)
