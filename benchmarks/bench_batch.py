@@ -196,7 +196,7 @@ def _span(values, fmt):
     med = statistics.median(values)
     if len(values) == 1:
         return format(med, fmt)
-    return f"{format(med, fmt)} ({format(min(values), fmt)}-{format(max(values), fmt)})"
+    return f"{format(med, fmt)} ({format(min(values), fmt)} to {format(max(values), fmt)})"
 
 
 def main():
@@ -249,15 +249,15 @@ def report(a, n, rows, results, costs, done):
     print(f"\n{n} items ({a.data}); {os.cpu_count()} cores; {done} repeat(s): median "
           "(min-max). 'free': the rate without the time the job's thread waited for a CPU "
           "(what an idle machine would give)")
-    print(f"{'run':34s} {'items/s':>19s} {'vs loop':>16s} {'free items/s':>19s} "
-          f"{'vs loop':>16s} {'job CPU ms':>17s} {'start s':>7s}")
+    print(f"{'run':34s} {'items/s':>22s} {'vs loop':>19s} {'free items/s':>22s} "
+          f"{'vs loop':>19s} {'job CPU ms':>20s} {'start s':>16s}")
     for name, _ in rows:
         rs = results[name]
-        print(f"{name:34s} {_span([x[WALL] for x in rs], '.2f'):>19s} "
-              f"{_span(ratio(name), '.2f'):>16s} {_span([x[FREE] for x in rs], '.2f'):>19s} "
-              f"{_span(ratio(name, k=FREE), '.2f'):>16s} "
-              f"{_span([1e3 * x[CPU] for x in rs], '.1f'):>17s} "
-              f"{_span([x[START] for x in rs], '.1f'):>7s}")
+        print(f"{name:34s} {_span([x[WALL] for x in rs], '.2f'):>22s} "
+              f"{_span(ratio(name), '.2f'):>19s} {_span([x[FREE] for x in rs], '.2f'):>22s} "
+              f"{_span(ratio(name, k=FREE), '.2f'):>19s} "
+              f"{_span([1e3 * x[CPU] for x in rs], '.1f'):>20s} "
+              f"{_span([x[START] for x in rs], '.1f'):>16s}")
     per_item = 1 / statistics.median(x[FREE] for x in results[PLAIN])
     cost = {w: [statistics.median(c[k] for c in cs) for k in range(3)]
             for w, cs in costs.items()}
