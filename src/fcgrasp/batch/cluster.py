@@ -3,25 +3,33 @@ plain loop in one process does (:func:`local_client`).
 
 A Dask worker differs from a plain Python process in ways that cost the job time; each
 change below is one of :data:`WORKER_TUNING`, and ``benchmarks/bench_batch.py`` measures
-what each saves by running without it:
+what each saves by running one worker without it (400 items, 3 repeats on a shared 2-core
+machine, the rate without the time the job's thread waited for a CPU):
 
 ``"malloc-trim"``
     Dask's nanny starts workers with ``MALLOC_TRIM_THRESHOLD_=65536`` (to hand memory back
     to the system): every image-sized array freed is then unmapped and the next one faulted
-    in again, which halved the image pipeline's speed. Dropped: glibc's own default (128 KiB,
-    raised as large blocks are freed) is what the plain loop runs with.
+    in again. Dropped: glibc's own default (128 KiB, raised as large blocks are freed) is
+    what the plain loop runs with. Saves 21% (19-30%); the job's CPU time per item goes from
+    87 to 71 ms.
 ``"kernel-threads"``
     The nanny limits OpenMP, MKL and OpenBLAS to one thread per worker process, but not the
     compiled kernels, whose parallel loops (the multi-start's batches) would start one thread
     per core in every worker: one per worker thread
-    (:data:`fcgrasp._kernels.THREADS_VARIABLE`; ``docs/conventions.md``).
+    (:data:`fcgrasp._kernels.THREADS_VARIABLE`; ``docs/conventions.md``). This is against
+    oversubscription when each core has its worker; one worker alone on two cores is 1-10%
+    faster without it (its kernels then use the idle core).
 ``"profiler"``
     Every 10 ms a worker's event loop takes the GIL from the task to sample its stack (for
-    the dashboard's profile page, which a batch does not use): off.
+    the dashboard's profile page, which a batch does not use): off. Measured: within the
+    noise (-6% to +5%).
 ``"gc-freeze"``
     After the kernels are warm, what the worker holds (its modules, Dask's state) is frozen
     (:func:`gc.freeze`), so that the collector does not walk it on every collection
-    (:class:`fcgrasp.batch.plugin.KernelWarmup`).
+    (:class:`fcgrasp.batch.plugin.KernelWarmup`). Measured: within the noise (-7% to +7%).
+
+With all four a worker runs the job at 0.98 (0.89-0.98) of the plain loop's rate; with
+Dask's defaults at 0.74.
 
 A cluster the user brings (``--scheduler``) is theirs: its workers get the warm kernels and
 the frozen heap (the plugin); the rest is how its workers are started (the kernels' threads
