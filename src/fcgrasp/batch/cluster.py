@@ -17,19 +17,20 @@ machine, the rate without the time the job's thread waited for a CPU):
     compiled kernels, whose parallel loops (the multi-start's batches) would start one thread
     per core in every worker: one per worker thread
     (:data:`fcgrasp._kernels.THREADS_VARIABLE`; ``docs/conventions.md``). This is against
-    oversubscription when each core has its worker; one worker alone on two cores is 1-10%
+    oversubscription when each core has its worker; one worker alone on two cores was 4-13%
     faster without it (its kernels then use the idle core).
 ``"profiler"``
     Every 10 ms a worker's event loop takes the GIL from the task to sample its stack (for
-    the dashboard's profile page, which a batch does not use): off. Measured: within the
-    noise (-6% to +5%).
+    the dashboard's profile page, which a batch does not use): off. Measured: no saving
+    (one worker without it was 5-14% faster, in runs that came after the tuned one).
 ``"gc-freeze"``
     After the kernels are warm, what the worker holds (its modules, Dask's state) is frozen
     (:func:`gc.freeze`), so that the collector does not walk it on every collection
-    (:class:`fcgrasp.batch.plugin.KernelWarmup`). Measured: within the noise (-7% to +7%).
+    (:class:`fcgrasp.batch.plugin.KernelWarmup`). Measured: no saving (without it 5-12%
+    faster, in runs that came after the tuned one).
 
-With all four a worker runs the job at 0.98 (0.89-0.98) of the plain loop's rate; with
-Dask's defaults at 0.74.
+With all four a worker runs the job at 0.95 (0.92-0.97) of the plain loop's rate; with
+Dask's defaults at 0.75 (2 repeats).
 
 A cluster the user brings (``--scheduler``) is theirs: its workers get the warm kernels and
 the frozen heap (the plugin); the rest is how its workers are started (the kernels' threads
