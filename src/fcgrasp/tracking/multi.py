@@ -30,11 +30,11 @@ from .._kernels.curve import frames_batch
 from .._kernels.multi import COLLAPSED, COLLAPSED_BIT, STATUS_NAMES, VIOLATED, run_fingers
 from .._kernels.nearest import nearest_batch
 from ..closure.constraints import build_constraints
-from ..closure.contacts import Contacts
 from ..closure.fingers import FingerProblem
 from ..geometry.contour import Contour
 from ..synthesis.multi import DEFAULT_FINGER_STARTS, FingerGrasp, spread_tuples, synthesize_fingers
 from ..synthesis.multi_brute import finger_seeds
+from .base import FrameRecord, FrameValues, finite_or_none
 from .carry import DEFAULT_CARRY_SAMPLES, check_samples
 
 __all__ = ["FingerTracker", "FingerTrackFrame", "check_finger_tracker_options"]
@@ -45,12 +45,8 @@ _PAIR_ONLY = {"target_quality": "the quality m of a pair; give target_epsilon",
               "prefer_flat": "a preference of pairs"}
 
 
-def _finite_or_none(value):
-    return None if value is None or not math.isfinite(value) else float(value)
-
-
 @dataclass(frozen=True)
-class FingerTrackFrame:
+class FingerTrackFrame(FrameValues):
     """The tracked ``n``-finger grasp on one frame's contour.
 
     The fields of :class:`fcgrasp.tracking.TrackFrame` for ``n`` contacts, with the
@@ -124,25 +120,10 @@ class FingerTrackFrame:
         return np.full(self.fingers, np.nan)
 
     @property
-    def alpha(self) -> float:
-        """float: half-angle of the friction cone, radians."""
-        return math.atan(self.mu)
-
-    @property
     def opening(self) -> float:
         """float: the span, the largest distance between two contacts."""
         d = self.points[:, None, :] - self.points[None, :, :]
         return float(np.sqrt((d * d).sum(axis=2)).max())
-
-    @property
-    def fractions(self) -> np.ndarray:
-        """ndarray of shape (n,): ``s / L`` on this frame's contour."""
-        return self.s / self.contour.length
-
-    def contacts(self) -> list[dict]:
-        """The contacts as in ``fcgrasp synth --fingers N``'s JSON (``theta_deg`` NaN)."""
-        return Contacts(s=self.s, points=self.points, normals=self.normals, theta=self.theta,
-                        length=self.contour.length).to_json()
 
     def to_dict(self) -> dict:
         """A JSON-ready summary (NaN as ``None`` once written by the JSON writers)."""
@@ -151,7 +132,7 @@ class FingerTrackFrame:
                 "quality": float(self.epsilon), "epsilon": float(self.epsilon),
                 "recovered": bool(self.recovered), "iterations": int(self.iterations),
                 "control_status": self.control_status,
-                "arrival_epsilon": _finite_or_none(self.arrival_epsilon),
+                "arrival_epsilon": finite_or_none(self.arrival_epsilon),
                 "opening": self.opening, "elapsed_ms": 1e3 * float(self.elapsed_s),
                 "mu": float(self.mu), "alpha_deg": math.degrees(self.alpha),
                 "contour": {"length": float(self.contour.length),
@@ -207,7 +188,7 @@ def check_finger_tracker_options(*, fingers, mu, start=None, iterations_per_fram
              min_opening=min_opening, avoid=avoid, constraints=constraints, **pair_only)
 
 
-class FingerTracker:
+class FingerTracker(FrameRecord):
     """Keep an ``n``-finger force-closure grasp on a moving, deforming contour.
 
     Built by ``Tracker(contour, fingers=N, ...)`` for ``N > 2``.
@@ -270,34 +251,9 @@ class FingerTracker:
         self._first(contour, start)
 
     @property
-    def frames(self) -> list:
-        """list of FingerTrackFrame: the frames so far (the last ``history`` of them)."""
-        return self._frames
-
-    @property
-    def frame(self) -> FingerTrackFrame:
-        """FingerTrackFrame: the latest frame."""
-        return self._frames[-1]
-
-    @property
     def fingers(self) -> int:
         """int: the number of contacts."""
         return self._n
-
-    @property
-    def mu(self) -> float:
-        """float: the friction coefficient."""
-        return self._problem.mu
-
-    @property
-    def problem(self) -> FingerProblem:
-        """FingerProblem: the problem of every frame (and of a re-synthesis)."""
-        return self._problem
-
-    @property
-    def iterations_per_frame(self) -> int:
-        """int: the control budget of a frame."""
-        return self._ipf
 
     def update(self, contour) -> FingerTrackFrame:
         """Carry the grasp to the next frame's contour and control it.
@@ -357,13 +313,6 @@ class FingerTracker:
             elapsed_s=time.perf_counter() - t0, contour=contour, mu=self._problem.mu,
             iterations=int(it), arrival_epsilon=arrival, control_status=STATUS_NAMES[st],
             reason=reason, violated=violated)
-
-    def _append(self, frame):
-        self._frames.append(frame)
-        if self._history is not None and len(self._frames) > self._history:
-            del self._frames[0]
-        self._count += 1
-        return frame
 
     def _search(self, contour, s=None, *, start=None) -> FingerGrasp:
         """A synthesis: from ``start`` fractions alone, else multi-start from the spread

@@ -32,12 +32,12 @@ from .. import checks
 from .._kernels.law import STATUS_NAMES, with_fields
 from .._kernels.track import track_step
 from ..closure.constraints import CONTOUR_FREE, build_constraints, kernel_arrays
-from ..closure.contacts import Contacts
 from ..closure.problem import MIN_OPENING, Problem
 from ..geometry.contour import Contour
 from ..synthesis.result import Grasp
 from ..synthesis.synthesize import (DEFAULT_STARTS, DEFAULT_TARGET_QUALITY, check_start_fractions,
                                     spread_starts, synthesize)
+from .base import FrameRecord, FrameValues, finite_or_none
 from .carry import DEFAULT_CARRY_SAMPLES, check_samples
 from .multi import FingerTracker, check_finger_tracker_options
 
@@ -53,12 +53,8 @@ FRAME_STATUSES = {
     "lost": "no grasp at the end of the frame (recover=False, or re-synthesis found none)",
 }
 
-def _finite_or_none(value):
-    return None if value is None or not math.isfinite(value) else float(value)
-
-
 @dataclass(frozen=True, init=False)
-class TrackFrame:
+class TrackFrame(FrameValues):
     """The tracked grasp on one frame's contour.
 
     Attributes
@@ -132,25 +128,9 @@ class TrackFrame:
             "control_status": control_status, "reason": reason, "violated": violated})
 
     @property
-    def alpha(self) -> float:
-        """float: half-angle of the friction cone, radians."""
-        return math.atan(self.mu)
-
-    @property
     def opening(self) -> float:
         """float: the finger opening ``|p1 - p2|``."""
         return float(math.hypot(*(self.points[0] - self.points[1])))
-
-    @property
-    def fractions(self) -> np.ndarray:
-        """ndarray of shape (2,): ``s / L`` on this frame's contour."""
-        return self.s / self.contour.length
-
-    def contacts(self) -> list[dict]:
-        """The two contacts as in ``fcgrasp synth``'s JSON (``s``, ``fraction``, ``point``,
-        ``normal``, ``theta_deg``)."""
-        return Contacts(s=self.s, points=self.points, normals=self.normals, theta=self.theta,
-                        length=self.contour.length).to_json()
 
     def to_dict(self) -> dict:
         """A JSON-ready summary (degrees for angles; NaN as ``None``)."""
@@ -158,7 +138,7 @@ class TrackFrame:
                 "force_closure": bool(self.force_closure), "quality": float(self.quality),
                 "recovered": bool(self.recovered), "iterations": int(self.iterations),
                 "control_status": self.control_status,
-                "arrival_quality": _finite_or_none(self.arrival_quality),
+                "arrival_quality": finite_or_none(self.arrival_quality),
                 "opening": self.opening, "elapsed_ms": 1e3 * float(self.elapsed_s),
                 "mu": float(self.mu), "alpha_deg": math.degrees(self.alpha),
                 "contour": {"length": float(self.contour.length),
@@ -166,7 +146,7 @@ class TrackFrame:
                 "contacts": self.contacts(), "violated": list(self.violated)}
 
 
-class Tracker:
+class Tracker(FrameRecord):
     """Keep a two-finger force-closure grasp on a moving, deforming contour.
 
     Parameters
@@ -264,34 +244,9 @@ class Tracker:
 
     # ------------------------------------------------------------ properties
     @property
-    def frames(self) -> list:
-        """list of TrackFrame: the frames so far (the last ``history`` of them)."""
-        return self._frames
-
-    @property
-    def frame(self) -> TrackFrame:
-        """TrackFrame: the latest frame."""
-        return self._frames[-1]
-
-    @property
-    def mu(self) -> float:
-        """float: the friction coefficient."""
-        return self._problem.mu
-
-    @property
     def alpha(self) -> float:
         """float: half-angle of the friction cone, radians."""
         return self._problem.alpha
-
-    @property
-    def problem(self) -> Problem:
-        """Problem: the control problem of every frame (and of a re-synthesis)."""
-        return self._problem
-
-    @property
-    def iterations_per_frame(self) -> int:
-        """int: the control budget of a frame."""
-        return self._ipf
 
     @property
     def law(self):
@@ -370,13 +325,6 @@ class Tracker:
         if mask != 0:
             return "violates " + ", ".join(self._names(mask))
         return self._problem.describe_theta(theta_max)
-
-    def _append(self, frame: TrackFrame) -> TrackFrame:
-        self._frames.append(frame)
-        if self._history is not None and len(self._frames) > self._history:
-            del self._frames[0]
-        self._count += 1
-        return frame
 
     # ------------------------------------------------------------ synthesis
     def _synthesize(self, contour, **start):
