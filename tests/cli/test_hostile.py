@@ -344,3 +344,30 @@ def test_an_interrupted_eval_leaves_no_figure(capsys, silhouettes, tmp_path, mon
     assert code == 0, err
     assert sorted(p.name for p in figures.iterdir()) == ["ellipse.png", "ellipse2.png"]
     assert leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize("exc", ["Terminated", "KeyboardInterrupt"])
+def test_a_signal_that_lands_in_a_finalizer_is_delivered_again(exc):
+    # Python prints and drops an exception raised in __del__; SIGTERM or Ctrl-C arriving
+    # there must still end the run (the signal is raised once more, outside the finalizer)
+    import importlib
+
+    cli_main = importlib.import_module("fcgrasp.cli.main")
+    error = cli_main.Terminated if exc == "Terminated" else KeyboardInterrupt
+    previous = signal.getsignal(signal.SIGINT)
+
+    class Finalized:
+        def __del__(self):
+            raise error()
+
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(error):
+            with cli_main._signals():
+                Finalized()          # its finalizer raises at once: dropped by Python
+                deadline = time.monotonic() + 10.0
+                while time.monotonic() < deadline:   # ... and the signal lands here
+                    pass
+                pytest.fail("the signal's exception was lost in the finalizer")
+    finally:
+        signal.signal(signal.SIGINT, previous)

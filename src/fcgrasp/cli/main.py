@@ -29,6 +29,7 @@ import os
 import signal
 import sys
 import threading
+import time
 
 from .common import EXIT_USAGE, UsageError
 
@@ -137,19 +138,59 @@ def _chosen(argv) -> str | None:
 @contextlib.contextmanager
 def _signals():
     """SIGTERM raises :class:`Terminated` while the command runs (main thread only), so that
-    the atomic outputs' clean-up runs; the previous handler is restored after."""
+    the atomic outputs' clean-up runs; the previous handler is restored after.
+
+    A signal's exception raised while a finalizer (``__del__``, a weakref callback) runs is
+    printed and dropped by Python ("Exception ignored in ..."), and the run would go on: such
+    a :class:`Terminated` or ``KeyboardInterrupt`` is delivered again (the signal sent once
+    more, from another thread), so that it lands outside the finalizer.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
-    def terminate(signum, frame):
-        raise Terminated()
+    in_hook = threading.Event()
 
-    previous = signal.signal(signal.SIGTERM, terminate)
+    def later(signum):
+        """Send ``signum`` again from another thread, a moment later."""
+        def send():
+            time.sleep(0.001)
+            os.kill(os.getpid(), signum)
+
+        threading.Thread(target=send, daemon=True).start()
+
+    def handler(error):
+        def handle(signum, frame):
+            if in_hook.is_set():  # raised here it would be dropped too: once more, later
+                later(signum)
+                return
+            raise error()
+        return handle
+
+    def unraisable(info):
+        signum = (signal.SIGTERM if isinstance(info.exc_value, Terminated) else
+                  signal.SIGINT if isinstance(info.exc_value, KeyboardInterrupt) else None)
+        if signum is None:
+            hook(info)
+            return
+        in_hook.set()
+        try:
+            later(signum)
+        finally:
+            in_hook.clear()
+
+    previous = signal.signal(signal.SIGTERM, handler(Terminated))
+    interrupt = signal.getsignal(signal.SIGINT)
+    if interrupt is signal.default_int_handler:   # Ctrl-C as Python's, but never dropped
+        signal.signal(signal.SIGINT, handler(KeyboardInterrupt))
+    hook, sys.unraisablehook = sys.unraisablehook, unraisable
     try:
         yield
     finally:
+        sys.unraisablehook = hook
         signal.signal(signal.SIGTERM, previous)
+        if interrupt is signal.default_int_handler:
+            signal.signal(signal.SIGINT, interrupt)
 
 
 def _quiet_stdout() -> None:
