@@ -11,10 +11,13 @@ keep their frames.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
+from .. import checks
 from ..closure.contacts import Contacts
+from ..geometry.contour import Contour
 
 __all__ = ["finite_or_none", "FrameValues", "FrameRecord"]
 
@@ -49,9 +52,28 @@ class FrameValues:
 
 class FrameRecord:
     """A tracker's frames (the last ``history`` of them), its problem and its budget
-    (``_frames``, ``_history``, ``_count``, ``_problem``, ``_ipf``)."""
+    (``_frames``, ``_history``, ``_count``, ``_problem``, ``_ipf``), and its update: the
+    tracker's own ``_step(contour, t0)`` (carry, control, the grasp test) per frame."""
 
     __slots__ = ()
+
+    def update(self, contour):
+        """Carry the grasp to the next frame's contour and control it.
+
+        Parameters
+        ----------
+        contour : Contour
+            The new frame's contour, in the same world coordinates.
+
+        Returns
+        -------
+        TrackFrame or FingerTrackFrame
+            Also appended to :attr:`frames`.
+        """
+        t0 = time.perf_counter()
+        if not isinstance(contour, Contour):
+            checks.instance(contour, "contour", Contour)  # raises, naming the argument
+        return self._append(self._step(contour, t0))
 
     @property
     def frames(self) -> list:

@@ -255,23 +255,6 @@ class FingerTracker(FrameRecord):
         """int: the number of contacts."""
         return self._n
 
-    def update(self, contour) -> FingerTrackFrame:
-        """Carry the grasp to the next frame's contour and control it.
-
-        Parameters
-        ----------
-        contour : Contour
-            The new frame's contour, in the same world coordinates.
-
-        Returns
-        -------
-        FingerTrackFrame
-            Also appended to :attr:`frames`.
-        """
-        t0 = time.perf_counter()
-        checks.instance(contour, "contour", Contour)
-        return self._append(self._step(contour, t0))
-
     def _step(self, contour, t0) -> FingerTrackFrame:
         n = self._n
         curve = contour.curve

@@ -259,24 +259,6 @@ class Tracker(FrameRecord):
         return self._problem.constraints
 
     # ------------------------------------------------------------- tracking
-    def update(self, contour) -> TrackFrame:
-        """Carry the grasp to the next frame's contour and control it.
-
-        Parameters
-        ----------
-        contour : Contour
-            The new frame's contour, in the same world coordinates.
-
-        Returns
-        -------
-        TrackFrame
-            Also appended to :attr:`frames`.
-        """
-        t0 = time.perf_counter()
-        if not isinstance(contour, Contour):
-            checks.instance(contour, "contour", Contour)  # raises, naming the argument
-        return self._append(self._step(contour, t0))
-
     def _step(self, contour, t0) -> TrackFrame:
         kp = self._kernel
         if self._per_frame_constraints:
