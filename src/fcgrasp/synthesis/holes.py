@@ -215,7 +215,8 @@ def _rim(shape, k, mu, target_quality, max_opening):
     return out
 
 
-def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp) -> tuple[bool, str]:
+def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp, *,
+                 samples: dict | None = None) -> tuple[bool, str]:
     """Whether the gripper's pads or fingertips fit a rim or internal grasp.
 
     Each contact is checked against its own curve's outline
@@ -227,6 +228,15 @@ def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp) -> tuple[bool, str]:
     their bodies must not overlap: ``opening - 2 clearance >= 2 jaw_depth``
     (pads) or the fingertip disks' centres ``>= 2 radius`` apart.
 
+    Parameters
+    ----------
+    gripper : Gripper
+    shape : Shape
+    grasp : ShapeGrasp
+    samples : dict, optional
+        A cache of each curve's ``(samples, tolerance)`` by curve index, filled as
+        curves are met (several grasps of one shape sample each curve once).
+
     Returns
     -------
     fits : bool
@@ -237,15 +247,19 @@ def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp) -> tuple[bool, str]:
     from ..gripper.model import PARALLEL_JAW
     from .choice import contact_samples, contact_tolerance
 
+    samples = {} if samples is None else samples
     internal = grasp.kind == "internal"
-    fits = []
-    for i, k in enumerate(grasp.curves):
-        curve = shape.curves[k]
-        tol = contact_tolerance(curve)
-        ok, _, _ = finger_fit(gripper, contact_samples(curve, tol), grasp.points[None],
-                              grasp.normals[None], tol=tol, alpha=grasp.alpha,
-                              internal=internal)
-        fits.append(bool(ok[0, i]))
+    fits = [False, False]
+    for k in set(grasp.curves):   # one fit per curve (an internal grasp has one)
+        if k not in samples:
+            tol = contact_tolerance(shape.curves[k])
+            samples[k] = (contact_samples(shape.curves[k], tol), tol)
+        pts, tol = samples[k]
+        ok, _, _ = finger_fit(gripper, pts, grasp.points[None], grasp.normals[None], tol=tol,
+                              alpha=grasp.alpha, internal=internal)
+        for i in range(2):
+            if grasp.curves[i] == k:
+                fits[i] = bool(ok[0, i])
     what = "pads" if gripper.kind == PARALLEL_JAW else "fingertips"
     if not all(fits):
         where = " and ".join(f"contact {i + 1} (curve {grasp.curves[i]})"
@@ -313,7 +327,8 @@ def synthesize_shape(shape, *, mu: float, kinds=KINDS, max_opening: float | None
                                                 target_quality=target_quality),
                                      "internal", k + 1, shape, True))
     if gripper is not None:
-        found = [_fitted(g, gripper, shape) for g in found]
+        cache = {}
+        found = [_fitted(g, gripper, shape, cache) for g in found]
     grasps = [g for g in found if g.force_closure]
     if grasps:
         best = max(g.quality for g in grasps)
@@ -324,11 +339,11 @@ def synthesize_shape(shape, *, mu: float, kinds=KINDS, max_opening: float | None
     return max(found, key=lambda g: g.quality)
 
 
-def _fitted(g, gripper, shape):
+def _fitted(g, gripper, shape, cache):
     """``g``, or not a grasp (``violated``) if the gripper does not fit it."""
     if g.kind == "external" or not g.force_closure:
         return g
-    fits, why = gripper_fits(gripper, shape, g)
+    fits, why = gripper_fits(gripper, shape, g, samples=cache)
     return g if fits else replace(g, force_closure=False, status="violated", reason=why)
 
 
