@@ -44,7 +44,10 @@ def _rows(name):
             ("colour threshold 5", {"colour_threshold": 5.0}),
             ("colour threshold 7", {"colour_threshold": 7.0}),
             ("mu 0.3", {"mu": 0.3}),
-            ("mu 0.5", {"mu": 0.5}))
+            ("mu 0.5", {"mu": 0.5}),
+            ("grasp height 0.4", {"grasp_height": 0.4}),     # depth only
+            ("grasp height 0.6", {"grasp_height": 0.6}),
+            ("whole object (height 0)", {"grasp_height": 0.0}))
 
 
 def main():
@@ -62,6 +65,8 @@ def main():
         ours = []
         rows = _rows(gname)
         for label, options in (rows[:2] if quick else rows):
+            if "grasp_height" in options and not depth:
+                continue    # the grasp height cuts objects by their depth
             kw = {"gripper": Gripper.named(gname), "use_depth": depth, **options}
             rep = evaluate_cornell(path, progress=False, **kw)
             lo, hi = rep.difference_interval

@@ -116,6 +116,44 @@ def test_depth_separates_a_box_from_the_wall_it_touches():
     assert (seg.mask & wall & ~box).sum() < 0.01 * box.sum()
 
 
+def test_depth_traces_a_standing_box_at_half_its_height(tmp_path):
+    # the photo shows the box's top and its front wall (both dark); the depth camera sees
+    # the top 0.05 (inverse depth) above the table and the wall falling to it
+    top = np.zeros((ROWS, COLS), dtype=bool)
+    top[60:110, 110:210] = True
+    wall = np.zeros_like(top)
+    wall[110:140, 110:210] = True
+    photo = _photo(top | wall, floor=False)
+    yy, xx = np.mgrid[:ROWS, :COLS]
+    table = 1.0 / 1.2 + 1e-4 * xx + 3e-4 * yy
+    inv = table.copy()
+    inv[top] += 0.05
+    inv[wall] += (0.05 * (140 - yy[wall]) / 30.0)
+    rng = np.random.default_rng(3)
+    depth = 1.0 / inv + rng.normal(0, 5e-4, inv.shape)
+    seg = segment_photo(photo, depth=depth)
+    rows = np.nonzero(seg.mask.any(axis=1))[0]
+    # the section: the top and the wall down to where it is half as high as the top
+    # (1/d is linear in the wall's rows, the height above the table nearly so): row ~125
+    assert abs(rows.min() - 60) <= 2 and abs(rows.max() - 125) <= 3
+    half = 0.5 * np.median((1.0 / table - 1.0 / inv)[top])
+    assert seg.section_height == pytest.approx(half, rel=0.1)
+    flat = segment_photo(photo, depth=1.0 / table + rng.normal(0, 5e-4, inv.shape))
+    assert flat.section_height is None      # nothing stands up: colour's whole object
+    whole = segment_photo(photo, depth=depth, grasp_height=0.0)
+    assert whole.section_height is None and np.nonzero(whole.mask.any(axis=1))[0].max() >= 138
+    for bad in (1.0, -0.1, float("nan")):
+        with pytest.raises(ValueError, match="grasp_height"):
+            segment_photo(photo, depth=depth, grasp_height=bad)
+    path, dpath, out = tmp_path / "box.png", tmp_path / "box.tiff", tmp_path / "g.json"
+    Image.fromarray(photo).save(path)
+    Image.fromarray(depth.astype(np.float32)).save(dpath)
+    from fcgrasp.cli.main import main
+    assert main(["synth", str(path), "--depth", str(dpath), "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["image"]["section_height"] == pytest.approx(seg.section_height, rel=1e-6)
+
+
 def test_roi_and_several_objects():
     m1 = _ellipse_mask(90, 120, 40, 20, 0.0)
     m2 = _ellipse_mask(240, 110, 25, 15, 0.3)
@@ -260,10 +298,11 @@ def test_cornell_photos_regression():
     assert len(rep.images) == 50
     assert not [r for r in rep.images if r.error], "every photo gives an outline"
     # scored with the gripper's rectangle (issue 12): force closure counts only grasps the
-    # gripper can execute, and the baseline runs on the same masks. Measured 0.72-0.76
-    # against a baseline of 0.74 (README): the floor is 2 photos under the low end
-    assert rep.force_closure_rate >= 0.88
-    assert rep.success_rate >= 0.68
+    # gripper can execute, and the baseline runs on the same masks. Measured 0.90 against
+    # a baseline of 0.82, force closure 1.0 (README), with the objects traced at half their
+    # height: the floors are 3 photos under
+    assert rep.force_closure_rate >= 0.94
+    assert rep.success_rate >= 0.84
     assert rep.success_rate >= rep.baseline_rate - 0.1
 
 

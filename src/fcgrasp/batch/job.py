@@ -154,7 +154,7 @@ def objects_report(traced) -> dict:
     return {"objects": [o.to_json() for o in traced.objects], "object": int(traced.chosen),
             "cut_by_frame": bool(traced.cut_by_frame),
             "frame_arcs": [list(a) for a in traced.frame_arcs],
-            "table_residual": traced.table_residual}
+            "table_residual": traced.table_residual, "section_height": traced.section_height}
 
 
 def image_report(traced, grasp, scale=None) -> dict:

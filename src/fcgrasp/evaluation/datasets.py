@@ -20,6 +20,7 @@ from .. import checks
 from ..io.images import read_color_image
 from ..images.photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, check_thresholds
 from ..images.pipeline import contour_from_image, hole_contours
+from ..images.section import GRASP_HEIGHT
 from ..io.jsonsafe import finite_json
 from ..io.progress import Progress
 from ..gripper import Gripper
@@ -240,7 +241,7 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
                      figures=None,
                      progress: bool | None = None, height_threshold: float = HEIGHT_THRESHOLD,
                      colour_threshold: float = COLOUR_THRESHOLD,
-                     runner=None) -> CornellReport:
+                     grasp_height: float = GRASP_HEIGHT, runner=None) -> CornellReport:
     """Run the pipeline on every ``pcdNNNNr.png`` of a Cornell folder and score it.
 
     Each photo is segmented, fitted, and grasped as ``fcgrasp synth`` does for
@@ -270,6 +271,9 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
         Progress bar on standard error (default: when it is a terminal).
     height_threshold, colour_threshold : float
         The segmentation's thresholds (:func:`~fcgrasp.images.photo.segment_photo`).
+    grasp_height : float
+        With depth: the fraction of an object's height it is traced at, where the
+        gripper closes (:func:`~fcgrasp.images.section.grasp_section`).
     runner : callable, optional
         ``runner(function, paths, done)`` returns ``[function(p) for p in paths]``, calling
         ``done(n)`` as results come (e.g. on Dask: :func:`fcgrasp.batch.engine.map_ordered`);
@@ -289,13 +293,15 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
     checks.instance(gripper, "gripper", Gripper)
     checks.boolean(use_depth, "use_depth")
     check_thresholds(height_threshold=height_threshold, colour_threshold=colour_threshold)
+    checks.in_range(grasp_height, "grasp_height", 0.0, 1.0)
     files = _check_folder(folder, "pcd*r.png", "Cornell photos")
     if figures is not None:
         os.makedirs(figures, exist_ok=True)
     one = functools.partial(_cornell_image, mu=mu, gripper=gripper, rank=rank,
                             use_depth=use_depth, figures=figures, holes=holes,
                             thresholds={"height_threshold": height_threshold,
-                                        "colour_threshold": colour_threshold})
+                                        "colour_threshold": colour_threshold,
+                                        "grasp_height": grasp_height})
     results = _map(one, files, runner, Progress(len(files), label="cornell", unit="photos",
                                                 enabled=progress))
     times = np.array([r.elapsed_ms for r in results if r.error is None] or [np.nan])
@@ -307,7 +313,7 @@ def evaluate_cornell(folder, *, mu: float = 0.364, gripper: Gripper | None = Non
         median_ms=float(np.median(times)), max_ms=float(np.max(times)),
         settings={"mu": mu, "gripper": gripper.to_dict(), "rank": rank, "holes": holes,
                   "use_depth": use_depth, "height_threshold": height_threshold,
-                  "colour_threshold": colour_threshold},
+                  "colour_threshold": colour_threshold, "grasp_height": grasp_height},
         baseline_rate=float(base.mean()), success_interval=bootstrap_interval(ours),
         baseline_interval=bootstrap_interval(base),
         difference_interval=bootstrap_interval(ours, paired=base))

@@ -37,14 +37,15 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from ..checks import boolean, integer, non_negative, points, positive
+from ..checks import boolean, in_range, integer, non_negative, points, positive
 from ..io.images import decode_image
 from .colour import colour_cue
 from .morphology import dilate, opening
+from .section import GRASP_HEIGHT, grasp_section
 from .silhouette import _fill_holes, _reaching_border, segment, to_gray
 
-__all__ = ["Segmentation", "segment_photo", "table_fit", "TableFit", "table_height", "read_depth", "parse_roi",
-           "check_thresholds", "HEIGHT_THRESHOLD", "COLOUR_THRESHOLD"]
+__all__ = ["Segmentation", "segment_photo", "table_fit", "TableFit", "table_height", "read_depth",
+           "parse_roi", "check_thresholds", "HEIGHT_THRESHOLD", "COLOUR_THRESHOLD"]
 
 #: Depth cue: what stands above the table by more than this many noise levels is object.
 HEIGHT_THRESHOLD = 8.0
@@ -69,6 +70,7 @@ TWO_TONE_EDGES = 0.1
 
 #: Smallest object accepted, as a fraction of the image (or ROI) area.
 MIN_OBJECT_FRACTION = 2e-4
+
 
 
 @dataclass(frozen=True)
@@ -97,6 +99,10 @@ class Segmentation:
         ``(x0, y0, x1, y1)`` of the searched region.
     table_residual : float or None
         With depth: the RMS residual of the table fit's inliers (depth units).
+    section_height : float or None
+        With depth, for an object tall enough to cut: the height above the table of
+        the cross-section ``mask`` is (:func:`grasp_section`, depth units); ``None``
+        when ``mask`` is the whole object seen from above.
     """
 
     mask: np.ndarray
@@ -108,6 +114,7 @@ class Segmentation:
     cut_by_frame: bool = False
     frame: tuple = (0, 0, 0, 0)
     table_residual: float | None = None
+    section_height: float | None = None
 
 
 def parse_roi(roi, shape) -> tuple[slice, slice]:
@@ -390,9 +397,26 @@ def _grown(weak, strong):
     return hit[lab]
 
 
+def _placed(obj, shape, rs, cs):
+    """The object of a searched region in the whole image: strands pruned, its holes filled
+    (and before), and whether it touches the region's frame."""
+    from .objects import prune_strands
+
+    box = ndimage.find_objects(obj.astype(np.int8))[0]
+    obj_box = prune_strands(obj[box])
+    unfilled = np.zeros(shape, dtype=bool)
+    unfilled[rs, cs][box] = obj_box
+    full = np.zeros(shape, dtype=bool)
+    full[rs, cs][box] = _fill_holes(obj_box)
+    sr, sc = full[rs, cs].shape
+    cut = bool(box[0].start == 0 or box[1].start == 0 or box[0].stop == sr or box[1].stop == sc)
+    return full, unfilled, cut
+
+
 def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIGHT_THRESHOLD,
                   colour_threshold: float = COLOUR_THRESHOLD, colour_floor: float = 0.05,
-                  point=None, object_rank=None, silhouette: bool | None = None) -> Segmentation:
+                  point=None, object_rank=None, silhouette: bool | None = None,
+                  grasp_height: float = GRASP_HEIGHT) -> Segmentation:
     """Segment the object of a photo (plain background), optionally with depth.
 
     Parameters
@@ -420,6 +444,10 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
         by default decided from the image (region). Tracking decides it on a
         whole frame and keeps it for the regions it searches after
         (:mod:`fcgrasp.tracking.frames`). Not with ``depth``.
+    grasp_height : float
+        With depth: the object is traced at this fraction of its height, where its
+        gripper closes (:func:`~fcgrasp.images.section.grasp_section`); 0: the whole
+        object seen from above.
 
     Returns
     -------
@@ -431,11 +459,12 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
         If no object is found, or the whole image (region) is one object, or no
         candidate is at ``point`` or of rank ``object_rank``.
     """
-    from .objects import candidates, choose, prune_strands
+    from .objects import candidates, choose
     from .refine import refine
 
     check_thresholds(height_threshold=height_threshold, colour_threshold=colour_threshold)
     non_negative(colour_floor, "colour_floor")
+    in_range(grasp_height, "grasp_height", 0.0, 1.0)
     if object_rank is not None:
         integer(object_rank, "object_rank", low=0)
     if point is not None:
@@ -522,15 +551,13 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
             obj = lab == int(np.argmax(np.bincount(lab.ravel())[1:])) + 1
         if obj.sum() < min_size:
             obj = labels == chosen.label
-    box = ndimage.find_objects(obj.astype(np.int8))[0]
-    obj_box = prune_strands(obj[box])
-    unfilled = np.zeros(gray.shape, dtype=bool)
-    unfilled[rs, cs][box] = obj_box
-    full = np.zeros(gray.shape, dtype=bool)
-    full[rs, cs][box] = _fill_holes(obj_box)
-    sr, sc = full[rs, cs].shape
-    cut = bool(box[0].start == 0 or box[1].start == 0 or box[0].stop == sr or box[1].stop == sc)
+    full, unfilled, cut = _placed(obj, gray.shape, rs, cs)
+    level = None
+    if above is not None:   # the mask is empty outside the region searched
+        full, unfilled, level = grasp_section(full, unfilled, fit.height, height_threshold,
+                                              fraction=grasp_height)
     return Segmentation(mask=full, n_objects=len(found), method=method, objects=found,
                         chosen=chosen.rank, unfilled=unfilled, cut_by_frame=cut,
                         frame=(cs.start, rs.start, cs.stop, rs.stop),
-                        table_residual=None if fit is None else fit.residual)
+                        table_residual=None if fit is None else fit.residual,
+                        section_height=None if level is None else level * fit.noise)

@@ -18,6 +18,7 @@ from ..geometry.fourier import DEFAULT_NODES, evaluate_u
 from ..geometry.polygon import clean_polygon
 from ..io.images import read_color_image
 from .photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, Segmentation, read_depth, segment_photo
+from .section import GRASP_HEIGHT
 from .silhouette import PIXEL_TOLERANCE, outline_from_mask
 
 __all__ = ["ImageContour", "contour_from_image", "contour_from_array",
@@ -59,6 +60,9 @@ class ImageContour:
         (:func:`frame_arcs`).
     table_residual : float or None
         With depth: the table fit's RMS residual (depth units).
+    section_height : float or None
+        With depth: the height of the cross-section traced, above the table (depth
+        units), for an object tall enough to cut (:func:`~fcgrasp.images.photo.grasp_section`).
     """
 
     contour: Contour
@@ -74,6 +78,7 @@ class ImageContour:
     cut_by_frame: bool = False
     frame_arcs: tuple = ()
     table_residual: float | None = None
+    section_height: float | None = None
 
 
 def frame_arcs(contour: Contour, frame, *, tolerance: float = PIXEL_TOLERANCE) -> tuple:
@@ -139,7 +144,8 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
                        colour_threshold: float = COLOUR_THRESHOLD,
                        nodes: int = DEFAULT_NODES, point=None,
                        object_rank: int | None = None,
-                       silhouette: bool | None = None) -> ImageContour:
+                       silhouette: bool | None = None,
+                       grasp_height: float = GRASP_HEIGHT) -> ImageContour:
     """Segment the object of an image array and fit its contour.
 
     Parameters
@@ -165,6 +171,9 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
     silhouette : bool, optional
         A silhouette or a photo; by default decided from the image
         (:func:`~fcgrasp.images.photo.segment_photo`).
+    grasp_height : float
+        With depth: the fraction of the object's height it is traced at
+        (:func:`~fcgrasp.images.section.grasp_section`).
 
     Returns
     -------
@@ -173,7 +182,8 @@ def contour_from_array(image, *, depth=None, roi=None, harmonics: int | None = N
     seg: Segmentation = segment_photo(image, depth=depth, roi=roi,
                                       height_threshold=height_threshold,
                                       colour_threshold=colour_threshold, point=point,
-                                      object_rank=object_rank, silhouette=silhouette)
+                                      object_rank=object_rank, silhouette=silhouette,
+                                      grasp_height=grasp_height)
     return contour_from_segmentation(seg, harmonics=harmonics, nodes=nodes)
 
 
@@ -201,7 +211,8 @@ def contour_from_segmentation(seg: Segmentation, *, harmonics: int | None = None
                         method=seg.method, tolerance=tol, image_shape=tuple(seg.mask.shape),
                         mask=seg.mask, objects=seg.objects, chosen=seg.chosen,
                         unfilled=seg.unfilled, cut_by_frame=seg.cut_by_frame,
-                        frame_arcs=arcs, table_residual=seg.table_residual)
+                        frame_arcs=arcs, table_residual=seg.table_residual,
+                        section_height=seg.section_height)
 
 
 def hole_contours(traced: ImageContour, *, min_width: float = 0.0) -> tuple:
@@ -248,7 +259,8 @@ def hole_contours(traced: ImageContour, *, min_width: float = 0.0) -> tuple:
 def contour_from_image(path, *, depth=None, roi=None, harmonics: int | None = None,
                        height_threshold: float = HEIGHT_THRESHOLD,
                        colour_threshold: float = COLOUR_THRESHOLD, point=None,
-                       object_rank: int | None = None) -> ImageContour:
+                       object_rank: int | None = None,
+                       grasp_height: float = GRASP_HEIGHT) -> ImageContour:
     """:func:`contour_from_array` on an image file; ``depth`` may be a path or an array."""
     img = read_color_image(path)
     if depth is not None and not isinstance(depth, np.ndarray):
@@ -256,4 +268,4 @@ def contour_from_image(path, *, depth=None, roi=None, harmonics: int | None = No
     return contour_from_array(img, depth=depth, roi=roi, harmonics=harmonics,
                               height_threshold=height_threshold,
                               colour_threshold=colour_threshold, point=point,
-                              object_rank=object_rank)
+                              object_rank=object_rank, grasp_height=grasp_height)
