@@ -58,7 +58,7 @@ def test_grasps_do_not_depend_on_the_units(k):
     assert g.opening / k == pytest.approx(ref.opening, rel=1e-6)
 
 
-@pytest.mark.parametrize("k", [MIN_EXTENT * 1e-3, MAX_EXTENT * 1e3, 1e152])
+@pytest.mark.parametrize("k", [MIN_EXTENT * 1e-3, MAX_EXTENT * 1e3, 1e152, 1e-300])
 def test_scales_the_computation_cannot_represent_are_refused_naming_the_input(k):
     with pytest.raises(ValueError, match=r"^xy: the outline spans .* rescale it"):
         Contour.from_points(phone_outline() * k)

@@ -12,7 +12,7 @@ from .. import checks
 from .._kernels.curve import Curve
 from .fourier import DEFAULT_NODES, arc_length_table, evaluate_s, evaluate_u
 from .outline import Outline, resample, vertex_distance
-from .polygon import clean_polygon, self_intersects
+from .polygon import as_points, clean_polygon, self_intersects
 
 __all__ = ["Contour", "CurveFrame", "HARMONICS_LADDER", "LOOSE_FIT"]
 
@@ -240,12 +240,13 @@ class Contour:
         :attr:`fit_max`: every grasp on it is checked on the outline itself
         before it is reported.
         """
-        pts = clean_polygon(xy, "xy")
-        extent = float(np.max(np.ptp(pts, axis=0)))
+        pts = as_points(xy, "xy")
+        extent = float(np.max(np.ptp(pts, axis=0))) if pts.shape[0] > 1 else MIN_EXTENT
         if not (MIN_EXTENT <= extent <= MAX_EXTENT):
             raise ValueError(f"xy: the outline spans {extent:.3g}, outside the range "
                              f"{MIN_EXTENT:g} to {MAX_EXTENT:g} the computation can represent; "
                              "rescale it (grasps do not depend on the units)")
+        pts = clean_polygon(pts, "xy")
         outline = Outline(pts)
         n = pts.shape[0]
         perimeter = outline.length

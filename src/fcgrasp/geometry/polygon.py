@@ -97,9 +97,10 @@ def clean_polygon(xy, name: str = "xy") -> np.ndarray:
     scale = float(np.max(np.ptp(pts, axis=0))) if pts.shape[0] > 1 else 0.0
     tol = 1e-12 * max(scale, np.finfo(float).tiny)
     keep = np.ones(pts.shape[0], dtype=bool)
-    keep[1:] = np.linalg.norm(np.diff(pts, axis=0), axis=1) > tol
+    step = np.diff(pts, axis=0)
+    keep[1:] = np.hypot(step[:, 0], step[:, 1]) > tol    # hypot: no underflow of tiny steps
     pts = pts[keep]
-    while pts.shape[0] > 1 and np.linalg.norm(pts[-1] - pts[0]) <= tol:
+    while pts.shape[0] > 1 and np.hypot(*(pts[-1] - pts[0])) <= tol:
         pts = pts[:-1]  # a repeated closing point
     # with many points, few distinct ones mean a degenerate outline, which the area and
     # simplicity checks below refuse anyway: count them only where it is cheap and decides
