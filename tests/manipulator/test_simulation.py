@@ -245,7 +245,7 @@ def test_moving_object():
     motion = rigid_motion(c, velocity=(0.3, 0.0), angular_velocity=0.2)
     r = reach_moving(motion, mu=MU, duration=6.0, start=(0.1, 0.45))
     assert r.status == "reached", r.reason
-    assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
+    _no_slower(r)
     sync = r.synchronised
     k = sync.t.shape[0] - 1
     obj = motion(sync.t[k])
@@ -263,6 +263,32 @@ def test_moving_object():
     assert doc["grasp"]["force_closure"] is True and doc["status"] == "reached"
 
 
+def _no_slower(r):
+    """The synchronised reach of a moving object is no slower than the sequential one; faster
+    when the tracked grasp takes time to become ready, the same loop when it is ready at once
+    (the sequential arm then waits for nothing)."""
+    sync, seq = r.synchronised, r.sequential
+    assert seq.status == "reached", seq.reason
+    assert sync.synthesis_time_s == seq.synthesis_time_s == seq.start_time_s
+    if sync.synthesis_time_s > 0.0:
+        assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
+    else:
+        np.testing.assert_array_equal(sync.q, seq.q)
+        assert r.time_to_grasp_s == r.sequential_time_to_grasp_s
+
+
+def test_moving_object_tanh_tracker_gains_its_synthesis_time():
+    """With the bounded tanh law in the loop the tracked grasp takes time to be ready: the
+    synchronised arm gains on the sequential one, which waits for it."""
+    pytest.importorskip("fcgrasp.tracking")
+    c = ellipse(3.0, 2.0)
+    motion = rigid_motion(c, velocity=(0.3, 0.0), angular_velocity=0.2)
+    r = reach_moving(motion, mu=MU, duration=6.0, start=(0.1, 0.45), law="tanh")
+    assert r.status == "reached", r.reason
+    assert r.synchronised.synthesis_time_s > 0.0
+    _no_slower(r)
+
+
 def _fig7(avoid):
     tracking = pytest.importorskip("fcgrasp.tracking")
     motion = tracking.fig7_motion()
@@ -275,19 +301,19 @@ def test_deforming_object_fig7():
     (the reaching law alone; with the collision terms see the next test)."""
     r = _fig7(False)
     assert r.status == "reached", r.reason
-    assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
+    _no_slower(r)
     # the hand's contact opening bounds the tracked grasp
     assert r.final_frame.opening <= r.robot.contact_opening
 
 
-@pytest.mark.xfail(strict=True, reason="known (issue 14): with the collision terms the "
-                   "synchronised reach arrives, but the sequential baseline, closing when the "
-                   "deformation ends at t = 2 s, stays 0.3-0.4 from the tracked contacts")
 def test_deforming_object_fig7_with_collision_terms():
+    """Both schemes reach Fig. 7's deforming ellipse clear of it. (With the tanh law in the loop
+    the tracked pair was lost at t ~ 1.8 s, chattering at the sharpening ends of the ellipse,
+    kappa -> 16, and the sequential arm, closing later, never found a grasp to close on.)"""
     r = _fig7(True)
     assert r.status == "reached", r.reason
-    assert r.synchronised.min_clearance > 0.0
-    assert r.sequential.status == "reached", r.sequential.reason
+    assert r.synchronised.min_clearance > 0.0 and r.sequential.min_clearance > 0.0
+    _no_slower(r)
 
 
 def test_moving_object_as_a_sequence():

@@ -59,7 +59,7 @@ from .results import ReachResult, ReachRun
 from .robot import ArmHand, default_robot
 
 __all__ = ["reach", "reach_moving", "reach_targets", "DEFAULT_DT", "DEFAULT_TOLERANCE",
-           "DEFAULT_MAX_TIME", "DEFAULT_LAW", "DEFAULT_REACH_QUALITY"]
+           "DEFAULT_MAX_TIME", "DEFAULT_LAW", "DEFAULT_TRACKING_LAW", "DEFAULT_REACH_QUALITY"]
 
 #: Sampling time of the loop, seconds.
 DEFAULT_DT = 0.01
@@ -70,6 +70,11 @@ DEFAULT_MAX_TIME = 20.0
 #: Synthesis law of a reach: the tanh law of eq. (18), whose bounded step
 #: (``lambda dt = 0.05 R`` per iteration) gives smooth references.
 DEFAULT_LAW = "tanh"
+#: Law of the tracker a moving object's reach runs in the loop (one iteration a tick): the
+#: damped Gauss-Newton law. The bounded tanh step cannot follow a contact whose radius of
+#: curvature shrinks below it (Fig. 7's ellipse ends, kappa -> 16): the tracked pair
+#: chatters between two non-force-closure pairs and the grasp is lost.
+DEFAULT_TRACKING_LAW = "lm"
 #: Quality at which a tracked grasp on a moving object is ready to close on.
 DEFAULT_READY_QUALITY = 0.5
 #: Target quality of the synthesis a static reach plays back: a force-closure grasp at
@@ -340,10 +345,11 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
         Default :func:`~fcgrasp.manipulator.default_robot` for the object at ``t = 0``.
     start : (float, float), optional
         Start contacts as perimeter fractions on the object at ``t = 0``;
-        default the start of the best run of a multi-start synthesis there
-        (the start a static :func:`reach` would play back).
+        default the start of the first grasp a static :func:`reach` would try there
+        (:func:`~fcgrasp.manipulator.grasps.candidates`: within the hand's opening,
+        fitting its fingertips, the grasps the hand straddles from its base first).
     law : str or law instance, optional
-        Synthesis law, default :data:`DEFAULT_LAW`.
+        Synthesis and tracking law, default :data:`DEFAULT_TRACKING_LAW`.
     max_opening : float, optional
         Hard maximal opening (Section V), as in :func:`fcgrasp.synthesize`.
     iterations_per_frame : int
@@ -392,14 +398,18 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
     robot, controller, tol = _arm(first, robot, controller, tolerance)
     avoidance = _avoidance(avoid, first)
     # the hand's widest contact opening is a hard constraint of the tracked synthesis too
-    cap = hand_gripper(robot, 0.0 if avoidance is None else avoidance.clearance).contact_opening
+    clearance = 0.0 if avoidance is None else avoidance.clearance
+    cap = hand_gripper(robot, clearance).contact_opening
     max_opening = cap if max_opening is None else min(float(max_opening), cap)
     target_quality = DEFAULT_TARGET_QUALITY if target_quality is None else target_quality
     ready_quality = checks.in_range(ready_quality, "ready_quality", 0.0, 1.0)
-    law = DEFAULT_LAW if law is None else law
-    if start is None:
-        best = synthesize(first, mu=mu, law=law, target_quality=target_quality,
-                          max_opening=max_opening)
+    law = DEFAULT_TRACKING_LAW if law is None else law
+    if start is None:  # the first grasp a static reach tries: one the hand straddles
+        found = hand_candidates(first, robot, mu=mu, law=law, clearance=clearance, count=1,
+                                options={"target_quality": target_quality,
+                                         "max_opening": max_opening})
+        best = found.grasps[0] if found.grasps else synthesize(
+            first, mu=mu, law=law, target_quality=target_quality, max_opening=max_opening)
         start = tuple(float(v) for v in np.mod(best.start / first.length, 1.0))
     seed = synthesize(first, mu=mu, law=law, start=start, max_iter=1,
                       target_quality=target_quality, max_opening=max_opening)
