@@ -3,7 +3,10 @@
 Shapes: ellipses, superellipses, stars, the phone and three MPEG-7 silhouettes
 (``../shared/data/mpeg7``, skipped if absent), each with the default robot.
 Prints one row per shape: status, time to grasp synchronised / sequential (simulated
-seconds), the minimum clearance the reach reports, the minimum clearance checked
+seconds; each scheme at the candidate grasp it reaches first), the synchronised grasp's
+synthesis time ``T_syn`` (the most the synchronised scheme can gain: with ``T_syn = 0`` the
+two schemes are the same loop), whether the sequential baseline went for the same grasp,
+the minimum clearance the reach reports, the minimum clearance checked
 independently at every tick of the synchronised run (links, palm and fingers; and the
 fingertips, which touch at the end: at least minus the tolerance), and the wall seconds
 of the whole ``reach`` call (the grasp search, every candidate's simulation, both
@@ -98,6 +101,7 @@ def exact_clearances(robot, qs, outline):
 
 def main():
     print(f"{'shape':24s} {'status':9s} {'sync s':>7s} {'seq s':>7s} {'faster':>6s} "
+          f"{'T_syn':>5s} {'seq grasp':>9s} "
           f"{'min clear':>9s} {'exact links':>11s} {'exact tips':>10s} {'tol':>7s} "
           f"{'wall/sim':>8s}")
     items = shapes()
@@ -117,8 +121,10 @@ def main():
         reached += r.reached
         clear += ok_clear
         faster += quicker
+        own = "same" if r.sequential_grasp is r.grasp else "other"
         print(f"{name:24s} {r.status:9s} {a if a is not None else float('nan'):7.2f} "
               f"{b if b is not None else float('nan'):7.2f} {'yes' if quicker else 'no':>6s} "
+              f"{r.synchronised.synthesis_time_s:5.2f} {own:>9s} "
               f"{mc if mc is not None else float('nan'):9.4f} {links:11.4f} {tips:10.4f} "
               f"{r.tolerance:7.4f} {wall / max(sim, 1e-9):8.2f}", flush=True)
     n = len(items)

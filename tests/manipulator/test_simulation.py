@@ -36,11 +36,11 @@ def results():
 def test_fingertips_converge_to_the_synthesised_grasp(results, name):
     r = results[name]
     assert r.status == "reached", r.reason
-    assert r.grasp.force_closure
-    for run in (r.synchronised, r.sequential):
+    assert r.grasp.force_closure and r.sequential_grasp.force_closure
+    for run, grasp in ((r.synchronised, r.grasp), (r.sequential, r.sequential_grasp)):
         assert run.status == "reached", run.reason
         # the fingertip's centre stands its radius off the contact, along the normal
-        target = r.grasp.points - r.robot.fingertip_radius * r.grasp.normals
+        target = grasp.points - r.robot.fingertip_radius * grasp.normals
         err = np.linalg.norm(run.fingertips_final - target, axis=1)
         assert err.max() <= r.tolerance, f"{run.scheme}: {err}"
         np.testing.assert_allclose(run.goals[-1], target, atol=1e-12)
@@ -53,19 +53,26 @@ def test_fingertips_converge_to_the_synthesised_grasp(results, name):
 def test_synchronised_is_faster_than_sequential(results, name):
     r = results[name]
     sync, seq = r.synchronised, r.sequential
-    syn = r.grasp.iterations * r.dt
-    assert sync.synthesis_time_s == pytest.approx(syn) == seq.synthesis_time_s
+    syn, syn_seq = r.grasp.iterations * r.dt, r.sequential_grasp.iterations * r.dt
+    assert sync.synthesis_time_s == pytest.approx(syn)
+    assert seq.synthesis_time_s == pytest.approx(syn_seq)
     # both count the synthesis: nobody grasps before it has ended
     assert sync.time_to_grasp_s >= syn - 1e-9
-    assert seq.time_to_grasp_s > syn
+    assert seq.time_to_grasp_s > syn_seq
     assert r.time_to_grasp_s <= r.sequential_time_to_grasp_s
     # the sequential arm waits for the synthesis, the synchronised one does not
-    k = int(round(syn / r.dt))
-    assert np.all(seq.q[:k + 1] == seq.q[0]) and seq.start_time_s == pytest.approx(syn)
-    # (a start that already is a grasp at the target quality needs no iteration: k = 0)
+    k = int(round(syn_seq / r.dt))
+    assert np.all(seq.q[:k + 1] == seq.q[0]) and seq.start_time_s == pytest.approx(syn_seq)
     assert np.abs(sync.q[1] - sync.q[0]).max() > 0 and sync.start_time_s == 0.0
-    if k > 0:  # with a synthesis to wait for, the synchronised arm gains on the sequential one
-        assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
+    # the baseline goes for its own fastest candidate: no slower than on the synchronised
+    # scheme's grasp, where (with a synthesis to wait for) the synchronised arm gains on it
+    same = reach(OBJECTS[name], mu=MU, grasp=r.grasp)
+    assert same.time_to_grasp_s == r.time_to_grasp_s
+    assert r.sequential_time_to_grasp_s <= same.sequential_time_to_grasp_s
+    if r.grasp.iterations > 0:
+        assert same.time_to_grasp_s < same.sequential_time_to_grasp_s
+    else:  # (a start that already is a grasp at the target quality: k = 0, the same loop)
+        np.testing.assert_array_equal(same.synchronised.q, same.sequential.q)
 
 
 @pytest.fixture(scope="module")
@@ -122,6 +129,7 @@ def test_to_dict_is_the_cli_json(results):
     assert doc["time_saved_s"] == pytest.approx(r.sequential_time_to_grasp_s - r.time_to_grasp_s)
     assert doc["status"] == "reached"
     assert doc["robot"]["arm_lengths"] == r.robot.to_dict()["arm_lengths"]
+    np.testing.assert_allclose(doc["sequential_grasp_fractions"], r.sequential_grasp.fractions)
 
 
 def test_with_a_maximal_opening():

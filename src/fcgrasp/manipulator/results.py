@@ -184,6 +184,9 @@ class ReachResult:
         The grasps the reach did not go for, and why (``fractions``, ``reason``):
         beyond the hand's opening, not fitting its fingertips, not force closure
         on the input, or reached later (or not at all) by the arm.
+    sequential_grasp : Grasp or None
+        The grasp the sequential baseline went for: among the same candidates, the
+        one it reaches first (``None`` without a baseline, or for a moving object).
     """
 
     status: str
@@ -198,6 +201,7 @@ class ReachResult:
     law: ReachingLaw = field(repr=False)
     final_frame: object = field(default=None, repr=False)
     rejected: tuple = field(default=(), repr=False)
+    sequential_grasp: object = field(default=None, repr=False)
 
     @property
     def reached(self) -> bool:
@@ -233,7 +237,9 @@ class ReachResult:
         contact 2), ``time_to_grasp_s``, ``sequential_time_to_grasp_s``,
         ``max_tracking_error`` (``null`` when not reached / never caught up),
         ``synthesis_time_s``, ``time_saved_s``, ``tracking_error_at_synthesis_end``,
-        ``sequential_status``, ``fingers`` (finger 1 or 2 on contact 1 and 2),
+        ``sequential_status``, ``sequential_grasp_fractions`` (the contacts, as
+        perimeter fractions, of the grasp the baseline went for),
+        ``fingers`` (finger 1 or 2 on contact 1 and 2),
         ``dt_s``, ``tolerance``, ``reaching_law``, ``robot`` (as a robot file),
         ``joints_final_deg`` (the final joint angles in the robot file's joint order,
         ``joint_names``), ``min_clearance`` and ``min_clearance_link`` (the smallest
@@ -273,6 +279,8 @@ class ReachResult:
             "time_saved_s": num(saved),
             "tracking_error_at_synthesis_end": lag,
             "sequential_status": None if seq is None else seq.status,
+            "sequential_grasp_fractions": None if self.sequential_grasp is None else
+            [float(v) for v in self.sequential_grasp.fractions],
             "fingers": [int(f) + 1 for f in sync.fingers],
             "dt_s": float(self.dt),
             "tolerance": float(self.tolerance),

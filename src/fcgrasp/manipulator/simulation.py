@@ -19,6 +19,12 @@ Two schemes, both counting the synthesis time:
     The arm waits for the synthesis to end, then reaches the final grasp as a
     fixed target (``p*_dot = 0``) with the same law.
 
+Among the candidate grasps of a static reach (:func:`~fcgrasp.manipulator.grasps.candidates`)
+each scheme goes for the one it reaches first: the baseline is not handed the
+synchronised scheme's choice. The synchronised arm can gain at most the synthesis time
+of its grasp; on a grasp whose start already is one at the target quality (no
+iteration: ``T_syn = 0``) the two schemes are the same loop, tick for tick.
+
 For a static object the synthesis is computed first by
 :func:`fcgrasp.synthesize` and played back one iteration per tick. The
 synthesis is causal (iteration ``k + 1`` depends only on iteration ``k``), so
@@ -186,7 +192,8 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
     max_time : float, optional
         Simulated seconds allowed after the synthesis has ended (default 20).
     sequential : bool
-        Also run the sequential baseline.
+        Also run the sequential baseline, on the candidate it reaches first
+        (``ReachResult.sequential_grasp``; not necessarily the synchronised one's).
     pairing : {"final", "start"}
         Which finger pursues which contact: paired with the final grasp
         (default; the synthesis has run when the playback starts, and the
@@ -247,22 +254,22 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
                   f"{choice.cap:.4g}; {g.reason}")
         return ReachResult(status="unreachable", reason=reason, grasp=g, robot=robot,
                            contour=contour, synchronised=sync, sequential=seq, dt=dt,
-                           tolerance=tol, law=controller, rejected=tuple(rejected))
-    runs = []
-    for g in pool:
-        sync, _ = _simulate(contour, g, robot, controller, sequential=False, **kw)
-        runs.append((g, sync))
-    reached = [i for i, (_, r) in enumerate(runs) if r.reached]
-    best = min(reached, key=lambda i: runs[i][1].time_to_grasp_s) if reached else 0
-    for i, (g, r) in enumerate(runs):
+                           tolerance=tol, law=controller, rejected=tuple(rejected),
+                           sequential_grasp=None if seq is None else g)
+    # each scheme goes for its own fastest candidate: the baseline is not handed the
+    # synchronised scheme's choice (a grasp needing no synthesis may be its fastest)
+    runs = [_simulate(contour, g, robot, controller, sequential=sequential, **kw) for g in pool]
+    best = _fastest([r[0] for r in runs])
+    for i, (g, (r, _)) in enumerate(zip(pool, runs)):
         if i != best:
             why = (f"reached at t = {r.time_to_grasp_s:.3f} s, later than the chosen grasp"
                    if r.reached else f"{r.status}: {r.reason}")
             rejected.append({"fractions": [float(v) for v in g.fractions], "reason": why})
-    grasp = runs[best][0]
-    sync, seq = runs[best][1], None
+    grasp, sync = pool[best], runs[best][0]
+    seq, seq_grasp = None, None
     if sequential:
-        _, seq = _simulate(contour, grasp, robot, controller, sequential=True, **kw)
+        own = _fastest([r[1] for r in runs], default=best)
+        seq, seq_grasp = runs[own][1], pool[own]
     status, reason = sync.status, sync.reason
     if not grasp.force_closure:
         status = "no_grasp"
@@ -271,7 +278,13 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
                   f"{sync.reason}")
     return ReachResult(status=status, reason=reason, grasp=grasp, robot=robot, contour=contour,
                        synchronised=sync, sequential=seq, dt=dt, tolerance=tol,
-                       law=controller, rejected=tuple(rejected))
+                       law=controller, rejected=tuple(rejected), sequential_grasp=seq_grasp)
+
+
+def _fastest(runs, default=0) -> int:
+    """Index of the run reached first (the first such on a tie), else ``default``."""
+    reached = [i for i, r in enumerate(runs) if r.reached]
+    return min(reached, key=lambda i: runs[i].time_to_grasp_s) if reached else default
 
 
 def reach_targets(robot: ArmHand, targets, *, controller: ReachingLaw | None = None,
