@@ -323,6 +323,19 @@ def reach_targets(robot: ArmHand, targets, *, controller: ReachingLaw | None = N
                    scheme="sequential", pair_with=goal)
 
 
+def _first_candidate(contour, robot, *, mu, law, clearance, target_quality, max_opening):
+    """Start fractions of the first grasp a static reach tries (one the hand straddles),
+    else of the best multi-start synthesis."""
+    from ..synthesis import synthesize
+
+    found = hand_candidates(contour, robot, mu=mu, law=law, clearance=clearance, count=1,
+                            options={"target_quality": target_quality,
+                                     "max_opening": max_opening})
+    best = found.grasps[0] if found.grasps else synthesize(
+        contour, mu=mu, law=law, target_quality=target_quality, max_opening=max_opening)
+    return tuple(float(v) for v in np.mod(best.start / contour.length, 1.0))
+
+
 def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None = None,
                  start=None, law=None, max_opening: float | None = None,
                  iterations_per_frame: int = 1, target_quality: float | None = None,
@@ -358,9 +371,8 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
         Default :func:`~fcgrasp.manipulator.default_robot` for the object at ``t = 0``.
     start : (float, float), optional
         Start contacts as perimeter fractions on the object at ``t = 0``;
-        default the start of the first grasp a static :func:`reach` would try there
-        (:func:`~fcgrasp.manipulator.grasps.candidates`: within the hand's opening,
-        fitting its fingertips, the grasps the hand straddles from its base first).
+        default that of the first grasp a static :func:`reach` would try there (the
+        hand's first candidate, :func:`~fcgrasp.manipulator.grasps.candidates`).
     law : str or law instance, optional
         Synthesis and tracking law, default :data:`DEFAULT_TRACKING_LAW`.
     max_opening : float, optional
@@ -417,13 +429,9 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
     target_quality = DEFAULT_TARGET_QUALITY if target_quality is None else target_quality
     ready_quality = checks.in_range(ready_quality, "ready_quality", 0.0, 1.0)
     law = DEFAULT_TRACKING_LAW if law is None else law
-    if start is None:  # the first grasp a static reach tries: one the hand straddles
-        found = hand_candidates(first, robot, mu=mu, law=law, clearance=clearance, count=1,
-                                options={"target_quality": target_quality,
-                                         "max_opening": max_opening})
-        best = found.grasps[0] if found.grasps else synthesize(
-            first, mu=mu, law=law, target_quality=target_quality, max_opening=max_opening)
-        start = tuple(float(v) for v in np.mod(best.start / first.length, 1.0))
+    if start is None:
+        start = _first_candidate(first, robot, mu=mu, law=law, clearance=clearance,
+                                 target_quality=target_quality, max_opening=max_opening)
     seed = synthesize(first, mu=mu, law=law, start=start, max_iter=1,
                       target_quality=target_quality, max_opening=max_opening)
     options = {"recover": False}
