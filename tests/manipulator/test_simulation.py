@@ -36,11 +36,11 @@ def results():
 def test_fingertips_converge_to_the_synthesised_grasp(results, name):
     r = results[name]
     assert r.status == "reached", r.reason
-    assert r.grasp.force_closure
-    for run in (r.synchronised, r.sequential):
+    assert r.grasp.force_closure and r.sequential_grasp.force_closure
+    for run, grasp in ((r.synchronised, r.grasp), (r.sequential, r.sequential_grasp)):
         assert run.status == "reached", run.reason
         # the fingertip's centre stands its radius off the contact, along the normal
-        target = r.grasp.points - r.robot.fingertip_radius * r.grasp.normals
+        target = grasp.points - r.robot.fingertip_radius * grasp.normals
         err = np.linalg.norm(run.fingertips_final - target, axis=1)
         assert err.max() <= r.tolerance, f"{run.scheme}: {err}"
         np.testing.assert_allclose(run.goals[-1], target, atol=1e-12)
@@ -53,19 +53,26 @@ def test_fingertips_converge_to_the_synthesised_grasp(results, name):
 def test_synchronised_is_faster_than_sequential(results, name):
     r = results[name]
     sync, seq = r.synchronised, r.sequential
-    syn = r.grasp.iterations * r.dt
-    assert sync.synthesis_time_s == pytest.approx(syn) == seq.synthesis_time_s
+    syn, syn_seq = r.grasp.iterations * r.dt, r.sequential_grasp.iterations * r.dt
+    assert sync.synthesis_time_s == pytest.approx(syn)
+    assert seq.synthesis_time_s == pytest.approx(syn_seq)
     # both count the synthesis: nobody grasps before it has ended
     assert sync.time_to_grasp_s >= syn - 1e-9
-    assert seq.time_to_grasp_s > syn
+    assert seq.time_to_grasp_s > syn_seq
     assert r.time_to_grasp_s <= r.sequential_time_to_grasp_s
     # the sequential arm waits for the synthesis, the synchronised one does not
-    k = int(round(syn / r.dt))
-    assert np.all(seq.q[:k + 1] == seq.q[0]) and seq.start_time_s == pytest.approx(syn)
-    # (a start that already is a grasp at the target quality needs no iteration: k = 0)
+    k = int(round(syn_seq / r.dt))
+    assert np.all(seq.q[:k + 1] == seq.q[0]) and seq.start_time_s == pytest.approx(syn_seq)
     assert np.abs(sync.q[1] - sync.q[0]).max() > 0 and sync.start_time_s == 0.0
-    if k > 0:  # with a synthesis to wait for, the synchronised arm gains on the sequential one
-        assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
+    # the baseline goes for its own fastest candidate: no slower than on the synchronised
+    # scheme's grasp, where (with a synthesis to wait for) the synchronised arm gains on it
+    same = reach(OBJECTS[name], mu=MU, grasp=r.grasp)
+    assert same.time_to_grasp_s == r.time_to_grasp_s
+    assert r.sequential_time_to_grasp_s <= same.sequential_time_to_grasp_s
+    if r.grasp.iterations > 0:
+        assert same.time_to_grasp_s < same.sequential_time_to_grasp_s
+    else:  # (a start that already is a grasp at the target quality: k = 0, the same loop)
+        np.testing.assert_array_equal(same.synchronised.q, same.sequential.q)
 
 
 @pytest.fixture(scope="module")
@@ -122,6 +129,7 @@ def test_to_dict_is_the_cli_json(results):
     assert doc["time_saved_s"] == pytest.approx(r.sequential_time_to_grasp_s - r.time_to_grasp_s)
     assert doc["status"] == "reached"
     assert doc["robot"]["arm_lengths"] == r.robot.to_dict()["arm_lengths"]
+    np.testing.assert_allclose(doc["sequential_grasp_fractions"], r.sequential_grasp.fractions)
 
 
 def test_with_a_maximal_opening():
@@ -245,7 +253,7 @@ def test_moving_object():
     motion = rigid_motion(c, velocity=(0.3, 0.0), angular_velocity=0.2)
     r = reach_moving(motion, mu=MU, duration=6.0, start=(0.1, 0.45))
     assert r.status == "reached", r.reason
-    assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
+    _no_slower(r)
     sync = r.synchronised
     k = sync.t.shape[0] - 1
     obj = motion(sync.t[k])
@@ -263,6 +271,32 @@ def test_moving_object():
     assert doc["grasp"]["force_closure"] is True and doc["status"] == "reached"
 
 
+def _no_slower(r):
+    """The synchronised reach of a moving object is no slower than the sequential one; faster
+    when the tracked grasp takes time to become ready, the same loop when it is ready at once
+    (the sequential arm then waits for nothing)."""
+    sync, seq = r.synchronised, r.sequential
+    assert seq.status == "reached", seq.reason
+    assert sync.synthesis_time_s == seq.synthesis_time_s == seq.start_time_s
+    if sync.synthesis_time_s > 0.0:
+        assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
+    else:
+        np.testing.assert_array_equal(sync.q, seq.q)
+        assert r.time_to_grasp_s == r.sequential_time_to_grasp_s
+
+
+def test_moving_object_tanh_tracker_gains_its_synthesis_time():
+    """With the bounded tanh law in the loop the tracked grasp takes time to be ready: the
+    synchronised arm gains on the sequential one, which waits for it."""
+    pytest.importorskip("fcgrasp.tracking")
+    c = ellipse(3.0, 2.0)
+    motion = rigid_motion(c, velocity=(0.3, 0.0), angular_velocity=0.2)
+    r = reach_moving(motion, mu=MU, duration=6.0, start=(0.1, 0.45), law="tanh")
+    assert r.status == "reached", r.reason
+    assert r.synchronised.synthesis_time_s > 0.0
+    _no_slower(r)
+
+
 def _fig7(avoid):
     tracking = pytest.importorskip("fcgrasp.tracking")
     motion = tracking.fig7_motion()
@@ -275,19 +309,19 @@ def test_deforming_object_fig7():
     (the reaching law alone; with the collision terms see the next test)."""
     r = _fig7(False)
     assert r.status == "reached", r.reason
-    assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
+    _no_slower(r)
     # the hand's contact opening bounds the tracked grasp
     assert r.final_frame.opening <= r.robot.contact_opening
 
 
-@pytest.mark.xfail(strict=True, reason="known (issue 14): with the collision terms the "
-                   "synchronised reach arrives, but the sequential baseline, closing when the "
-                   "deformation ends at t = 2 s, stays 0.3-0.4 from the tracked contacts")
 def test_deforming_object_fig7_with_collision_terms():
+    """Both schemes reach Fig. 7's deforming ellipse clear of it. (With the tanh law in the loop
+    the tracked pair was lost at t ~ 1.8 s, chattering at the sharpening ends of the ellipse,
+    kappa -> 16, and the sequential arm, closing later, never found a grasp to close on.)"""
     r = _fig7(True)
     assert r.status == "reached", r.reason
-    assert r.synchronised.min_clearance > 0.0
-    assert r.sequential.status == "reached", r.sequential.reason
+    assert r.synchronised.min_clearance > 0.0 and r.sequential.min_clearance > 0.0
+    _no_slower(r)
 
 
 def test_moving_object_as_a_sequence():

@@ -19,6 +19,12 @@ Two schemes, both counting the synthesis time:
     The arm waits for the synthesis to end, then reaches the final grasp as a
     fixed target (``p*_dot = 0``) with the same law.
 
+Among the candidate grasps of a static reach (:func:`~fcgrasp.manipulator.grasps.candidates`)
+each scheme goes for the one it reaches first: the baseline is not handed the
+synchronised scheme's choice. The synchronised arm can gain at most the synthesis time
+of its grasp; on a grasp whose start already is one at the target quality (no
+iteration: ``T_syn = 0``) the two schemes are the same loop, tick for tick.
+
 For a static object the synthesis is computed first by
 :func:`fcgrasp.synthesize` and played back one iteration per tick. The
 synthesis is causal (iteration ``k + 1`` depends only on iteration ``k``), so
@@ -59,7 +65,7 @@ from .results import ReachResult, ReachRun
 from .robot import ArmHand, default_robot
 
 __all__ = ["reach", "reach_moving", "reach_targets", "DEFAULT_DT", "DEFAULT_TOLERANCE",
-           "DEFAULT_MAX_TIME", "DEFAULT_LAW", "DEFAULT_REACH_QUALITY"]
+           "DEFAULT_MAX_TIME", "DEFAULT_LAW", "DEFAULT_TRACKING_LAW", "DEFAULT_REACH_QUALITY"]
 
 #: Sampling time of the loop, seconds.
 DEFAULT_DT = 0.01
@@ -70,6 +76,11 @@ DEFAULT_MAX_TIME = 20.0
 #: Synthesis law of a reach: the tanh law of eq. (18), whose bounded step
 #: (``lambda dt = 0.05 R`` per iteration) gives smooth references.
 DEFAULT_LAW = "tanh"
+#: Law of the tracker a moving object's reach runs in the loop (one iteration a tick): the
+#: damped Gauss-Newton law. The bounded tanh step cannot follow a contact whose radius of
+#: curvature shrinks below it (Fig. 7's ellipse ends, kappa -> 16): the tracked pair
+#: chatters between two non-force-closure pairs and the grasp is lost.
+DEFAULT_TRACKING_LAW = "lm"
 #: Quality at which a tracked grasp on a moving object is ready to close on.
 DEFAULT_READY_QUALITY = 0.5
 #: Target quality of the synthesis a static reach plays back: a force-closure grasp at
@@ -181,7 +192,8 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
     max_time : float, optional
         Simulated seconds allowed after the synthesis has ended (default 20).
     sequential : bool
-        Also run the sequential baseline.
+        Also run the sequential baseline, on the candidate it reaches first
+        (``ReachResult.sequential_grasp``; not necessarily the synchronised one's).
     pairing : {"final", "start"}
         Which finger pursues which contact: paired with the final grasp
         (default; the synthesis has run when the playback starts, and the
@@ -242,22 +254,22 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
                   f"{choice.cap:.4g}; {g.reason}")
         return ReachResult(status="unreachable", reason=reason, grasp=g, robot=robot,
                            contour=contour, synchronised=sync, sequential=seq, dt=dt,
-                           tolerance=tol, law=controller, rejected=tuple(rejected))
-    runs = []
-    for g in pool:
-        sync, _ = _simulate(contour, g, robot, controller, sequential=False, **kw)
-        runs.append((g, sync))
-    reached = [i for i, (_, r) in enumerate(runs) if r.reached]
-    best = min(reached, key=lambda i: runs[i][1].time_to_grasp_s) if reached else 0
-    for i, (g, r) in enumerate(runs):
+                           tolerance=tol, law=controller, rejected=tuple(rejected),
+                           sequential_grasp=None if seq is None else g)
+    # each scheme goes for its own fastest candidate: the baseline is not handed the
+    # synchronised scheme's choice (a grasp needing no synthesis may be its fastest)
+    runs = [_simulate(contour, g, robot, controller, sequential=sequential, **kw) for g in pool]
+    best = _fastest([r[0] for r in runs])
+    for i, (g, (r, _)) in enumerate(zip(pool, runs)):
         if i != best:
             why = (f"reached at t = {r.time_to_grasp_s:.3f} s, later than the chosen grasp"
                    if r.reached else f"{r.status}: {r.reason}")
             rejected.append({"fractions": [float(v) for v in g.fractions], "reason": why})
-    grasp = runs[best][0]
-    sync, seq = runs[best][1], None
+    grasp, sync = pool[best], runs[best][0]
+    seq, seq_grasp = None, None
     if sequential:
-        _, seq = _simulate(contour, grasp, robot, controller, sequential=True, **kw)
+        own = _fastest([r[1] for r in runs], default=best)
+        seq, seq_grasp = runs[own][1], pool[own]
     status, reason = sync.status, sync.reason
     if not grasp.force_closure:
         status = "no_grasp"
@@ -266,7 +278,13 @@ def reach(contour, *, mu: float, robot: ArmHand | None = None, grasp=None, law=N
                   f"{sync.reason}")
     return ReachResult(status=status, reason=reason, grasp=grasp, robot=robot, contour=contour,
                        synchronised=sync, sequential=seq, dt=dt, tolerance=tol,
-                       law=controller, rejected=tuple(rejected))
+                       law=controller, rejected=tuple(rejected), sequential_grasp=seq_grasp)
+
+
+def _fastest(runs, default=0) -> int:
+    """Index of the run reached first (the first such on a tie), else ``default``."""
+    reached = [i for i, r in enumerate(runs) if r.reached]
+    return min(reached, key=lambda i: runs[i].time_to_grasp_s) if reached else default
 
 
 def reach_targets(robot: ArmHand, targets, *, controller: ReachingLaw | None = None,
@@ -305,6 +323,19 @@ def reach_targets(robot: ArmHand, targets, *, controller: ReachingLaw | None = N
                    scheme="sequential", pair_with=goal)
 
 
+def _first_candidate(contour, robot, *, mu, law, clearance, target_quality, max_opening):
+    """Start fractions of the first grasp a static reach tries (one the hand straddles),
+    else of the best multi-start synthesis."""
+    from ..synthesis import synthesize
+
+    found = hand_candidates(contour, robot, mu=mu, law=law, clearance=clearance, count=1,
+                            options={"target_quality": target_quality,
+                                     "max_opening": max_opening})
+    best = found.grasps[0] if found.grasps else synthesize(
+        contour, mu=mu, law=law, target_quality=target_quality, max_opening=max_opening)
+    return tuple(float(v) for v in np.mod(best.start / contour.length, 1.0))
+
+
 def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None = None,
                  start=None, law=None, max_opening: float | None = None,
                  iterations_per_frame: int = 1, target_quality: float | None = None,
@@ -340,10 +371,10 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
         Default :func:`~fcgrasp.manipulator.default_robot` for the object at ``t = 0``.
     start : (float, float), optional
         Start contacts as perimeter fractions on the object at ``t = 0``;
-        default the start of the best run of a multi-start synthesis there
-        (the start a static :func:`reach` would play back).
+        default that of the first grasp a static :func:`reach` would try there (the
+        hand's first candidate, :func:`~fcgrasp.manipulator.grasps.candidates`).
     law : str or law instance, optional
-        Synthesis law, default :data:`DEFAULT_LAW`.
+        Synthesis and tracking law, default :data:`DEFAULT_TRACKING_LAW`.
     max_opening : float, optional
         Hard maximal opening (Section V), as in :func:`fcgrasp.synthesize`.
     iterations_per_frame : int
@@ -392,15 +423,15 @@ def reach_moving(object_at, *, mu: float, duration: float, robot: ArmHand | None
     robot, controller, tol = _arm(first, robot, controller, tolerance)
     avoidance = _avoidance(avoid, first)
     # the hand's widest contact opening is a hard constraint of the tracked synthesis too
-    cap = hand_gripper(robot, 0.0 if avoidance is None else avoidance.clearance).contact_opening
+    clearance = 0.0 if avoidance is None else avoidance.clearance
+    cap = hand_gripper(robot, clearance).contact_opening
     max_opening = cap if max_opening is None else min(float(max_opening), cap)
     target_quality = DEFAULT_TARGET_QUALITY if target_quality is None else target_quality
     ready_quality = checks.in_range(ready_quality, "ready_quality", 0.0, 1.0)
-    law = DEFAULT_LAW if law is None else law
+    law = DEFAULT_TRACKING_LAW if law is None else law
     if start is None:
-        best = synthesize(first, mu=mu, law=law, target_quality=target_quality,
-                          max_opening=max_opening)
-        start = tuple(float(v) for v in np.mod(best.start / first.length, 1.0))
+        start = _first_candidate(first, robot, mu=mu, law=law, clearance=clearance,
+                                 target_quality=target_quality, max_opening=max_opening)
     seed = synthesize(first, mu=mu, law=law, start=start, max_iter=1,
                       target_quality=target_quality, max_opening=max_opening)
     options = {"recover": False}
