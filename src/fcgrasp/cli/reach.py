@@ -46,7 +46,8 @@ def _pair(text: str):
 def register(p, _name: str = "reach") -> None:
     from ..manipulator.reaching import METRICS
     from ..manipulator.simulation import (DEFAULT_DT, DEFAULT_LAW, DEFAULT_MAX_TIME,
-                                          DEFAULT_REACH_QUALITY, PAIRINGS)
+                                          DEFAULT_REACH_QUALITY, DEFAULT_TRACKING_LAW,
+                                          PAIRINGS)
 
     p.description = ("Simulate an arm-hand pursuing the contact points while the synthesis moves "
                      "them (the paper's Section VII), against the sequential baseline "
@@ -63,9 +64,11 @@ def register(p, _name: str = "reach") -> None:
     p.add_argument("--harmonics", type=positive_int, metavar="H",
                    help="EFD harmonics (default: chosen from the fit)")
     add_constraint_options(p)
-    add_law_options(p, default_law=DEFAULT_LAW, default_quality=DEFAULT_REACH_QUALITY,
+    add_law_options(p, default_law=None, default_quality=DEFAULT_REACH_QUALITY,
                     law_help=f"synthesis law (default {DEFAULT_LAW}: eq. (18), whose bounded "
-                    "steps give smooth references)")
+                    "steps give smooth references; a moving object is tracked with "
+                    f"{DEFAULT_TRACKING_LAW}, the damped Gauss-Newton law, which follows "
+                    "contacts whose curvature grows)")
     r = p.add_argument_group("reaching (Section VII)")
     r.add_argument("--animation", metavar="OUT",
                    help="write an animation of the synchronised reach (.gif or .mp4)")
