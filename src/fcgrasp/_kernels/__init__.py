@@ -23,6 +23,7 @@ Modules, from the bottom up:
 ``pads``         flat pads against a boundary: the pad fit of a parallel-jaw gripper
 ``twocurves``    a pair with each contact on its own curve: rims of holes
 ``multi``        n contacts: edge wrenches, Ferrari-Canny quality, the n-contact law
+``polish``       n contacts: the exact end-game of the search (linear programs on the facets)
 ``outline``      the input polygon: nearest edges, its own normals, the input check
 ``cache``        what numba has cached (the compile notice)
 

@@ -45,7 +45,7 @@ __all__ = ["MultiProblem", "GRADIENT", "LM", "CONVERGED", "STALLED", "MAX_ITER",
            "VIOLATED", "STATUS_NAMES", "COLLAPSED_BIT", "MIN_SPACING_BIT", "MAX_SPAN_BIT",
            "AVOID_BIT", "MULTI_COLUMNS", "wrenches_from_frames", "hull_quality",
            "soft_quality", "epsilon_batch", "soft_batch", "violation", "violation_batch",
-           "run_fingers", "run_fingers_batch", "hull_above"]
+           "run_fingers", "run_fingers_batch", "hull_above", "hull_facets"]
 
 GRADIENT = 0
 LM = 2
@@ -145,32 +145,56 @@ def _sides(w, ax, ay, az, b):
     return above, below
 
 
+@numba.njit(cache=True, inline="always")
+def _lower_side(w, i, j, l):
+    """The plane through wrenches ``i, j, l`` as a facet of their hull: its offset and unit
+    outward normal, the lower of its two orientations that have every wrench inside;
+    ``(inf, 0, 0, 0)`` when it is no facet."""
+    ax, ay, az, b, nn = _plane(w, i, j, l)
+    if nn == 0.0:
+        return np.inf, 0.0, 0.0, 0.0
+    above, below = _sides(w, ax, ay, az, b)
+    if not below and (above or -b < b):
+        return -b, -ax, -ay, -az
+    if not above:
+        return b, ax, ay, az
+    return np.inf, 0.0, 0.0, 0.0
+
+
 @numba.njit(cache=True)
 def hull_quality(w):
     """The quality (Q1) of wrenches ``w`` (m, 3): ``min_f b_f`` over the hull's facets; -1.0
     when the wrenches span no plane."""
-    return hull_above(w, -np.inf)
-
-
-@numba.njit(cache=True)
-def hull_above(w, floor):
-    """:func:`hull_quality`, or, as soon as a facet's offset is ``<= floor``, that offset
-    (the quality is then ``<= floor`` too: a search for the best tuple skips the rest)."""
     m = w.shape[0]
     q = np.inf
     for i in range(m):
         for j in range(i + 1, m):
             for l in range(j + 1, m):
-                ax, ay, az, b, nn = _plane(w, i, j, l)
-                if nn == 0.0:
-                    continue
-                above, below = _sides(w, ax, ay, az, b)
-                if not above:
-                    q = min(q, b)
-                if not below:
-                    q = min(q, -b)
-                if q <= floor:
-                    return q
+                q = min(q, _lower_side(w, i, j, l)[0])
+    return q if q < np.inf else -1.0
+
+
+@numba.njit(cache=True)
+def hull_above(w, floor, witness):
+    """:func:`hull_quality`, or, as soon as a facet's offset is ``<= floor``, that offset
+    (the quality is then ``<= floor`` too: a search for the best tuple skips the rest),
+    with the facet's unit outward normal ``a`` into ``witness`` (3,). Every wrench has
+    ``a . w <= `` that offset, so a tuple whose wrenches all have ``a . w <= floor``, with
+    ``floor >= 0``, has a quality ``<= floor`` too (its ball about the origin cannot reach
+    beyond the plane)."""
+    m = w.shape[0]
+    q = np.inf
+    for i in range(m):
+        for j in range(i + 1, m):
+            for l in range(j + 1, m):
+                qf, ax, ay, az = _lower_side(w, i, j, l)
+                if qf < q:
+                    q = qf
+                    if q <= floor:
+                        witness[0] = ax
+                        witness[1] = ay
+                        witness[2] = az
+                        return q
     return q if q < np.inf else -1.0
 
 
@@ -188,6 +212,51 @@ def _bary(w, i, j, l, ax, ay, az, b, r):
     vy = w[l, 1] - py
     vz = w[l, 2] - pz
     return (ax * (uy * vz - uz * vy) + ay * (uz * vx - ux * vz) + az * (ux * vy - uy * vx)) / r
+
+
+@numba.njit(cache=True, inline="always")
+def _facet_gradient(w, dw, i, j, l, ax, ay, az, b, r, wt, grad):
+    """Add ``wt`` times the gradient of the facet offset ``b`` (unit normal ``a``, triangle
+    ``(i, j, l)`` with ``a . N = r``) along the arc lengths to ``grad`` (n,):
+    ``db/ds_c = sum_k lambda_k a . dw_k`` over the triangle's wrenches ``k`` of contact
+    ``c = k // 2``."""
+    li = _bary(w, i, j, l, ax, ay, az, b, r)
+    lj = _bary(w, j, l, i, ax, ay, az, b, r)
+    ll = 1.0 - li - lj
+    for k, lam in ((i, li), (j, lj), (l, ll)):
+        grad[k // 2] += wt * lam * (ax * dw[k, 0] + ay * dw[k, 1] + az * dw[k, 2])
+
+
+@numba.njit(cache=True)
+def hull_facets(w, dw, offsets, grads):
+    """Every facet of the hull of wrenches ``w`` (2n, 3): its offset ``b_f`` (Q1) into
+    ``offsets`` and the gradient of ``b_f`` along the ``n`` arc lengths into the rows of
+    ``grads`` (from ``dw``, eq. (W2)); returns the number of facets ``k`` (rows filled).
+
+    ``offsets`` and ``grads`` need ``2 C(2n, 3)`` rows (a plane holding more than three
+    wrenches counts once per triangle of them, each with its own gradient);
+    ``min(offsets[:k])`` is epsilon (``k = 0``: the wrenches span no plane).
+    """
+    m = w.shape[0]
+    k = 0
+    for i in range(m):
+        for j in range(i + 1, m):
+            for l in range(j + 1, m):
+                ax, ay, az, b, nn = _plane(w, i, j, l)
+                if nn == 0.0:
+                    continue
+                above, below = _sides(w, ax, ay, az, b)
+                for o in range(2):
+                    if (o == 0 and above) or (o == 1 and below):
+                        continue
+                    sg = 1.0 if o == 0 else -1.0
+                    offsets[k] = sg * b
+                    for c in range(grads.shape[1]):
+                        grads[k, c] = 0.0
+                    _facet_gradient(w, dw, i, j, l, sg * ax, sg * ay, sg * az, sg * b,
+                                    sg * nn, 1.0, grads[k])
+                    k += 1
+    return k
 
 
 @numba.njit(cache=True)
@@ -230,13 +299,7 @@ def soft_quality(w, dw, temp, grad):
                         lo = bf
                     wt = math.exp(-(bf - lo) / temp)
                     total += wt
-                    r = sg * nn  # a . N of the triangle (i, j, l)
-                    li = _bary(w, i, j, l, bx, by, bz, bf, r)
-                    lj = _bary(w, j, l, i, bx, by, bz, bf, r)
-                    ll = 1.0 - li - lj
-                    for k, lam in ((i, li), (j, lj), (l, ll)):
-                        grad[k // 2] += wt * lam * (bx * dw[k, 0] + by * dw[k, 1]
-                                                    + bz * dw[k, 2])
+                    _facet_gradient(w, dw, i, j, l, bx, by, bz, bf, sg * nn, wt, grad)
     if total == 0.0:
         return -1.0, -1.0  # no plane: as hull_quality
     for c in range(grad.shape[0]):

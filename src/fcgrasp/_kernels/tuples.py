@@ -98,7 +98,9 @@ def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span
 
     The samples' wrenches and which pairs may be held together are computed once; a tuple
     is dropped as soon as a facet of its hull is below both the best tuple of its first
-    index so far and the ``k``-th best of the first indices before (it can enter neither).
+    index so far and the ``k``-th best of the first indices before (it can enter neither),
+    or at once when all its wrenches are below the plane of the facet that dropped a tuple
+    before (:func:`fcgrasp._kernels.multi.hull_above`).
     """
     m = frames.shape[0]
     wr = np.empty((2 * m, 3))
@@ -114,6 +116,8 @@ def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span
     idx_first = np.zeros((m, n), dtype=np.int64)
     idx = np.empty(n, dtype=np.int64)
     w = np.empty((2 * n, 3))
+    witness = np.zeros(3)  # a unit normal once a tuple has been dropped by a facet
+    witnessed = False
     for first in range(m - n + 1):
         kth = _kth_largest(q_first, first, k)
         idx[0] = first
@@ -127,14 +131,21 @@ def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span
                     if not pair[idx[a], idx[c]]:
                         fits = False
             if fits:
+                floor = max(q_first[first], kth)
+                support = -np.inf  # of the last tuple's low facet: the next is often below
                 for a in range(n):
                     for e in range(2):
+                        h = 0.0
                         for c in range(3):
                             w[2 * a + e, c] = wr[2 * idx[a] + e, c]
-                q = hull_above(w, max(q_first[first], kth))
-                if q > q_first[first] and q > kth:
-                    q_first[first] = q
-                    idx_first[first] = idx
+                            h += witness[c] * w[2 * a + e, c]
+                        support = max(support, h)
+                if not (witnessed and floor >= 0.0 and support <= floor):
+                    q = hull_above(w, floor, witness)
+                    witnessed = witnessed or (witness != 0.0).any()
+                    if q > q_first[first] and q > kth:
+                        q_first[first] = q
+                        idx_first[first] = idx
             go = _next_tuple(idx, 1, m)
     order = np.argsort(-q_first)
     cnt = 0

@@ -27,21 +27,25 @@ from .problem import MIN_OPENING
 from .wrenches import MAX_FINGERS
 
 __all__ = ["FingerProblem", "FINGER_LAWS", "TEMPERATURES", "COARSE_TEMPERATURES",
-           "FINE_TEMPERATURES", "COARSE_SLOW", "COARSE_MAX_ITER", "DEFAULT_FINGER_MAX_ITER"]
+           "FINE_TEMPERATURES", "COARSE_SLOW", "COARSE_MAX_ITER", "SEARCH_COARSE_MAX_ITER",
+           "DEFAULT_FINGER_MAX_ITER"]
 
 #: The laws of the ``n``-finger loop (:func:`fcgrasp._kernels.multi.run_fingers`).
 FINGER_LAWS = {"lm": LM, "gradient": GRADIENT}
 #: Temperatures of the soft-min (Q2), one stage each: broad first (a smooth climb), then
 #: close to the exact quality (its value at the end differs from epsilon by < T log 20).
 TEMPERATURES = (0.03, 0.01, 0.003, 0.001, 0.0003)
-#: A multi-start search runs in two phases: every start through the coarse stages (a stage
-#: ends at a relative decrease of ``V`` below ``COARSE_SLOW``, the phase after
-#: ``COARSE_MAX_ITER`` iterations), then the best few on through the fine stages to the
-#: top of their basin (:data:`SLOW`).
+#: A synthesis runs in two phases: the start through the coarse stages (a stage ends at a
+#: relative decrease of ``V`` below ``COARSE_SLOW``, the phase after ``COARSE_MAX_ITER``
+#: iterations), then on through the fine stages to the top of its basin (:data:`SLOW`). A
+#: search of many starts takes every start through the coarse stages for at most
+#: ``SEARCH_COARSE_MAX_ITER`` iterations, then the best few to the top by the exact
+#: end-game of :mod:`fcgrasp._kernels.polish` instead of the fine stages.
 COARSE_TEMPERATURES = TEMPERATURES[:1]
 FINE_TEMPERATURES = TEMPERATURES[1:]
 COARSE_SLOW = 1e-4
 COARSE_MAX_ITER = 30
+SEARCH_COARSE_MAX_ITER = 10
 #: Iteration cap of a run, over all stages.
 DEFAULT_FINGER_MAX_ITER = 2000
 #: LM damping: start, floor, ceiling (dimensionless); the gradient law's ``eta``; the largest

@@ -5,9 +5,11 @@ the Ferrari-Canny quality (:mod:`fcgrasp.closure.wrenches`), by the gradient or 
 Gauss-Newton law of :func:`fcgrasp._kernels.multi.run_fingers`. The starts -- the best
 tuples of a coarse sampling spread by arc length and by turning
 (:func:`fcgrasp.synthesis.multi_brute.finger_seeds`) and a few spread ``n``-tuples -- run
-through the broad first temperature as one compiled batch (capped); the best feasible one
-then climbs on through the colder stages to the top of its basin, and is the grasp.
-Conventions: ``docs/conventions.md``.
+through the broad first temperature as one compiled batch (capped); the :data:`POLISHED`
+best feasible ones then climb the exact epsilon to the top of their basins by the end-game
+of :mod:`fcgrasp._kernels.polish` (linear programs on the hull's facets, where the soft-min
+zigzags at the kink), and the best of those is the grasp. A single start is the law's own
+run: on through the colder stages. Conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations
@@ -20,12 +22,13 @@ import numpy as np
 
 from .. import checks
 from .._kernels.curve import frames_batch
+from .._kernels.polish import polish_fingers_batch
 from .._kernels.multi import (COLLAPSED, CONVERGED, MULTI_COLUMNS, STATUS_NAMES, VIOLATED,
                               run_fingers_batch, violation_batch)
 from ..closure.constraints import build_constraints
 from ..closure.contacts import Contacts
 from ..closure.fingers import (COARSE_MAX_ITER, COARSE_SLOW, COARSE_TEMPERATURES,
-                               FINE_TEMPERATURES, FingerProblem)
+                               FINE_TEMPERATURES, SEARCH_COARSE_MAX_ITER, FingerProblem)
 from ..geometry.contour import Contour
 from .multi_brute import finger_seeds
 from .result import contour_report
@@ -35,8 +38,9 @@ __all__ = ["FingerGrasp", "synthesize_fingers", "spread_tuples", "DEFAULT_FINGER
 
 #: Spread starts of the default search (besides the coarse seeds of :func:`finger_seeds`).
 DEFAULT_FINGER_STARTS = 2
-#: Runs taken on from the coarse phase through the fine one.
-POLISHED = 1
+#: Runs taken on from the coarse phase through the second one (a search: the end-game of
+#: :mod:`fcgrasp._kernels.polish`, a few microseconds each).
+POLISHED = 4
 
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -102,7 +106,9 @@ class FingerGrasp:
     trajectory : ndarray of shape (T, n)
         Arc lengths per accepted step (row 0 the start).
     trajectory_epsilon, trajectory_v, trajectory_stage : ndarray of shape (T,)
-        Epsilon, the Lyapunov function ``V = (1 - Q_T)**2 / 2`` and the temperature's stage.
+        Epsilon, the Lyapunov function ``V = (1 - Q_T)**2 / 2`` and the temperature's stage;
+        a search's end-game is the stage after the coarse one, with ``T = 0`` (``Q_T`` is
+        epsilon).
     n_starts, total_iterations : int
     elapsed_s : float
     constraints : tuple of dict
@@ -241,17 +247,18 @@ def _reason(problem, status, eps, iters, violated) -> str:
     return f"stopped at a local maximum without force closure (epsilon {eps:.4f} <= 0)"
 
 
-def _two_phases(contour, problem, s0, centroid):
+def _two_phases(contour, problem, s0, centroid, search):
     """Every start (rows of ``s0``, arc lengths) through the coarse stages, then the
-    :data:`POLISHED` best feasible ones on through the fine stages; the best of those is
-    the reported run, its trajectory both phases (the fine stages numbered after the
-    coarse ones).
+    :data:`POLISHED` best feasible ones on: for a ``search`` (more than one start) by the
+    exact end-game of :mod:`fcgrasp._kernels.polish`, else (one start: the law's own run)
+    through the fine stages. The best of those is the reported run, its trajectory both
+    phases (the second phase numbered after the coarse stages).
 
     Returns ``(start, final, status, iterations, epsilon, mask, trajectory, total)``.
     """
     n = problem.fingers
     curve = contour.curve
-    cap = min(COARSE_MAX_ITER, problem.max_iter)
+    cap = min(SEARCH_COARSE_MAX_ITER if search else COARSE_MAX_ITER, problem.max_iter)
     coarse = problem.kernel(contour, temps=COARSE_TEMPERATURES, slow=COARSE_SLOW, max_iter=cap)
     traj_a = np.empty((s0.shape[0], cap + 1, n + MULTI_COLUMNS))
     fa, sta, ita, epsa, maska = run_fingers_batch(s0, curve, centroid, coarse, traj_a)
@@ -263,10 +270,15 @@ def _two_phases(contour, problem, s0, centroid):
     top = np.argsort(-score, kind="stable")[:POLISHED]
     top = top[score[top] > -np.inf]
     rest = problem.max_iter - cap
-    fine = problem.kernel(contour, temps=FINE_TEMPERATURES, max_iter=rest)
+    if search:
+        fine = problem.kernel(contour, max_iter=rest)
+        second = polish_fingers_batch
+    else:
+        fine = problem.kernel(contour, temps=FINE_TEMPERATURES, max_iter=rest)
+        second = run_fingers_batch
     traj_b = np.empty((top.shape[0], rest + 1, n + MULTI_COLUMNS))
-    fb, stb, itb, epsb, maskb = run_fingers_batch(np.ascontiguousarray(fa[top]), curve,
-                                                  centroid, fine, traj_b)
+    fb, stb, itb, epsb, maskb = second(np.ascontiguousarray(fa[top]), curve, centroid, fine,
+                                       traj_b)
     best = int(np.argmax(np.where((stb != COLLAPSED) & (maskb == 0), epsb, -np.inf)))
     w = top[best]
     tail = traj_b[best, 1:itb[best] + 1].copy()
@@ -294,7 +306,8 @@ def synthesize_fingers(contour, *, fingers: int, mu: float, start=None, starts=N
         The number of spread starts (:func:`spread_tuples`) or explicit fractions. Default:
         :data:`DEFAULT_FINGER_STARTS` spread starts and the coarse seeds of
         :func:`fcgrasp.synthesis.multi_brute.finger_seeds`. Every start runs the coarse
-        phase, the :data:`POLISHED` best the fine one (:mod:`fcgrasp.closure.fingers`).
+        phase, the :data:`POLISHED` best the end-game (:mod:`fcgrasp._kernels.polish`); a
+        single start runs on through the fine stages (:mod:`fcgrasp.closure.fingers`).
     law : {"lm", "gradient"}, optional
     max_iter : int, optional
         Iteration cap per run, over all temperature stages.
@@ -342,7 +355,7 @@ def synthesize_fingers(contour, *, fingers: int, mu: float, start=None, starts=N
                                int(np.bitwise_or.reduce(violation_batch(s0, curve, kp)))),
                            t0, s0.shape[0])
         s0 = s0[feasible]
-    run = _two_phases(contour, problem, s0, centroid)
+    run = _two_phases(contour, problem, s0, centroid, n_starts > 1)
     start_s, final, st, it, eps, mask, traj, total = run
     n = problem.fingers
     status = STATUS_NAMES[st]

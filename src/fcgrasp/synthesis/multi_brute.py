@@ -31,7 +31,7 @@ __all__ = ["FingerBruteForce", "brute_force_fingers", "finger_seeds", "turning_s
 SEED_SAMPLES = 32
 SEED_TUPLES = 5000
 #: ... at most this many, with different first contacts.
-SEED_COUNT = 6
+SEED_COUNT = 8
 #: Samples of the turning table of the seeds' sampling.
 _TURNING_SAMPLES = 512
 #: The most tuples a brute force may try.
