@@ -13,8 +13,9 @@ H = 16, 32, 64):
 5. the in-process cost of one ``fcgrasp.synthesize`` call (single start, 32 starts, the
    default search) next to its compiled kernels alone, on the H = 32 phone and the ellipse.
 6. three fingers (issue 16) on the phone, the triangle and a star: single random starts to
-   force closure, the multi-start grasp, the search of the last stop and the brute force over
-   all triples of N = 128 samples, with qualities and the time ratio.
+   force closure, the multi-start grasp (its exact end-game), the search of the last stop
+   (the fine soft-min stages instead) and the brute force over all triples of N = 128
+   samples, with qualities and the time ratio.
 The paper's figure is 1/2500 s = 400 us per iteration (Matlab, Intel i3 2.13 GHz).
 Timings are wall-clock medians on this machine (in process, compiled kernels warmed up).
 """
@@ -296,23 +297,30 @@ def main():
     fingers_section(rng, 100 if args.quick else 400, reps)
 
 
-def one_phase_search(c, kp, fingers):
-    """The search of the last stop, for comparison: 24 spread starts and the 8 best tuples of
-    24 equally spaced samples, every run through all the temperatures in one phase."""
-    from fcgrasp._kernels.curve import frames_batch
-    from fcgrasp._kernels.multi import COLLAPSED, run_fingers_batch
-    from fcgrasp._kernels.tuples import top_tuples
+def last_stop_search(c, fingers):
+    """The default search of the last stop, for comparison: 2 spread starts and the 6 best
+    tuples of the turning samples (by this stop's faster seed search), every start
+    through the coarse stage (at most 30 iterations), the best one on through the four
+    fine temperatures of the soft-min; its epsilon."""
+    from fcgrasp._kernels.multi import COLLAPSED, VIOLATED, run_fingers_batch
+    from fcgrasp.closure.fingers import (COARSE_SLOW, COARSE_TEMPERATURES, FINE_TEMPERATURES,
+                                         FingerProblem)
     from fcgrasp.synthesis.multi import spread_tuples
+    from fcgrasp.synthesis.multi_brute import finger_seeds
 
+    p = FingerProblem.build(fingers=fingers, mu=MU)
     cen = np.ascontiguousarray(c.centroid)
-    s = np.arange(24) * c.length / 24
-    idx, _ = top_tuples(frames_batch(s, c.curve), np.ones(24, np.bool_), fingers, cen[0], cen[1],
-                        math.atan(MU), 1.0 / c.scale, 1e-3 * c.scale, 0.0, math.inf, 8)
-    seeds = np.mod((idx + 0.5 * (np.arange(fingers) % 2 == 1)) / 24, 1.0)
-    starts = np.ascontiguousarray(np.vstack([spread_tuples(24, fingers), seeds]) * c.length)
-    _, st, _, eps, mask = run_fingers_batch(starts, c.curve, cen, kp,
-                                            np.empty((starts.shape[0], 0, fingers + 3)))
-    return float(np.where((st != COLLAPSED) & (mask == 0), eps, -np.inf).max())
+    s0 = np.ascontiguousarray(np.vstack([spread_tuples(2, fingers),
+                                         finger_seeds(c, p, count=6)]) * c.length)
+    none = np.empty((s0.shape[0], 0, fingers + 3))
+    coarse = p.kernel(c, temps=COARSE_TEMPERATURES, slow=COARSE_SLOW, max_iter=30)
+    fa, st, _, eps, mask = run_fingers_batch(s0, c.curve, cen, coarse, none)
+    best = int(np.argmax(np.where((st != COLLAPSED) & (st != VIOLATED) & (mask == 0), eps,
+                                  -np.inf)))
+    fine = p.kernel(c, temps=FINE_TEMPERATURES, max_iter=p.max_iter - 30)
+    _, st, _, eps, mask = run_fingers_batch(np.ascontiguousarray(fa[best:best + 1]), c.curve,
+                                            cen, fine, none[:1])
+    return float(eps[0]) if st[0] != COLLAPSED and mask[0] == 0 else -math.inf
 
 
 def fingers_section(rng, n, reps):
@@ -347,8 +355,7 @@ def fingers_section(rng, n, reps):
             oks.append(st == FC and eps > 0 and mask == 0)
             its.append(it)
         oks = np.array(oks)
-        full = FingerProblem.build(fingers=3, mu=MU).kernel(c)
-        old, to = best_of(lambda: one_phase_search(c, full, 3), reps)
+        old, to = best_of(lambda: last_stop_search(c, 3), reps)
         multi, tm = best_of(lambda: synthesize_fingers(c, fingers=3, mu=MU), reps)
         brute, tb = best_of(lambda: brute_force_fingers(c, fingers=3, mu=MU, samples=128),
                             max(1, reps // 5))

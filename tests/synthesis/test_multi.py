@@ -144,6 +144,31 @@ def test_seeds_are_the_best_tuples_of_their_samples():
     assert tuple(idx[0]) == ref[0][1]
 
 
+@pytest.mark.parametrize("name", ["star", "ellipse", "rounded_triangle"])
+def test_seeds_skip_no_tuple_that_belongs(name):
+    """top_tuples drops tuples below the planes of facets that dropped earlier ones: the
+    same best per first sample as every tuple's epsilon, on 24 samples, the 6 best."""
+    import itertools
+
+    from fcgrasp._kernels.curve import frames_batch
+    from fcgrasp._kernels.tuples import top_tuples
+    from fcgrasp.closure.wrenches import epsilon
+    from fcgrasp.synthesis.multi_brute import turning_samples
+
+    c = shapes()[name]
+    (s,) = turning_samples(c, 24)
+    cen = c.centroid
+    idx, q = top_tuples(frames_batch(s, c.curve), np.ones(24, np.bool_), 3, cen[0], cen[1],
+                        math.atan(MU), 1.0 / c.scale, 1e-3 * c.scale, 0.0, math.inf, 6)
+    combos = np.array(list(itertools.combinations(range(24), 3)))
+    eps = epsilon(c, s[combos], mu=MU)
+    best = np.full(24, -np.inf)
+    np.maximum.at(best, combos[:, 0], eps)
+    np.testing.assert_allclose(q, np.sort(best)[::-1][:6], atol=1e-12)
+    np.testing.assert_allclose(epsilon(c, s[idx], mu=MU), q, atol=1e-12)
+    assert len(set(idx[:, 0])) == 6
+
+
 def test_turning_samples_spread_by_arc_length_and_turn():
     from fcgrasp.synthesis.multi_brute import turning_samples
 

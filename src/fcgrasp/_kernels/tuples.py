@@ -91,6 +91,10 @@ def _kth_largest(q, upto, k):
     return np.sort(q[:upto])[upto - k]
 
 
+#: Facets kept to drop tuples at once (:func:`top_tuples`).
+WITNESSES = 4
+
+
 @numba.njit(cache=True)
 def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span, k):
     """Up to ``k`` best ``n``-tuples of rows of ``frames`` (N, 5), at most one per first
@@ -99,8 +103,8 @@ def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span
     The samples' wrenches and which pairs may be held together are computed once; a tuple
     is dropped as soon as a facet of its hull is below both the best tuple of its first
     index so far and the ``k``-th best of the first indices before (it can enter neither),
-    or at once when all its wrenches are below the plane of the facet that dropped a tuple
-    before (:func:`fcgrasp._kernels.multi.hull_above`).
+    or at once when all its wrenches are below the plane of one of the last
+    :data:`WITNESSES` facets that dropped a tuple (:func:`fcgrasp._kernels.multi.hull_above`).
     """
     m = frames.shape[0]
     wr = np.empty((2 * m, 3))
@@ -116,8 +120,12 @@ def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span
     idx_first = np.zeros((m, n), dtype=np.int64)
     idx = np.empty(n, dtype=np.int64)
     w = np.empty((2 * n, 3))
-    witness = np.zeros(3)  # a unit normal once a tuple has been dropped by a facet
-    witnessed = False
+    # unit normals of the last WITNESSES facets that dropped a tuple, and each sample's
+    # support along them: a tuple whose samples all lie below one plane by more than the floor
+    # (floor >= 0) cannot be better than the floor
+    witness = np.zeros(3)
+    support = np.full((WITNESSES, m), np.inf)
+    slot = 0
     for first in range(m - n + 1):
         kth = _kth_largest(q_first, first, k)
         idx[0] = first
@@ -130,22 +138,32 @@ def top_tuples(frames, ok, n, cx, cy, alpha, inv_r, min_d, min_spacing, max_span
                 for c in range(a + 1, n):
                     if not pair[idx[a], idx[c]]:
                         fits = False
+            floor = max(q_first[first], kth)
+            if fits and floor >= 0.0:
+                for r in range(WITNESSES):
+                    h = -np.inf
+                    for a in range(n):
+                        h = max(h, support[r, idx[a]])
+                    if h <= floor:
+                        fits = False
+                        break
             if fits:
-                floor = max(q_first[first], kth)
-                support = -np.inf  # of the last tuple's low facet: the next is often below
                 for a in range(n):
                     for e in range(2):
-                        h = 0.0
                         for c in range(3):
                             w[2 * a + e, c] = wr[2 * idx[a] + e, c]
-                            h += witness[c] * w[2 * a + e, c]
-                        support = max(support, h)
-                if not (witnessed and floor >= 0.0 and support <= floor):
-                    q = hull_above(w, floor, witness)
-                    witnessed = witnessed or (witness != 0.0).any()
-                    if q > q_first[first] and q > kth:
-                        q_first[first] = q
-                        idx_first[first] = idx
+                q = hull_above(w, floor, witness)
+                if q <= floor and q != -1.0:  # dropped by a facet: a new witness
+                    for j in range(m):
+                        support[slot, j] = max(
+                            witness[0] * wr[2 * j, 0] + witness[1] * wr[2 * j, 1]
+                            + witness[2] * wr[2 * j, 2],
+                            witness[0] * wr[2 * j + 1, 0] + witness[1] * wr[2 * j + 1, 1]
+                            + witness[2] * wr[2 * j + 1, 2])
+                    slot = (slot + 1) % WITNESSES
+                if q > q_first[first] and q > kth:
+                    q_first[first] = q
+                    idx_first[first] = idx
             go = _next_tuple(idx, 1, m)
     order = np.argsort(-q_first)
     cnt = 0

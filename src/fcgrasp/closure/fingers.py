@@ -45,7 +45,7 @@ COARSE_TEMPERATURES = TEMPERATURES[:1]
 FINE_TEMPERATURES = TEMPERATURES[1:]
 COARSE_SLOW = 1e-4
 COARSE_MAX_ITER = 30
-SEARCH_COARSE_MAX_ITER = 10
+SEARCH_COARSE_MAX_ITER = 8
 #: Iteration cap of a run, over all stages.
 DEFAULT_FINGER_MAX_ITER = 2000
 #: LM damping: start, floor, ceiling (dimensionless); the gradient law's ``eta``; the largest
