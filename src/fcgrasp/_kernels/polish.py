@@ -25,7 +25,6 @@ every accepted step; a step never collapses two contacts or breaks a hard constr
 
 from __future__ import annotations
 
-
 import numba
 import numpy as np
 
