@@ -8,8 +8,8 @@ from scipy.spatial import cKDTree
 from fcgrasp.images.pipeline import contour_from_array
 from fcgrasp.shapes import ellipse
 from fcgrasp.tracking.frames import (FOLLOW_AREA, FOLLOW_GUARD, FOLLOW_MARGIN, FOLLOW_MOTION,
-                                     FRAME_NODES, Followed, kept_in_region, search_region,
-                                     track_frames)
+                                     FOLLOW_STRIDE, FRAME_NODES, Followed, kept_in_region,
+                                     search_region, track_frames)
 from common import MU
 from rendering import render_photo, render_silhouette
 
@@ -49,8 +49,12 @@ def test_the_followed_object_is_the_whole_frame_s(kind):
     frames = _video(kind)
     results = list(track_frames(frames, mu=MU))
     assert all(r.ok for r in results), [r.error for r in results]
-    assert results[0].searched == WHOLE
-    regions = [r.searched for r in results[1:]]
+    # the first frames of the chains are whole; each later one is searched around the
+    # object of the frame a stride before (a chain's second frame may not: its region knows
+    # no motion yet, and this object moves 4 px a frame, a stride's move at the margin)
+    assert FOLLOW_STRIDE == 2
+    assert [r.searched for r in results[:2]] == [WHOLE, WHOLE]
+    regions = [r.searched for r in results[4:]]
     assert all(reg != WHOLE for reg in regions), regions  # searched in a region, not the frame
     whole = _whole_frame(frames, results[0].track.contour.harmonics)
     for r, c in zip(results, whole):
@@ -66,14 +70,15 @@ def test_the_followed_object_is_the_whole_frame_s(kind):
 @pytest.mark.parametrize("jump", [(150.0, -40.0), (30.0, 25.0)])
 def test_an_object_that_leaves_the_region_is_found_by_the_whole_frame(jump):
     """At frame 4 the object jumps: out of the region (150, -40 px) or across its edge (30, 25)."""
-    frames = _video("photo", n=8, jump_at=4, jump=jump)
+    frames = _video("photo", n=10, jump_at=4, jump=jump)
     results = list(track_frames(frames, mu=MU))
     assert all(r.ok for r in results), [r.error for r in results]
-    before = results[3].searched
-    assert before != WHOLE
-    assert results[4].searched == WHOLE  # the fallback
-    # following again once the motion is the object's (the jump widens frame 5's region)
-    assert results[6].searched != WHOLE and results[7].searched != WHOLE
+    assert results[2].searched != WHOLE and results[3].searched != WHOLE
+    # the fallback: in both chains, frame 4 searched around frame 2's object, 5 around 3's
+    assert results[4].searched == WHOLE and results[5].searched == WHOLE
+    # following again once the motion is the object's (the jump widens the regions of
+    # frames 6 and 7, drawn from 4 and 5)
+    assert results[8].searched != WHOLE and results[9].searched != WHOLE
     whole = _whole_frame(frames, results[0].track.contour.harmonics)
     for r, c in zip(results, whole):
         assert _gap(r.track.contour, c) <= PIXEL, r.index
@@ -89,8 +94,9 @@ def test_a_frame_without_the_object_and_the_frame_after():
     results = list(track_frames(frames, mu=MU))
     assert not results[2].ok and "no object" in results[2].error
     assert results[2].searched == WHOLE  # not found in the region, nor in the frame
-    assert results[3].ok and results[3].searched == WHOLE  # nothing to follow from
-    assert results[4].searched != WHOLE
+    assert results[3].ok and results[3].searched != WHOLE  # around frame 1's object
+    assert results[4].ok and results[4].searched == WHOLE  # nothing to follow from
+    assert results[5].searched != WHOLE
 
 
 def test_results_do_not_depend_on_the_threads():

@@ -12,23 +12,27 @@ goes on with the next one. Frames come from :func:`fcgrasp.io.frames.open_frames
 or any iterable of arrays.
 
 **Following the object.** A frame need not be segmented from scratch when
-the last frame's object says where it is: the next frame is searched only in a
-region around the last object's box (:func:`search_region`), grown by
-:data:`FOLLOW_MARGIN` pixels, by :data:`FOLLOW_MOTION` times the largest move of
-the box's sides over the last frame, and, for a photo, by :data:`FOLLOW_CONTEXT`
-of the box's size (the colour cue fits the paper's shading around the object).
-The region's result is kept only when (:func:`kept_in_region`) the object lies
-:data:`FOLLOW_GUARD` pixels or more inside every side of the region that is not
-the image's (else it may go on outside), its area changed by less than
-:data:`FOLLOW_AREA`, and its centroid moved by less than the region's margin.
-Otherwise -- and on the first frame, after a bad frame, and where the region
-would be the whole image -- the whole frame is segmented, as ``fcgrasp synth``
-segments it. Whether a frame is a silhouette or a photo is decided on the whole
-frame and kept for the regions. Each frame's region depends only on the frames
-before it, so the results do not depend on the threads: the segmentations are
-one chain, run in order by one thread, and each frame's outline and contour
-fit (:func:`~fcgrasp.images.pipeline.contour_from_segmentation`) by another,
-beside the tracker's.
+an earlier frame's object says where it is: frame ``k`` is searched only in a
+region (:func:`search_region`) around the object of frame ``k -``
+:data:`FOLLOW_STRIDE` (two frames back, so that two followed segmentations run
+side by side), its box grown by :data:`FOLLOW_MARGIN` pixels, by
+:data:`FOLLOW_MOTION` times the largest move of the box's sides over the
+stride before it (the motion of two frames, so the margin is two frames'),
+and, for a photo, by :data:`FOLLOW_CONTEXT` of the box's size (the colour cue
+fits the paper's shading around the object). The region's result is kept only
+when (:func:`kept_in_region`) the object lies :data:`FOLLOW_GUARD` pixels or
+more inside every side of the region that is not the image's (else it may go on
+outside), its area changed by less than :data:`FOLLOW_AREA`, and its centroid
+moved by less than the region's margin. Otherwise -- on the first
+:data:`FOLLOW_STRIDE` frames, after a bad frame (for the frame a stride later),
+and where the region would be the whole image -- the whole frame is segmented,
+as ``fcgrasp synth`` segments it. Whether a frame is a silhouette or a photo is
+decided on the whole frame and kept for the regions. Each frame's region
+depends only on the frames ``k - 2, k - 4, ...`` before it, never on timing:
+the frames make :data:`FOLLOW_STRIDE` interleaved chains, each run in order by
+its own thread (segmentation, outline and contour fit of a frame in one task),
+the chains side by side and beside the tracker's thread; the results do not
+depend on the threads.
 
 Everything is in the pixel coordinates of :mod:`fcgrasp.images`: ``x`` =
 column, ``y`` = row (``docs/conventions.md``).
@@ -52,7 +56,7 @@ from ..images.pipeline import contour_from_segmentation
 from .tracker import Tracker, check_tracker_options
 
 __all__ = ["FrameResult", "track_frames", "search_region", "kept_in_region", "Followed",
-           "DEFAULT_WORKERS", "FRAME_NODES", "FOLLOW_MARGIN", "FOLLOW_MOTION", "FOLLOW_CONTEXT",
+           "DEFAULT_WORKERS", "FRAME_NODES", "FOLLOW_STRIDE", "FOLLOW_MARGIN", "FOLLOW_MOTION", "FOLLOW_CONTEXT",
            "FOLLOW_GUARD", "FOLLOW_AREA"]
 
 #: Threads of the image pipeline in :func:`track_frames`.
@@ -61,11 +65,14 @@ DEFAULT_WORKERS = 2
 #: 5e-8 of the perimeter (far below a pixel) and 4x cheaper than the default.
 FRAME_NODES = 512
 
-#: The search region of the next frame: the last object's box grown by this many pixels
+#: Frame k is searched around the object of frame k - FOLLOW_STRIDE: the frames make this many
+#: chains, segmented side by side (module docstring).
+FOLLOW_STRIDE = 2
+#: The search region of a frame: the object's box grown by this many pixels
 #: (the seeded watershed's band and its window, :mod:`fcgrasp.images.refine`, twice) ...
 FOLLOW_MARGIN = 8
-#: ... and by this many times the largest move of a side of the box over the last frame
-#: (the object may speed up to twice its last motion) ...
+#: ... and by this many times the largest move of a side of the box over the stride before
+#: it (the object may speed up to twice its last motion) ...
 FOLLOW_MOTION = 2.0
 #: ... and, for a photo, by this fraction of the box's larger side: the colour cue needs the
 #: paper around the object (at least a fifth of the region, :mod:`fcgrasp.images.colour`; an
@@ -74,13 +81,13 @@ FOLLOW_CONTEXT = 0.1
 #: A region's object must lie this many pixels inside every side of the region that is not
 #: the image's; nearer, it may go on outside ...
 FOLLOW_GUARD = 4
-#: ... and its area must differ from the last frame's by less than this fraction.
+#: ... and its area must differ from that frame's (a stride before) by less than this fraction.
 FOLLOW_AREA = 0.3
 
 
 @dataclass(frozen=True)
 class Followed:
-    """What one frame's object says about where to search the next frame.
+    """What one frame's object says about where to search the frame a stride later.
 
     Attributes
     ----------
@@ -91,8 +98,8 @@ class Followed:
     centroid : ndarray of shape (2,)
         ``(x, y)`` of the mask's pixels.
     motion : float
-        Largest move of a side of ``box`` since the frame before, pixels (0 when
-        that frame had no object).
+        Largest move of a side of ``box`` since the frame a stride before
+        (:data:`FOLLOW_STRIDE`), pixels (0 when that frame had no object).
     silhouette : bool
         The frames are silhouettes (else photos), as the whole frame said.
     """
@@ -107,7 +114,7 @@ class Followed:
     def of(cls, traced, before=None):
         """The :class:`Followed` of an :class:`~fcgrasp.images.pipeline.ImageContour`.
 
-        ``before`` is the last frame's (for the motion), or ``None``.
+        ``before`` is the frame's a stride before (for the motion), or ``None``.
         """
         mask = traced.mask
         cols = np.nonzero(mask.any(axis=0))[0]
@@ -121,7 +128,7 @@ class Followed:
 
 
 def search_region(last: Followed, shape) -> tuple | None:
-    """The region of the next frame to search for the object ``last`` describes.
+    """The region of frame k to search for the object ``last`` (frame k - 2's) describes.
 
     Parameters
     ----------
@@ -153,7 +160,7 @@ def kept_in_region(now: Followed, last: Followed, region, shape) -> str | None:
     now : Followed
         The object found in ``region``.
     last : Followed
-        The last frame's, from which ``region`` was drawn (:func:`search_region`).
+        The frame's a stride before, from which ``region`` was drawn (:func:`search_region`).
     region : (x0, y0, x1, y1)
     shape : (rows, cols)
 
@@ -198,7 +205,7 @@ class FrameResult:
         The decoded frame.
     searched : tuple of int or None
         ``(x0, y0, x1, y1)``: the region segmented (the whole frame, or the region
-        around the last frame's object: module docstring); ``None`` for an
+        around the object a stride before: module docstring); ``None`` for an
         unreadable frame.
     """
 
@@ -269,9 +276,9 @@ def _segment_of(image, last=None, follow=True):
 
 
 def _contour_of(segmented, harmonics, nodes):
-    """The contour of a frame's segmentation (:func:`_segment_of`'s result, or a ``Future``
-    of it): ``(contour or None, error or None, seconds, searched region, Followed or None)``."""
-    seg, error, seconds, region, now = _value(segmented)
+    """The contour of a frame's segmentation (:func:`_segment_of`'s result): ``(contour or
+    None, error or None, seconds, searched region, Followed or None)``."""
+    seg, error, seconds, region, now = segmented
     if seg is None:
         return None, error, seconds, region, now
     t0 = time.perf_counter()
@@ -279,9 +286,12 @@ def _contour_of(segmented, harmonics, nodes):
     return contour, None, seconds + time.perf_counter() - t0, region, now
 
 
-def _whole_frame(image, harmonics, nodes):
-    """A frame's contour, segmented whole (not following)."""
-    return _contour_of(_Done(_segment_of(image, None, False)), harmonics, nodes)
+def _prepare(image, previous, follow, harmonics, nodes):
+    """A frame's image stage: segmented around the object of ``previous`` (frame k -
+    :data:`FOLLOW_STRIDE`'s stage, a ``Future`` or :class:`_Done`, or ``None``), then its
+    contour; the tuple of :func:`_contour_of`."""
+    last = None if previous is None or not follow else _value(previous)[4]
+    return _contour_of(_segment_of(image, last, follow), harmonics, nodes)
 
 
 def _value(prepared):
@@ -347,9 +357,9 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         prepared while the tracker, which must go in order, works on the
         current one. Default :data:`DEFAULT_WORKERS` (at most the number of
         CPUs); 1 runs everything in the calling thread. Following the object
-        (``follow``), each frame's segmentation needs the last one's: one
-        thread runs them in order, another the outlines and contour fits. The
-        results do not depend on it.
+        (``follow``), frame k's segmentation needs frame k - 2's: the frames
+        make :data:`FOLLOW_STRIDE` chains, one thread each (more workers add
+        none). The results do not depend on it.
     gripper : Gripper, optional
         The hand the grasp must fit: the first frame's grasp is the one it can
         execute (:func:`~fcgrasp.synthesis.choice.grasp_for_gripper`, as ``fcgrasp
@@ -360,9 +370,9 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
     fingers : int
         Point fingers of the tracked grasp (``Tracker(..., fingers=N)``); a gripper is two.
     follow : bool
-        Search each frame around the last frame's object, the whole frame only
-        when it is not found there (module docstring); ``False``: every frame
-        whole.
+        Search each frame around the object of the frame a stride before,
+        the whole frame only when it is not found there (module docstring);
+        ``False``: every frame whole.
     **options
         Keywords of :class:`~fcgrasp.tracking.Tracker`.
 
@@ -408,23 +418,22 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
             frame = tracker.update(contour)
         return FrameResult(index, frame, None, image_s, read_s, image, searched)
 
-    def segment(image, previous):
-        # the region to search follows the last frame's object: one chain, in order
-        last = None if previous is None else _value(previous)[4]
-        return _segment_of(image, last, follow)
-
-    # following, the frames' segmentations are a chain, run by one thread; the outlines
-    # and contour fits by another, beside the tracker's (frame k's fit with frame k + 1's
-    # segmentation)
-    chain = fits = None
+    # following, frame k is searched around frame k - FOLLOW_STRIDE's object: the frames
+    # make FOLLOW_STRIDE chains, each run in order by its own thread (a chain's frames go to
+    # one single-thread pool), the chains side by side; every frame's segmentation and fit
+    # are one task. Not following, one pool of `workers` threads.
+    pools = []
     if workers > 1:
-        chain = ThreadPoolExecutor(1 if follow else workers, thread_name_prefix="fcgrasp-frames")
-        if follow:
-            fits = ThreadPoolExecutor(1, thread_name_prefix="fcgrasp-fits")
+        pools = ([ThreadPoolExecutor(1, thread_name_prefix=f"fcgrasp-chain{c}")
+                  for c in range(FOLLOW_STRIDE)] if follow
+                 else [ThreadPoolExecutor(workers, thread_name_prefix="fcgrasp-frames")])
+    ahead = 2 * FOLLOW_STRIDE if follow else 2 * (workers - 1)  # busy workers, bounded memory
     pending = collections.deque()
+    # the image stages of the last FOLLOW_STRIDE frames (None: a bad frame), oldest first
+    stages = collections.deque([None] * FOLLOW_STRIDE, maxlen=FOLLOW_STRIDE)
     stream = iter(frames)
     index = -1
-    previous = None  # the last frame's segmentation (None after a bad frame)
+    position = 0  # of the frame in the stream: its chain is position % FOLLOW_STRIDE
     try:
         while True:
             t0 = time.perf_counter()
@@ -437,29 +446,23 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
                 index, image, error = item
             else:
                 index, image, error = index + 1, item, None
-            prepared = segmented = None
-            if error is None and harmonics is None:
+            prepared = None
+            if error is None and (harmonics is None or not pools):
                 # the first frame with an object chooses the harmonics for all: a per-frame
                 # choice follows the pixel noise and jumps between frames of the same object
-                segmented = _Done(segment(image, previous))
-                prepared = _Done(_contour_of(segmented, None, nodes))
-                if prepared.value[0] is not None:
+                prepared = _Done(_prepare(image, stages[0], follow, harmonics, nodes))
+                if harmonics is None and prepared.value[0] is not None:
                     harmonics = prepared.value[0].harmonics
-            elif error is None and chain is None:
-                segmented = _Done(segment(image, previous))
-                prepared = _Done(_contour_of(segmented, harmonics, nodes))
-            elif error is None and follow:
-                segmented = chain.submit(segment, image, previous)
-                prepared = fits.submit(_contour_of, segmented, harmonics, nodes)
             elif error is None:
-                prepared = chain.submit(_whole_frame, image, harmonics, nodes)
-            previous = segmented if follow else None
+                pool = pools[position % FOLLOW_STRIDE] if follow else pools[0]
+                prepared = pool.submit(_prepare, image, stages[0], follow, harmonics, nodes)
+            stages.append(prepared)
+            position += 1
             pending.append((index, image, error, read_s, prepared))
-            if len(pending) > 2 * (workers - 1) + (fits is not None):  # busy workers, bounded memory
+            if len(pending) > ahead:
                 yield finish(*pending.popleft())
         while pending:
             yield finish(*pending.popleft())
     finally:
-        for pool in (chain, fits):  # the segmentations first: a fit waits for its own
-            if pool is not None:
-                pool.shutdown(wait=True, cancel_futures=True)
+        for pool in pools:
+            pool.shutdown(wait=True, cancel_futures=True)
