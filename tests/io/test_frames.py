@@ -91,3 +91,23 @@ def test_single_image_and_changing_size_while_reading(tmp_path):
     mixed = FrameSource("mixed", "images", (str(tmp_path / "a.png"), str(tmp_path / "b.png")))
     with pytest.raises(ValueError, match="source: frames of changing size"):
         list(mixed)
+
+
+def test_mp4_frames_are_imageio_s_reader_s(tmp_path):
+    """The raw ffmpeg frames are the same arrays as imageio's ffmpeg reader gives, writable."""
+    import imageio.v2 as iio2
+
+    path = tmp_path / "clip.mp4"
+    with VideoWriter(path, fps=12) as w:
+        for f in _frames(5):
+            w.write(f)
+    ours = [img for _, img, _ in open_frames(path)]
+    reader = iio2.get_reader(path, format="FFMPEG")
+    try:
+        theirs = [np.asarray(img) for img in reader]
+    finally:
+        reader.close()
+    assert len(ours) == len(theirs) == 5
+    for a, b in zip(ours, theirs):
+        assert a.dtype == np.uint8 and a.flags.writeable
+        np.testing.assert_array_equal(a, b)

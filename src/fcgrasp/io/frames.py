@@ -116,11 +116,9 @@ class FrameSource:
         if path.lower().endswith(".gif"):
             import imageio.v3 as iio
 
-            reader = None
             frames = iio.imiter(path)
         else:
-            reader = _open_video(path)
-            frames = iter(reader)
+            frames = _mp4_frames(path)
         index = -1
         try:
             while True:
@@ -135,14 +133,28 @@ class FrameSource:
                 index += 1
                 yield index, np.asarray(image), None
         finally:
-            close = getattr(frames, "close", None)
-            if close is not None:
-                close()
-            if reader is not None:
-                with _quiet_pipes():
-                    reader.close()
+            with _quiet_pipes():
+                frames.close()
         if index < 0:
             raise ValueError(f"source: no frames in {self.name!r}")
+
+
+def _mp4_frames(path):
+    """The frames of a video through ffmpeg, as ``(rows, cols, 3)`` uint8 arrays.
+
+    imageio-ffmpeg's raw frame generator, which imageio's ffmpeg reader wraps: the
+    same bytes and the same arrays (a writable copy of each frame), without the
+    reader's per-frame wrapping (a third of the reading time of a 640x480 frame).
+    """
+    import imageio_ffmpeg
+
+    raw = imageio_ffmpeg.read_frames(path, pix_fmt="rgb24")
+    try:
+        cols, rows = next(raw)["size"]
+        for data in raw:
+            yield np.frombuffer(data, dtype=np.uint8).reshape(rows, cols, 3).copy()
+    finally:
+        raw.close()
 
 
 def _open_video(path):
