@@ -1,5 +1,8 @@
 """Frame sources: folders, globs, GIFs and MP4s, with their errors."""
 
+import gc
+import warnings
+
 import numpy as np
 import pytest
 
@@ -102,11 +105,16 @@ def test_mp4_frames_are_imageio_s_reader_s(tmp_path):
         for f in _frames(5):
             w.write(f)
     ours = [img for _, img, _ in open_frames(path)]
-    reader = iio2.get_reader(path, format="FFMPEG")
-    try:
-        theirs = [np.asarray(img) for img in reader]
-    finally:
+    # reading collected only its own garbage (ffmpeg's pipes, without a ResourceWarning:
+    # the warnings are errors here) and left nothing frozen
+    assert gc.get_freeze_count() == 0
+    with warnings.catch_warnings():  # imageio-ffmpeg leaves an exited ffmpeg's pipes to gc
+        warnings.simplefilter("ignore", ResourceWarning)
+        reader = iio2.get_reader(path, format="FFMPEG")
+        theirs = [np.array(img) for img in reader]
         reader.close()
+        del reader
+        gc.collect()
     assert len(ours) == len(theirs) == 5
     for a, b in zip(ours, theirs):
         assert a.dtype == np.uint8 and a.flags.writeable

@@ -120,6 +120,8 @@ class FrameSource:
         else:
             frames = _mp4_frames(path)
         index = -1
+        collecting = _young_garbage()  # ffmpeg's pipes, made from here on, collected at the end
+        collecting.__enter__()
         try:
             while True:
                 try:
@@ -133,8 +135,11 @@ class FrameSource:
                 index += 1
                 yield index, np.asarray(image), None
         finally:
-            with _quiet_pipes():
-                frames.close()
+            try:
+                with _quiet_pipes(collect=False):
+                    frames.close()
+            finally:
+                collecting.__exit__(None, None, None)
         if index < 0:
             raise ValueError(f"source: no frames in {self.name!r}")
 
@@ -158,13 +163,14 @@ def _mp4_frames(path):
 
 
 def _open_video(path):
+    """imageio's ffmpeg reader of ``path``; inside :func:`_quiet_pipes` (a broken file leaves
+    the pipes of an ffmpeg that has exited)."""
     import imageio.v2 as iio2
 
-    with _quiet_pipes():
-        try:
-            return iio2.get_reader(path, format="FFMPEG")
-        except Exception as exc:
-            message = f"source: cannot read video {path!r} ({_first_line(exc)})"
+    try:
+        return iio2.get_reader(path, format="FFMPEG")
+    except Exception as exc:
+        message = f"source: cannot read video {path!r} ({_first_line(exc)})"
     raise ValueError(message)
 
 
@@ -175,15 +181,37 @@ def _quiet_pipes(*, collect: bool = True):
     imageio-ffmpeg (0.4 to 0.8 at least) closes the pipes of an ffmpeg that is
     still running, not those of one that has already exited (at the end of a
     video, or on a broken file); they are closed when the reader is collected,
-    which happens here.
+    which happens here (:func:`_young_garbage`: only what was made in the block).
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ResourceWarning)
-        try:
+        if not collect:
             yield
-        finally:
-            if collect:
+            return
+        with _young_garbage():
+            yield
+
+
+@contextlib.contextmanager
+def _young_garbage():
+    """Collect, on leaving, the garbage made inside the block, and only that.
+
+    What the process held on entering is frozen (:func:`gc.freeze`) until the
+    collection is done: a full collection of a process that has loaded the
+    kernels scans every object it holds (150-200 ms, longer than reading a short
+    video), this one only the block's. Nothing is lost: frozen objects are
+    unfrozen after it.
+    """
+    gc.freeze()
+    try:
+        yield
+    finally:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ResourceWarning)
+            try:
                 gc.collect()
+            finally:
+                gc.unfreeze()
 
 
 def _image_files(paths) -> list:
@@ -229,11 +257,11 @@ def _gif_source(name: str) -> FrameSource:
 
 
 def _video_source(name: str) -> FrameSource:
-    reader = _open_video(name)
-    try:
-        meta = reader.get_meta_data()
-    finally:
-        with _quiet_pipes():
+    with _quiet_pipes():  # the probe's ffmpeg, made and collected in the block
+        reader = _open_video(name)
+        try:
+            meta = reader.get_meta_data()
+        finally:
             reader.close()
     fps = meta.get("fps")
     duration = meta.get("duration")
