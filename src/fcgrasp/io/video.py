@@ -20,10 +20,12 @@ __all__ = ["OUTPUT_VIDEO_SUFFIXES", "VideoWriter", "rgb_frame"]
 #: Suffixes :class:`VideoWriter` writes.
 OUTPUT_VIDEO_SUFFIXES = (".mp4", ".gif")
 
-#: x264's speed preset for MP4s: ``veryfast`` encodes a 640x480 frame three times faster
-#: than the default ``medium`` and, on the overlays of ``fcgrasp track``, into a file no
-#: larger (no 40-frame look-ahead to flush when the writer closes).
-X264_PRESET = "veryfast"
+#: x264's speed preset for MP4s: ``superfast`` encodes the 640x480 overlays of ``fcgrasp
+#: track`` on a photo-like video in 6.5 ms of ffmpeg's CPU a frame, against 10.6-15 for
+#: ``veryfast`` (and three times that for the default ``medium``), into a file twice as large
+#: at the same constant quality (400 kB for 60 frames); the encoder shares the two cores
+#: with the tracking (``benchmarks/bench_tracking.py``).
+X264_PRESET = "superfast"
 #: x264's presets, fastest first.
 X264_PRESETS = ("ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow",
                 "slower", "veryslow")
