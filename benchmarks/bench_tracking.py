@@ -1,8 +1,8 @@
 """Speed of grasp tracking (Section VI): the control update per frame, and whole-video throughput.
 
-Run:  python3 benchmarks/bench_tracking.py [--quick] [--pipeline]
+Run:  python3 benchmarks/bench_tracking.py [--quick] [--pipeline] [--stages]
 
-Prints two tables.
+Prints two tables (three with ``--stages``).
 
 1. The per-frame control update, in process -- what the paper calls tracking "without any extra
    computational effort": carrying both contacts to the new contour by world position and one
@@ -12,14 +12,21 @@ Prints two tables.
    after (caches warm). Medians are the best of the runs, p90 over all. Target: <= 10 us.
 2. The whole pipeline on 640x480 frames decoded from an MP4 (synthetic videos rendered first:
    two silhouettes, and an object on textured paper): decoding, segmentation, outline and EFD
-   contour (``fcgrasp.tracking.frames.track_frames``: the pipeline of ``synth``, frames ahead in a
-   second thread), the tracker, and the JSON line; then the same with the overlay video written.
-   ``search`` is ``follow`` (the default: each frame searched around the last frame's object,
-   ``region`` the share of frames done so) or ``whole`` (every frame segmented whole, the old
-   way, measured in the same run for comparison). ``image ms`` is per frame; ``control`` is the
+   contour (``fcgrasp.tracking.frames.track_frames``: the pipeline of ``synth``, frames ahead in two
+   threads), the tracker, and the JSON line; then the same with the overlay video written.
+   ``search`` is ``follow`` (the default: each frame searched around the object of the frame
+   two before, so that two followed segmentations run side by side; ``region`` the share of
+   frames done so) or ``whole`` (every frame segmented whole, the old way, measured in the
+   same run for comparison). ``image ms`` is per frame; ``control`` is the
    tracker's own time per frame there: the image processing around each update evicts the
    caches, so it is several times the back-to-back figure. Targets: >= 60 frames per second
-   with JSON lines, >= 30 with the MP4 overlay.
+   with JSON lines, >= 30 with the MP4 overlay. The wall time starts after ``open_frames`` (which
+   probes the video) and includes ffmpeg's start for the frames and, with the overlay, the
+   encoder's start and its flush at the end.
+3. With ``--stages``: where a frame's time goes -- the CPU milliseconds of each stage (decode,
+   segmentation whole and in the followed region, outline, EFD fit, the tracker, the JSON line,
+   the overlay, the encoder) run one after another in one thread, and the fixed wall costs of
+   a video (opening it, the first frame, the writer's close).
 
 Timings are wall-clock medians on this machine (2 cores, shared); compiled kernels warmed up.
 """
@@ -37,6 +44,7 @@ import argparse
 import json
 import math
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -214,15 +222,116 @@ def pipeline_table(quick):
                           f"{r['fps']:7.1f} {ok:>7s}")
 
 
+def _cpu_ms(fn, *args, **kwargs):
+    """``fn(*args, **kwargs)`` and the CPU milliseconds of the calling thread it took."""
+    t0 = time.thread_time()
+    out = fn(*args, **kwargs)
+    return out, 1e3 * (time.thread_time() - t0)
+
+
+def _children_cpu():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def stage_times(path):
+    """Milliseconds of CPU of each stage of one frame, one stage after another in this thread
+    (medians over the frames), and the video's fixed costs (wall): where a frame's time goes."""
+    from fcgrasp.images.photo import segment_photo
+    from fcgrasp.images.silhouette import PIXEL_TOLERANCE, outline_from_mask
+    from fcgrasp.tracking.frames import FOLLOW_STRIDE, FRAME_NODES, Followed, search_region
+
+    t0, k0 = time.perf_counter(), _children_cpu()
+    source = open_frames(path)
+    t1 = time.perf_counter()
+    stream = iter(source)
+    first = next(stream)[1]
+    t2 = time.perf_counter()
+    frames, decode = [first], []
+    while True:
+        c0 = time.thread_time()
+        try:
+            item = next(stream)
+        except StopIteration:
+            break
+        decode.append(1e3 * (time.thread_time() - c0))
+        frames.append(item[1])
+    ffmpeg_in = 1e3 * (_children_cpu() - k0) / len(frames)
+    fixed = {"open": 1e3 * (t1 - t0), "first frame": 1e3 * (t2 - t1)}
+    results = list(track_frames(frames, mu=MU, workers=1))
+    harmonics = results[0].track.contour.harmonics
+    st = {k: [] for k in ("segment whole", "segment region", "outline", "EFD fit", "Followed",
+                          "tracker", "JSON line", "overlay")}
+    chain = [None] * FOLLOW_STRIDE
+    for k, image in enumerate(frames):
+        seg, ms = _cpu_ms(segment_photo, image)
+        st["segment whole"].append(ms)
+        last = chain[k % FOLLOW_STRIDE]
+        if last is not None:
+            region = search_region(last, image.shape)
+            if region is not None:
+                st["segment region"].append(_cpu_ms(segment_photo, image, roi=region,
+                                                    silhouette=last.silhouette)[1])
+        now, ms = _cpu_ms(Followed.of, seg, last)
+        st["Followed"].append(ms)
+        chain[k % FOLLOW_STRIDE] = now
+        outline, ms = _cpu_ms(outline_from_mask, seg.mask)
+        st["outline"].append(ms)
+        st["EFD fit"].append(_cpu_ms(Contour.from_points, outline.points, harmonics=harmonics,
+                                     tolerance=PIXEL_TOLERANCE, nodes=FRAME_NODES)[1])
+    for r in results:
+        st["JSON line"].append(_cpu_ms(lambda: json.dumps(r.to_dict()))[1])
+        st["overlay"].append(_cpu_ms(draw_overlay, r.image, r)[1])
+        if r.track.index > 0:
+            st["tracker"].append(1e3 * r.track.elapsed_s)
+    overlays = [draw_overlay(r.image, r) for r in results]
+    k0 = _children_cpu()
+    with tempfile.TemporaryDirectory() as folder:
+        w = VideoWriter(os.path.join(folder, "o.mp4"), fps=30)
+        with w:
+            write = [_cpu_ms(w.write, o)[1] for o in overlays[:-1]]
+            t0 = time.perf_counter()
+            w.write(overlays[-1])
+        fixed["writer close"] = 1e3 * (time.perf_counter() - t0)
+    ffmpeg_out = 1e3 * (_children_cpu() - k0) / len(overlays)
+    out = {"decode (Python)": float(np.median(decode)), "decode (ffmpeg)": ffmpeg_in}
+    out.update({k: float(np.median(v)) for k, v in st.items() if v})
+    out.update({"write (Python)": float(np.median(write)), "encode (ffmpeg)": ffmpeg_out})
+    return out, fixed
+
+
+def stage_table(quick):
+    """Table 3: where a frame's milliseconds go, stage by stage (CPU, one thread)."""
+    frames = 60 if quick else 150
+    print(f"\n3. Where a frame's time goes: CPU ms of each stage, run one after another in one "
+          f"thread (medians over {frames} frames; 'segment region' is a followed frame's "
+          "segmentation, around the object of the frame a stride before); then the video's "
+          "fixed wall ms")
+    with tempfile.TemporaryDirectory() as folder:
+        videos = make_videos(folder, frames)
+        rows = {name: stage_times(path) for name, path in videos.items()}
+    names = list(rows)
+    print(f"{'stage':22s}" + "".join(f"{n:>10s}" for n in names))
+    print("-" * (22 + 10 * len(names)))
+    for key in rows[names[0]][0]:
+        print(f"{key:22s}" + "".join(f"{rows[n][0].get(key, float('nan')):10.2f}" for n in names))
+    for key in rows[names[0]][1]:
+        print(f"{key + ' (wall)':22s}" + "".join(f"{rows[n][1][key]:10.1f}" for n in names))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer frames and repeats")
     parser.add_argument("--pipeline", action="store_true", help="only the whole-pipeline table")
+    parser.add_argument("--stages", action="store_true",
+                        help="also table 3: where a frame's time goes, stage by stage")
     args = parser.parse_args()
     print(__doc__.split("\n\n")[0])
     if not args.pipeline:
         control_table(args.quick)
     pipeline_table(args.quick)
+    if args.stages:
+        stage_table(args.quick)
 
 
 if __name__ == "__main__":

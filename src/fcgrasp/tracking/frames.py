@@ -56,8 +56,8 @@ from ..images.pipeline import contour_from_segmentation
 from .tracker import Tracker, check_tracker_options
 
 __all__ = ["FrameResult", "track_frames", "search_region", "kept_in_region", "Followed",
-           "DEFAULT_WORKERS", "FRAME_NODES", "FOLLOW_STRIDE", "FOLLOW_MARGIN", "FOLLOW_MOTION", "FOLLOW_CONTEXT",
-           "FOLLOW_GUARD", "FOLLOW_AREA"]
+           "DEFAULT_WORKERS", "FRAME_NODES", "FOLLOW_STRIDE", "FOLLOW_MARGIN", "FOLLOW_MOTION",
+           "FOLLOW_CONTEXT", "FOLLOW_GUARD", "FOLLOW_AREA"]
 
 #: Threads of the image pipeline in :func:`track_frames`.
 DEFAULT_WORKERS = 2
