@@ -152,3 +152,15 @@ def test_what_the_region_s_object_must_satisfy():
     # a side of the region on the image's frame is no edge of the search
     corner = _followed((0, 0, 40, 30), area=900)
     assert kept_in_region(corner, corner, search_region(corner, SHAPE), SHAPE) is None
+
+
+def test_the_first_frame_with_an_object_chooses_the_harmonics_for_all():
+    """Frames read before the choice is known segment at once and fit with it (any threads)."""
+    frames = _video("photo", n=7)
+    frames[0] = frames[0].copy()
+    frames[0][:] = frames[0][0, 0]  # blank: frame 1 is the first with an object
+    chosen = contour_from_array(frames[1], nodes=FRAME_NODES).contour.harmonics  # synth's
+    for workers in (1, 2):
+        results = list(track_frames(frames, mu=MU, workers=workers))
+        assert not results[0].ok and all(r.ok for r in results[1:])
+        assert [r.track.contour.harmonics for r in results[1:]] == [chosen] * 6

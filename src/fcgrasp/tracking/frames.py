@@ -289,9 +289,18 @@ def _contour_of(segmented, harmonics, nodes):
 def _prepare(image, previous, follow, harmonics, nodes):
     """A frame's image stage: segmented around the object of ``previous`` (frame k -
     :data:`FOLLOW_STRIDE`'s stage, a ``Future`` or :class:`_Done`, or ``None``), then its
-    contour; the tuple of :func:`_contour_of`."""
+    contour; the tuple of :func:`_contour_of`.
+
+    ``harmonics`` is a number, or the stages of the frames before this one while the
+    harmonics are not known yet: the first of them with a contour chose them, and if none
+    has, this frame chooses (:func:`track_frames`). The segmentation does not wait for them.
+    """
     last = None if previous is None or not follow else _value(previous)[4]
-    return _contour_of(_segment_of(image, last, follow), harmonics, nodes)
+    segmented = _segment_of(image, last, follow)
+    if isinstance(harmonics, tuple):
+        harmonics = next((c.harmonics for c in (_value(e)[0] for e in harmonics)
+                          if c is not None), None)
+    return _contour_of(segmented, harmonics, nodes)
 
 
 def _value(prepared):
@@ -394,6 +403,7 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
                else integer(workers, "workers", low=1))
     follow = boolean(follow, "follow")
     tracker = None
+    harmonics = [harmonics]  # None until the first frame with an object is fitted
 
     def finish(index, image, error, read_s, prepared):
         nonlocal tracker
@@ -402,6 +412,9 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
             contour, error, image_s, searched, _ = _value(prepared)
         if error is not None:
             return FrameResult(index, None, error, image_s, read_s, image, searched)
+        if harmonics[0] is None:  # the first frame with an object chose them
+            harmonics[0] = contour.harmonics
+            choosers.clear()
         if tracker is None:
             first = dict(options)
             if gripper is not None:
@@ -428,6 +441,7 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
                   for c in range(FOLLOW_STRIDE)] if follow
                  else [ThreadPoolExecutor(workers, thread_name_prefix="fcgrasp-frames")])
     ahead = 2 * FOLLOW_STRIDE if follow else 2 * (workers - 1)  # busy workers, bounded memory
+    choosers = []  # the stages of the frames read before the harmonics were known
     pending = collections.deque()
     # the image stages of the last FOLLOW_STRIDE frames (None: a bad frame), oldest first
     stages = collections.deque([None] * FOLLOW_STRIDE, maxlen=FOLLOW_STRIDE)
@@ -447,15 +461,19 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
             else:
                 index, image, error = index + 1, item, None
             prepared = None
-            if error is None and (harmonics is None or not pools):
-                # the first frame with an object chooses the harmonics for all: a per-frame
-                # choice follows the pixel noise and jumps between frames of the same object
-                prepared = _Done(_prepare(image, stages[0], follow, harmonics, nodes))
-                if harmonics is None and prepared.value[0] is not None:
-                    harmonics = prepared.value[0].harmonics
-            elif error is None:
-                pool = pools[position % FOLLOW_STRIDE] if follow else pools[0]
-                prepared = pool.submit(_prepare, image, stages[0], follow, harmonics, nodes)
+            if error is None:
+                # the first frame with an object chooses the harmonics for all (a per-frame
+                # choice follows the pixel noise and jumps between frames of the same object);
+                # until it is known, a frame's fit waits for the frames before it, its
+                # segmentation does not
+                chosen = harmonics[0] if harmonics[0] is not None else tuple(choosers)
+                if pools:
+                    pool = pools[position % FOLLOW_STRIDE] if follow else pools[0]
+                    prepared = pool.submit(_prepare, image, stages[0], follow, chosen, nodes)
+                else:
+                    prepared = _Done(_prepare(image, stages[0], follow, chosen, nodes))
+                if harmonics[0] is None:
+                    choosers.append(prepared)
             stages.append(prepared)
             position += 1
             pending.append((index, image, error, read_s, prepared))
