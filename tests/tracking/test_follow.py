@@ -164,3 +164,21 @@ def test_the_first_frame_with_an_object_chooses_the_harmonics_for_all():
         results = list(track_frames(frames, mu=MU, workers=workers))
         assert not results[0].ok and all(r.ok for r in results[1:])
         assert [r.track.contour.harmonics for r in results[1:]] == [chosen] * 6
+
+
+def test_followed_reads_the_mask_in_the_searched_region_as_in_the_whole_image():
+    from types import SimpleNamespace
+
+    from fcgrasp.images.photo import segment_photo
+
+    frame = _video("photo", n=1)[0]
+    for roi in (None, (40, 60, 200, 190)):
+        seg = segment_photo(frame, roi=roi)
+        got = Followed.of(seg)
+        rows, cols = np.nonzero(seg.mask)  # the whole image's pixels, independently
+        assert got.box == (cols.min(), rows.min(), cols.max() + 1, rows.max() + 1)
+        assert got.area == rows.size
+        np.testing.assert_allclose(got.centroid, [cols.mean(), rows.mean()], rtol=0, atol=1e-9)
+        # without a searched region, the whole mask
+        bare = Followed.of(SimpleNamespace(mask=seg.mask, method=seg.method), got)
+        assert (bare.box, bare.area, bare.motion) == (got.box, got.area, 0.0)

@@ -112,16 +112,23 @@ class Followed:
 
     @classmethod
     def of(cls, traced, before=None):
-        """The :class:`Followed` of an :class:`~fcgrasp.images.pipeline.ImageContour`.
+        """The :class:`Followed` of a :class:`~fcgrasp.images.photo.Segmentation` (or anything
+        with its ``mask`` and ``method``).
 
-        ``before`` is the frame's a stride before (for the motion), or ``None``.
+        ``before`` is the frame's a stride before (for the motion), or ``None``. The mask is
+        read within the segmentation's searched region (``frame``), where its object lies.
         """
-        mask = traced.mask
+        rows_, cols_ = traced.mask.shape
+        x0, y0, x1, y1 = getattr(traced, "frame", None) or (0, 0, 0, 0)
+        if not (0 <= x0 < x1 <= cols_ and 0 <= y0 < y1 <= rows_):
+            x0, y0, x1, y1 = 0, 0, cols_, rows_
+        mask = traced.mask[y0:y1, x0:x1]
         cols = np.nonzero(mask.any(axis=0))[0]
         rows = np.nonzero(mask.any(axis=1))[0]
         box = (int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)
         yy, xx = np.nonzero(mask[box[1]:box[3], box[0]:box[2]])
-        centroid = np.array([xx.mean() + box[0], yy.mean() + box[1]])
+        centroid = np.array([xx.mean() + box[0] + x0, yy.mean() + box[1] + y0])
+        box = (box[0] + x0, box[1] + y0, box[2] + x0, box[3] + y0)
         motion = 0.0 if before is None else float(np.max(np.abs(np.subtract(box, before.box))))
         return cls(box=box, area=int(xx.size), centroid=centroid, motion=motion,
                    silhouette=traced.method == "silhouette")
