@@ -12,23 +12,27 @@ goes on with the next one. Frames come from :func:`fcgrasp.io.frames.open_frames
 or any iterable of arrays.
 
 **Following the object.** A frame need not be segmented from scratch when
-the last frame's object says where it is: the next frame is searched only in a
-region around the last object's box (:func:`search_region`), grown by
-:data:`FOLLOW_MARGIN` pixels, by :data:`FOLLOW_MOTION` times the largest move of
-the box's sides over the last frame, and, for a photo, by :data:`FOLLOW_CONTEXT`
-of the box's size (the colour cue fits the paper's shading around the object).
-The region's result is kept only when (:func:`kept_in_region`) the object lies
-:data:`FOLLOW_GUARD` pixels or more inside every side of the region that is not
-the image's (else it may go on outside), its area changed by less than
-:data:`FOLLOW_AREA`, and its centroid moved by less than the region's margin.
-Otherwise -- and on the first frame, after a bad frame, and where the region
-would be the whole image -- the whole frame is segmented, as ``fcgrasp synth``
-segments it. Whether a frame is a silhouette or a photo is decided on the whole
-frame and kept for the regions. Each frame's region depends only on the frames
-before it, so the results do not depend on the threads: the segmentations are
-one chain, run in order by one thread, and each frame's outline and contour
-fit (:func:`~fcgrasp.images.pipeline.contour_from_segmentation`) by another,
-beside the tracker's.
+an earlier frame's object says where it is: frame ``k`` is searched only in a
+region (:func:`search_region`) around the object of frame ``k -``
+:data:`FOLLOW_STRIDE` (two frames back, so that two followed segmentations run
+side by side), its box grown by :data:`FOLLOW_MARGIN` pixels, by
+:data:`FOLLOW_MOTION` times the largest move of the box's sides over the
+stride before it (the motion of two frames, so the margin is two frames'),
+and, for a photo, by :data:`FOLLOW_CONTEXT` of the box's size (the colour cue
+fits the paper's shading around the object). The region's result is kept only
+when (:func:`kept_in_region`) the object lies :data:`FOLLOW_GUARD` pixels or
+more inside every side of the region that is not the image's (else it may go on
+outside), its area changed by less than :data:`FOLLOW_AREA`, and its centroid
+moved by less than the region's margin. Otherwise -- on the first
+:data:`FOLLOW_STRIDE` frames, after a bad frame (for the frame a stride later),
+and where the region would be the whole image -- the whole frame is segmented,
+as ``fcgrasp synth`` segments it. Whether a frame is a silhouette or a photo is
+decided on the whole frame and kept for the regions. Each frame's region
+depends only on the frames ``k - 2, k - 4, ...`` before it, never on timing:
+the frames make :data:`FOLLOW_STRIDE` interleaved chains, each run in order by
+its own thread (segmentation, outline and contour fit of a frame in one task),
+the chains side by side and beside the tracker's thread; the results do not
+depend on the threads.
 
 Everything is in the pixel coordinates of :mod:`fcgrasp.images`: ``x`` =
 column, ``y`` = row (``docs/conventions.md``).
@@ -52,8 +56,8 @@ from ..images.pipeline import contour_from_segmentation
 from .tracker import Tracker, check_tracker_options
 
 __all__ = ["FrameResult", "track_frames", "search_region", "kept_in_region", "Followed",
-           "DEFAULT_WORKERS", "FRAME_NODES", "FOLLOW_MARGIN", "FOLLOW_MOTION", "FOLLOW_CONTEXT",
-           "FOLLOW_GUARD", "FOLLOW_AREA"]
+           "DEFAULT_WORKERS", "FRAME_NODES", "FOLLOW_STRIDE", "FOLLOW_MARGIN", "FOLLOW_MOTION",
+           "FOLLOW_CONTEXT", "FOLLOW_GUARD", "FOLLOW_AREA"]
 
 #: Threads of the image pipeline in :func:`track_frames`.
 DEFAULT_WORKERS = 2
@@ -61,11 +65,14 @@ DEFAULT_WORKERS = 2
 #: 5e-8 of the perimeter (far below a pixel) and 4x cheaper than the default.
 FRAME_NODES = 512
 
-#: The search region of the next frame: the last object's box grown by this many pixels
+#: Frame k is searched around the object of frame k - FOLLOW_STRIDE: the frames make this many
+#: chains, segmented side by side (module docstring).
+FOLLOW_STRIDE = 2
+#: The search region of a frame: the object's box grown by this many pixels
 #: (the seeded watershed's band and its window, :mod:`fcgrasp.images.refine`, twice) ...
 FOLLOW_MARGIN = 8
-#: ... and by this many times the largest move of a side of the box over the last frame
-#: (the object may speed up to twice its last motion) ...
+#: ... and by this many times the largest move of a side of the box over the stride before
+#: it (the object may speed up to twice its last motion) ...
 FOLLOW_MOTION = 2.0
 #: ... and, for a photo, by this fraction of the box's larger side: the colour cue needs the
 #: paper around the object (at least a fifth of the region, :mod:`fcgrasp.images.colour`; an
@@ -74,13 +81,13 @@ FOLLOW_CONTEXT = 0.1
 #: A region's object must lie this many pixels inside every side of the region that is not
 #: the image's; nearer, it may go on outside ...
 FOLLOW_GUARD = 4
-#: ... and its area must differ from the last frame's by less than this fraction.
+#: ... and its area must differ from that frame's (a stride before) by less than this fraction.
 FOLLOW_AREA = 0.3
 
 
 @dataclass(frozen=True)
 class Followed:
-    """What one frame's object says about where to search the next frame.
+    """What one frame's object says about where to search the frame a stride later.
 
     Attributes
     ----------
@@ -91,8 +98,8 @@ class Followed:
     centroid : ndarray of shape (2,)
         ``(x, y)`` of the mask's pixels.
     motion : float
-        Largest move of a side of ``box`` since the frame before, pixels (0 when
-        that frame had no object).
+        Largest move of a side of ``box`` since the frame a stride before
+        (:data:`FOLLOW_STRIDE`), pixels (0 when that frame had no object).
     silhouette : bool
         The frames are silhouettes (else photos), as the whole frame said.
     """
@@ -105,23 +112,30 @@ class Followed:
 
     @classmethod
     def of(cls, traced, before=None):
-        """The :class:`Followed` of an :class:`~fcgrasp.images.pipeline.ImageContour`.
+        """The :class:`Followed` of a :class:`~fcgrasp.images.photo.Segmentation` (or anything
+        with its ``mask`` and ``method``).
 
-        ``before`` is the last frame's (for the motion), or ``None``.
+        ``before`` is the frame's a stride before (for the motion), or ``None``. The mask is
+        read within the segmentation's searched region (``frame``), where its object lies.
         """
-        mask = traced.mask
+        rows_, cols_ = traced.mask.shape
+        x0, y0, x1, y1 = getattr(traced, "frame", None) or (0, 0, 0, 0)
+        if not (0 <= x0 < x1 <= cols_ and 0 <= y0 < y1 <= rows_):
+            x0, y0, x1, y1 = 0, 0, cols_, rows_
+        mask = traced.mask[y0:y1, x0:x1]
         cols = np.nonzero(mask.any(axis=0))[0]
         rows = np.nonzero(mask.any(axis=1))[0]
         box = (int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)
         yy, xx = np.nonzero(mask[box[1]:box[3], box[0]:box[2]])
-        centroid = np.array([xx.mean() + box[0], yy.mean() + box[1]])
+        centroid = np.array([xx.mean() + box[0] + x0, yy.mean() + box[1] + y0])
+        box = (box[0] + x0, box[1] + y0, box[2] + x0, box[3] + y0)
         motion = 0.0 if before is None else float(np.max(np.abs(np.subtract(box, before.box))))
         return cls(box=box, area=int(xx.size), centroid=centroid, motion=motion,
                    silhouette=traced.method == "silhouette")
 
 
 def search_region(last: Followed, shape) -> tuple | None:
-    """The region of the next frame to search for the object ``last`` describes.
+    """The region of frame k to search for the object ``last`` (frame k - 2's) describes.
 
     Parameters
     ----------
@@ -153,7 +167,7 @@ def kept_in_region(now: Followed, last: Followed, region, shape) -> str | None:
     now : Followed
         The object found in ``region``.
     last : Followed
-        The last frame's, from which ``region`` was drawn (:func:`search_region`).
+        The frame's a stride before, from which ``region`` was drawn (:func:`search_region`).
     region : (x0, y0, x1, y1)
     shape : (rows, cols)
 
@@ -198,7 +212,7 @@ class FrameResult:
         The decoded frame.
     searched : tuple of int or None
         ``(x0, y0, x1, y1)``: the region segmented (the whole frame, or the region
-        around the last frame's object: module docstring); ``None`` for an
+        around the object a stride before: module docstring); ``None`` for an
         unreadable frame.
     """
 
@@ -269,9 +283,9 @@ def _segment_of(image, last=None, follow=True):
 
 
 def _contour_of(segmented, harmonics, nodes):
-    """The contour of a frame's segmentation (:func:`_segment_of`'s result, or a ``Future``
-    of it): ``(contour or None, error or None, seconds, searched region, Followed or None)``."""
-    seg, error, seconds, region, now = _value(segmented)
+    """The contour of a frame's segmentation (:func:`_segment_of`'s result): ``(contour or
+    None, error or None, seconds, searched region, Followed or None)``."""
+    seg, error, seconds, region, now = segmented
     if seg is None:
         return None, error, seconds, region, now
     t0 = time.perf_counter()
@@ -279,9 +293,21 @@ def _contour_of(segmented, harmonics, nodes):
     return contour, None, seconds + time.perf_counter() - t0, region, now
 
 
-def _whole_frame(image, harmonics, nodes):
-    """A frame's contour, segmented whole (not following)."""
-    return _contour_of(_Done(_segment_of(image, None, False)), harmonics, nodes)
+def _prepare(image, previous, follow, harmonics, nodes):
+    """A frame's image stage: segmented around the object of ``previous`` (frame k -
+    :data:`FOLLOW_STRIDE`'s stage, a ``Future`` or :class:`_Done`, or ``None``), then its
+    contour; the tuple of :func:`_contour_of`.
+
+    ``harmonics`` is a number, or the stages of the frames before this one while the
+    harmonics are not known yet: the first of them with a contour chose them, and if none
+    has, this frame chooses (:func:`track_frames`). The segmentation does not wait for them.
+    """
+    last = None if previous is None or not follow else _value(previous)[4]
+    segmented = _segment_of(image, last, follow)
+    if isinstance(harmonics, tuple):
+        harmonics = next((c.harmonics for c in (_value(e)[0] for e in harmonics)
+                          if c is not None), None)
+    return _contour_of(segmented, harmonics, nodes)
 
 
 def _value(prepared):
@@ -347,9 +373,9 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         prepared while the tracker, which must go in order, works on the
         current one. Default :data:`DEFAULT_WORKERS` (at most the number of
         CPUs); 1 runs everything in the calling thread. Following the object
-        (``follow``), each frame's segmentation needs the last one's: one
-        thread runs them in order, another the outlines and contour fits. The
-        results do not depend on it.
+        (``follow``), frame k's segmentation needs frame k - 2's: the frames
+        make :data:`FOLLOW_STRIDE` chains, one thread each (more workers add
+        none). The results do not depend on it.
     gripper : Gripper, optional
         The hand the grasp must fit: the first frame's grasp is the one it can
         execute (:func:`~fcgrasp.synthesis.choice.grasp_for_gripper`, as ``fcgrasp
@@ -360,9 +386,9 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
     fingers : int
         Point fingers of the tracked grasp (``Tracker(..., fingers=N)``); a gripper is two.
     follow : bool
-        Search each frame around the last frame's object, the whole frame only
-        when it is not found there (module docstring); ``False``: every frame
-        whole.
+        Search each frame around the object of the frame a stride before,
+        the whole frame only when it is not found there (module docstring);
+        ``False``: every frame whole.
     **options
         Keywords of :class:`~fcgrasp.tracking.Tracker`.
 
@@ -384,6 +410,7 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
                else integer(workers, "workers", low=1))
     follow = boolean(follow, "follow")
     tracker = None
+    harmonics = [harmonics]  # None until the first frame with an object is fitted
 
     def finish(index, image, error, read_s, prepared):
         nonlocal tracker
@@ -392,6 +419,9 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
             contour, error, image_s, searched, _ = _value(prepared)
         if error is not None:
             return FrameResult(index, None, error, image_s, read_s, image, searched)
+        if harmonics[0] is None:  # the first frame with an object chose them
+            harmonics[0] = contour.harmonics
+            choosers.clear()
         if tracker is None:
             first = dict(options)
             if gripper is not None:
@@ -408,23 +438,23 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
             frame = tracker.update(contour)
         return FrameResult(index, frame, None, image_s, read_s, image, searched)
 
-    def segment(image, previous):
-        # the region to search follows the last frame's object: one chain, in order
-        last = None if previous is None else _value(previous)[4]
-        return _segment_of(image, last, follow)
-
-    # following, the frames' segmentations are a chain, run by one thread; the outlines
-    # and contour fits by another, beside the tracker's (frame k's fit with frame k + 1's
-    # segmentation)
-    chain = fits = None
+    # following, frame k is searched around frame k - FOLLOW_STRIDE's object: the frames
+    # make FOLLOW_STRIDE chains, each run in order by its own thread (a chain's frames go to
+    # one single-thread pool), the chains side by side; every frame's segmentation and fit
+    # are one task. Not following, one pool of `workers` threads.
+    pools = []
     if workers > 1:
-        chain = ThreadPoolExecutor(1 if follow else workers, thread_name_prefix="fcgrasp-frames")
-        if follow:
-            fits = ThreadPoolExecutor(1, thread_name_prefix="fcgrasp-fits")
+        pools = ([ThreadPoolExecutor(1, thread_name_prefix=f"fcgrasp-chain{c}")
+                  for c in range(FOLLOW_STRIDE)] if follow
+                 else [ThreadPoolExecutor(workers, thread_name_prefix="fcgrasp-frames")])
+    ahead = 2 * FOLLOW_STRIDE if follow else 2 * (workers - 1)  # busy workers, bounded memory
+    choosers = []  # the stages of the frames read before the harmonics were known
     pending = collections.deque()
+    # the image stages of the last FOLLOW_STRIDE frames (None: a bad frame), oldest first
+    stages = collections.deque([None] * FOLLOW_STRIDE, maxlen=FOLLOW_STRIDE)
     stream = iter(frames)
     index = -1
-    previous = None  # the last frame's segmentation (None after a bad frame)
+    position = 0  # of the frame in the stream: its chain is position % FOLLOW_STRIDE
     try:
         while True:
             t0 = time.perf_counter()
@@ -437,29 +467,27 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
                 index, image, error = item
             else:
                 index, image, error = index + 1, item, None
-            prepared = segmented = None
-            if error is None and harmonics is None:
-                # the first frame with an object chooses the harmonics for all: a per-frame
-                # choice follows the pixel noise and jumps between frames of the same object
-                segmented = _Done(segment(image, previous))
-                prepared = _Done(_contour_of(segmented, None, nodes))
-                if prepared.value[0] is not None:
-                    harmonics = prepared.value[0].harmonics
-            elif error is None and chain is None:
-                segmented = _Done(segment(image, previous))
-                prepared = _Done(_contour_of(segmented, harmonics, nodes))
-            elif error is None and follow:
-                segmented = chain.submit(segment, image, previous)
-                prepared = fits.submit(_contour_of, segmented, harmonics, nodes)
-            elif error is None:
-                prepared = chain.submit(_whole_frame, image, harmonics, nodes)
-            previous = segmented if follow else None
+            prepared = None
+            if error is None:
+                # the first frame with an object chooses the harmonics for all (a per-frame
+                # choice follows the pixel noise and jumps between frames of the same object);
+                # until it is known, a frame's fit waits for the frames before it, its
+                # segmentation does not
+                chosen = harmonics[0] if harmonics[0] is not None else tuple(choosers)
+                if pools:
+                    pool = pools[position % FOLLOW_STRIDE] if follow else pools[0]
+                    prepared = pool.submit(_prepare, image, stages[0], follow, chosen, nodes)
+                else:
+                    prepared = _Done(_prepare(image, stages[0], follow, chosen, nodes))
+                if harmonics[0] is None:
+                    choosers.append(prepared)
+            stages.append(prepared)
+            position += 1
             pending.append((index, image, error, read_s, prepared))
-            if len(pending) > 2 * (workers - 1) + (fits is not None):  # busy workers, bounded memory
+            if len(pending) > ahead:
                 yield finish(*pending.popleft())
         while pending:
             yield finish(*pending.popleft())
     finally:
-        for pool in (chain, fits):  # the segmentations first: a fit waits for its own
-            if pool is not None:
-                pool.shutdown(wait=True, cancel_futures=True)
+        for pool in pools:
+            pool.shutdown(wait=True, cancel_futures=True)
