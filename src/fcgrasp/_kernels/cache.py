@@ -14,6 +14,10 @@ command prints one line on standard error before it compiles
 (:func:`fcgrasp.cli.compiling.compile_notice`). It reads numba's own cache
 files, which is why it lives with the kernels. Conventions:
 ``docs/conventions.md``.
+
+:func:`load_registries` makes numba load its typing and lowering registries, which it
+does once per process on the first compiled call (from the cache or not): a command line
+calls it while it starts up, with the garbage collector off (:func:`fcgrasp.cli.main.main`).
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ import os
 import pickle
 import sys
 
-__all__ = ["KERNELS", "cold_kernels", "module_cached"]
+__all__ = ["KERNELS", "cold_kernels", "module_cached", "load_registries"]
 
 #: Kernel modules (of :mod:`fcgrasp._kernels`) each command runs (for ``synth``, a test runs
 #: it on a contour file and compares); a module that does not exist is skipped (``outline``:
@@ -111,3 +115,31 @@ def cold_kernels(command: str) -> tuple:
         if not module_cached(module):
             out.append(name)
     return tuple(out)
+
+
+def load_registries() -> bool:
+    """Load numba's typing and lowering registries now, as its first compiled call would.
+
+    Numba loads them once per process, before the first kernel is compiled or loaded from
+    the cache: they import ``numba.np.arraymath`` (whose BLAS check imports
+    ``scipy.linalg``) and build about a hundred thousand objects, about a third of a warm
+    command's start-up (``benchmarks/bench_startup.py``). Loading them a moment earlier
+    changes nothing that is computed; a command line does it while it starts up, with the
+    garbage collector off, so that the collector does not walk what they build again and
+    again during the command's first call (:func:`fcgrasp.cli.main.main`).
+
+    Returns
+    -------
+    bool
+        Whether they were loaded here: ``False`` when this numba has no such step
+        (``refresh`` of its CPU target's contexts), and the first call loads them as usual.
+    """
+    from numba.core.registry import cpu_target
+
+    loaded = False
+    for context in ("target_context", "typing_context"):
+        refresh = getattr(getattr(cpu_target, context, None), "refresh", None)
+        if callable(refresh):
+            refresh()  # idempotent: numba refreshes them again before every compilation
+            loaded = True
+    return loaded

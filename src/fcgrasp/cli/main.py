@@ -193,6 +193,15 @@ def _signals():
             signal.signal(signal.SIGINT, interrupt)
 
 
+def _load_compiler(command: str) -> None:
+    """The last of a command line's start-up: numba's one-time load of its registries, for a
+    command that runs compiled kernels (:func:`fcgrasp._kernels.cache.load_registries`)."""
+    from .._kernels.cache import KERNELS, load_registries
+
+    if command in KERNELS:
+        load_registries()
+
+
 def _quiet_stdout() -> None:
     """After a broken pipe: point standard output at /dev/null, so that the interpreter's
     last flush does not complain (the recipe of Python's ``signal`` documentation)."""
@@ -216,6 +225,7 @@ def _run(argv, starting: bool = False) -> int:
             return EXIT_USAGE
         command = parser.commands.get(args.command)
         if starting:  # a command line's start-up is over (see main)
+            _load_compiler(args.command)
             gc.freeze()
             gc.enable()
         return args.handler(args)
@@ -252,7 +262,10 @@ def main(argv=None) -> int:
     objects that live until the exit, which the cyclic garbage collector would walk again
     and again while they are built, and once more at the exit (about a fifth of a short
     run's time, ``benchmarks/bench_startup.py``). So collection is off while the command
-    starts up; once its options are parsed (its modules imported), what start-up built is
+    starts up; once its options are parsed (its modules imported) and, for a command that
+    runs compiled kernels, numba has loaded its typing and lowering registries (which it
+    does once per process, on the first compiled call: another hundred thousand objects,
+    which the collector walked some 150 times during that call), what start-up built is
     frozen (:func:`gc.freeze`: collections skip it) and collection is on again for the
     work, which may be long (a batch, a track); at the exit everything is frozen, so that
     the interpreter does not walk it once more before the process ends. A call from Python

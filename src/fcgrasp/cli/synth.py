@@ -210,8 +210,9 @@ def _shape_summary(g, title: str) -> str:
 def _report(grasp, args, title: str, traced=None, compile_ms: float = 0.0,
             source: str | None = None, gripper=None) -> int:
     scale = getattr(args, "scale", None)
-    _write_outputs(args, _payload(grasp, traced, scale, compile_ms, gripper),
-                   lambda: _figure(grasp, traced, source))
+    # the JSON (its epsilon: one more kernel) only when it is written
+    payload = _payload(grasp, traced, scale, compile_ms, gripper) if args.json else None
+    _write_outputs(args, payload, lambda: _figure(grasp, traced, source))
     if args.json != "-":
         print(summary(grasp, title, compile_ms) if not hasattr(grasp, "curves")
               else _shape_summary(grasp, title))
