@@ -22,6 +22,7 @@ other busy process). Worker processes started by the command inherit it.
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import gc
 import importlib
@@ -33,7 +34,7 @@ import time
 
 from .common import EXIT_USAGE, UsageError
 
-__all__ = ["main", "build_parser", "cli_message", "COMMANDS", "EXIT_INTERRUPTED",
+__all__ = ["main", "run", "build_parser", "cli_message", "COMMANDS", "EXIT_INTERRUPTED",
            "EXIT_TERMINATED", "EXIT_BROKEN_PIPE", "BLAS_THREADS"]
 
 #: Subcommand modules, in the order of ``fcgrasp --help``; each lists its commands and their
@@ -294,5 +295,44 @@ def main(argv=None) -> int:
             gc.enable()
 
 
+def _flushed(code: int) -> int:
+    """Flush the standard streams as the interpreter's exit would; a standard output closed
+    by its reader ends the run with :data:`EXIT_BROKEN_PIPE`, quietly (as in :func:`main`)."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _quiet_stdout()
+        code = EXIT_BROKEN_PIPE
+    except (AttributeError, OSError, ValueError):
+        pass  # no standard output, or a closed one
+    with contextlib.suppress(AttributeError, OSError, ValueError):
+        sys.stderr.flush()
+    return code
+
+
+def run() -> None:
+    """The command line's entry point (the ``fcgrasp`` script, ``python -m fcgrasp``):
+    :func:`main`, then the exit without the interpreter's tear-down.
+
+    At its exit the interpreter runs the ``atexit`` handlers (the libraries' clean-up: the
+    temporary folders of ``weakref.finalize``, worker processes and threads), flushes the
+    standard streams and then frees every object of every module one by one: with numba's
+    registries loaded, about a fifth of a million objects and some 15 ms, for memory the
+    operating system takes back at once. So the handlers run and the streams are flushed
+    here, and the process ends with :func:`os._exit`. Where that cannot be done as Python
+    would (another non-daemon thread still runs: Python waits for it; no
+    ``atexit._run_exitfuncs``), it exits as usual.
+    """
+    code = main()
+    others = [t for t in threading.enumerate()
+              if t is not threading.main_thread() and not t.daemon and t.is_alive()]
+    handlers = getattr(atexit, "_run_exitfuncs", None)  # what Python's own exit calls
+    if others or not callable(handlers):
+        sys.exit(code)
+    code = _flushed(code)
+    handlers()
+    os._exit(_flushed(code))
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    run()
