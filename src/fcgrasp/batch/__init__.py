@@ -5,10 +5,27 @@ job of ``fcgrasp synth`` on each (:func:`fcgrasp.batch.job.grasp_item`) on a Das
 an existing ``client``, a ``LocalCluster`` of ``workers`` processes, or a plain loop in this
 process -- and returns, or writes as Parquet, one row per item (:mod:`fcgrasp.batch.rows`).
 Dask, pyarrow and fsspec load only when a batch runs.
+
+The names are loaded on first use (PEP 562), so that ``fcgrasp synth``, which runs the
+per-item job of :mod:`fcgrasp.batch.job`, does not load the batch engine.
 """
 
-from .engine import BatchResult, run
-from .items import Item, expand_items
-from .job import Settings, grasp_item
-
 __all__ = ["run", "BatchResult", "Item", "Settings", "expand_items", "grasp_item"]
+
+#: Public name -> the module of this package that defines it.
+_LAZY = {"run": "engine", "BatchResult": "engine", "Item": "items", "expand_items": "items",
+         "Settings": "job", "grasp_item": "job"}
+
+
+def __getattr__(name):
+    import importlib
+
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -120,7 +120,6 @@ def grasp_item(path, settings: Settings, *, depth=None) -> ItemResult:
     """
     from ..io.inputs import load_input
     from ..synthesis import synthesize
-    from ..synthesis.choice import grasp_for_gripper
 
     s = settings
     t0 = time.perf_counter()
@@ -134,6 +133,8 @@ def grasp_item(path, settings: Settings, *, depth=None) -> ItemResult:
                            target_quality=s.target_quality, max_iter=s.max_iter,
                            constraints=constraints)
     else:
+        from ..synthesis.choice import grasp_for_gripper  # the gripper's modules: only here
+
         rank = s.rank if s.rank != "auto" else ("quality" if traced is None else "lift")
         starts = [s.start] if s.start is not None else s.starts
         grasp = grasp_for_gripper(contour, mu=s.mu, gripper=s.gripper, rank=rank,

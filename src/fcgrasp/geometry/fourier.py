@@ -69,8 +69,9 @@ def evaluate_u(coefficients: np.ndarray, center: np.ndarray, u: np.ndarray) -> n
         Columns ``x, y, x', y', x'', y''`` (derivatives with respect to ``u``).
     """
     u = np.ascontiguousarray(u, dtype=float).ravel()
-    return curve_batch(u, np.ascontiguousarray(coefficients, dtype=float),
-                        float(center[0]), float(center[1]))
+    coef = np.ascontiguousarray(coefficients, dtype=float).view()
+    coef.flags.writeable = False  # as a contour's own: one compiled variant, not two
+    return curve_batch(u, coef, float(center[0]), float(center[1]))
 
 
 def arc_length_table(coefficients: np.ndarray, center: np.ndarray, *,
