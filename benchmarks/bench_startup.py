@@ -13,7 +13,11 @@ package (``PYTHONDONTWRITEBYTECODE`` is unset for the runs). Medians of the runs
 the last column says whether the command printed its one-line compile notice.
 The first rows are the floor every command that computes pays: Python, numpy,
 numba, and numba's first call of a cached kernel (a one-line kernel: numba loads
-its typing and lowering registries on the first call of a process).
+its typing and lowering registries on the first call of a process). Every row runs
+as the command line runs itself: BLAS on one thread (:data:`fcgrasp.cli.main.BLAS_THREADS`,
+set for every row), and the kernel's row with the garbage collector off and the exit
+without the interpreter's tear-down (:func:`fcgrasp.cli.main.run`), so that the floor is
+the command's own floor.
 
 The target (issue 11): ``synth contour.csv`` <= 0.5 s warm.
 
@@ -71,6 +75,23 @@ def _inputs(folder: pathlib.Path) -> dict:
     return {"csv": csv, "photo": photo, "frames": frames}
 
 
+#: The floor's kernel row, run as the command line runs: collector off, no tear-down at exit.
+_TINY_CALL = ("import gc, os; gc.disable(); import tiny_kernel; tiny_kernel.f(1); "
+              "os._exit(0)")
+
+
+def _env(**extra) -> dict:
+    """The runs' environment: bytecode cached as installed, BLAS on one thread (as the command
+    line sets for itself before numpy loads, unless the environment says otherwise)."""
+    from fcgrasp.cli.main import BLAS_THREADS
+
+    env = dict(os.environ, **extra)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)  # as installed: bytecode cached
+    for name in BLAS_THREADS:
+        env.setdefault(name, "1")
+    return env
+
+
 def _commands(files: dict) -> list:
     """(label, argv after ``python3``, runs numba) rows of the table."""
     fc = [sys.executable, "-m", "fcgrasp"]
@@ -78,8 +99,7 @@ def _commands(files: dict) -> list:
         ("python3 -c pass", ["-c", "pass"], False),
         ("python3 -c 'import numpy'", ["-c", "import numpy"], False),
         ("python3 -c 'import numba'", ["-c", "import numba"], False),
-        ("numba + one cached kernel's call", ["-c", "import tiny_kernel; tiny_kernel.f(1)"],
-         False),
+        ("numba + one cached kernel's call", ["-c", _TINY_CALL], False),
         ("fcgrasp --help", fc[1:] + ["--help"], False),
         ("fcgrasp synth --help", fc[1:] + ["synth", "--help"], False),
         ("fcgrasp synth contour.csv", fc[1:] + ["synth", str(files["csv"])], True),
@@ -92,8 +112,7 @@ def _commands(files: dict) -> list:
 
 
 def _run(argv, cwd, cache=None, src=None) -> tuple:
-    env = dict(os.environ, MPLBACKEND="Agg")
-    env.pop("PYTHONDONTWRITEBYTECODE", None)  # as installed: bytecode cached
+    env = _env(MPLBACKEND="Agg")
     if cache is not None:
         env["NUMBA_CACHE_DIR"] = cache
     if src is not None:  # another tree's fcgrasp (--against)
@@ -160,9 +179,10 @@ from fcgrasp.cli.main import main
 with contextlib.redirect_stdout(io.StringIO()):
     main(["synth", sys.argv[1]])
 t.append(time.perf_counter())
-gc.freeze()  # as the command line at its exit
 print(json.dumps({"numpy": t[1] - t[0], "numba": t[2] - t[1], "scipy": t[3] - t[2],
-                  "registries": t[4] - t[3], "loads": loads, "synth": t[5] - t[4]}))
+                  "registries": t[4] - t[3], "loads": loads, "synth": t[5] - t[4]}), flush=True)
+import os
+os._exit(0)  # as the command line at its exit (fcgrasp.cli.main.run): no tear-down
 """
 
 
@@ -171,8 +191,7 @@ def _breakdown(csv, folder, runs) -> list:
     ``synth contour.csv``, medians of ``runs``."""
     import json
 
-    env = dict(os.environ)
-    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    env = _env()
     out, walls = [], []
     for _ in range(runs):
         t0 = time.perf_counter()
@@ -244,7 +263,7 @@ def main() -> None:
     print(f"|{'-' * 78}|{'-' * 9}|")
     rest = whole - python - sum(t for _, t in parts)
     for what, t in ([("python start-up (python3 -c pass, above)", python)] + parts
-                    + [("the rest: the interpreter's exit, timing noise", rest)]):
+                    + [("the rest: creating and ending the process, timing noise", rest)]):
         print(f"| {what:76s} | {t:5.3f} s |")
     print(f"| {'the whole process, these runs':76s} | {whole:5.3f} s |")
     print(f"\nfloor (python, numpy, numba and its kernels' loads, before any of fcgrasp's "
