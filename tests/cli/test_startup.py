@@ -69,6 +69,9 @@ def test_help_and_a_contour_file_never_import_the_image_stack(blob_csv):
         loaded = set(report[case]["modules"])
         bad = [m for m in HEAVY if m in loaded or any(x.startswith(m + ".") for x in loaded)]
         assert not bad, f"{case} imported {bad}"
+    # nor the batch engine or the gripper's modules (a contour file with no --gripper)
+    unused = ("fcgrasp.batch.engine", "fcgrasp.synthesis.choice", "fcgrasp.gripper")
+    assert not [m for m in unused if m in synth["modules"]]
     # the compile notice checks the cache of exactly the kernels synth runs
     assert sorted(_existing("synth")) == report["kernels"]
 
@@ -107,20 +110,98 @@ def test_a_command_line_freezes_its_start_up_and_python_calls_leave_the_collecto
     assert enabled and frozen > 100_000
 
 
+_REGISTRY_PROBE = textwrap.dedent("""
+    import contextlib, gc, io, json, sys
+    from fcgrasp.cli.main import main
+
+    seen = []  # at each collection: were numba's registries (numba.np.arraymath) loaded?
+    gc.callbacks.append(lambda phase, info: phase == "start" and seen.append(
+        "numba.np.arraymath" in sys.modules))
+    sys.argv = ["fcgrasp", "synth", sys.argv[1]]
+    with contextlib.redirect_stdout(io.StringIO()):
+        code = main()
+    print(json.dumps({"code": code, "seen": seen}))
+""")
+
+
+def test_a_command_line_loads_numbas_registries_before_the_collector_is_on(blob_csv):
+    """Numba's first compiled call of a process builds its registries (about 10^5 objects):
+    a command line does it while it starts up, with the collector off, not during the work,
+    where the collector walked them ~150 times per run."""
+    r = subprocess.run([sys.executable, "-c", _REGISTRY_PROBE, str(blob_csv)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    assert report["code"] == 0
+    assert report["seen"] and all(report["seen"]), report["seen"]
+
+
+def test_load_registries_is_what_the_first_call_would_do():
+    import numba
+
+    from fcgrasp._kernels.cache import load_registries
+
+    assert load_registries() is True  # this numba has the step
+    assert "numba.np.arraymath" in sys.modules  # the registries' modules are loaded
+    assert load_registries() is True  # and again: a no-op
+    assert numba.njit(lambda x: x + 1)(1) == 2
+
+
+_EXIT_PROBE = textwrap.dedent("""
+    import atexit, sys, tempfile
+    from fcgrasp.cli.main import run
+
+    kept = tempfile.TemporaryDirectory()  # its clean-up is a weakref.finalize at exit
+    print(kept.name, flush=True)
+    atexit.register(lambda: print("atexit ran", flush=True))
+    sys.argv = ["fcgrasp"] + sys.argv[1:]
+    run()
+    print("never here")
+""")
+
+
+@pytest.mark.parametrize("args, code", [(["synth", "{csv}"], 0),
+                                        (["synth", "{csv}", "--json", "-"], 0),
+                                        (["synth", "{csv}", "--mu", "-1"], 2)])
+def test_the_entry_point_exits_with_the_code_after_the_clean_up(blob_csv, args, code):
+    """:func:`fcgrasp.cli.main.run` skips the interpreter's tear-down only: the exit code,
+    every line of output, the ``atexit`` handlers and the temporary folders' clean-up stay."""
+    argv = [a.format(csv=blob_csv) for a in args]
+    r = subprocess.run([sys.executable, "-c", _EXIT_PROBE, *argv], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == code, r.stderr
+    lines = r.stdout.splitlines()
+    folder = lines[0]
+    assert lines[-1] == "atexit ran" and "never here" not in r.stdout
+    assert not os.path.exists(folder), "the temporary folder's finalizer ran"
+    if code == 0 and "--json" in args:
+        assert json.loads("\n".join(lines[1:-1]))["force_closure"] is True
+    elif code == 0:
+        assert "force closure" in lines[1]
+    else:
+        assert r.stderr.startswith("fcgrasp: error: --mu")
+
+
 def test_namespaces_keep_every_public_name():
     import fcgrasp
+    import fcgrasp.batch
     import fcgrasp.images
     import fcgrasp.io
 
-    for package in (fcgrasp, fcgrasp.io, fcgrasp.images):
+    for package in (fcgrasp, fcgrasp.io, fcgrasp.images, fcgrasp.batch):
         for name in package.__all__:
             assert getattr(package, name) is not None, f"{package.__name__}.{name}"
             assert name in dir(package)
         with pytest.raises(AttributeError, match="no attribute 'nope'"):
             getattr(package, "nope")
     ns = {}
-    exec("from fcgrasp import *; from fcgrasp.io import *; from fcgrasp.images import *", ns)
+    exec("from fcgrasp import *; from fcgrasp.io import *; from fcgrasp.images import *; "
+         "from fcgrasp.batch import *", ns)
     assert callable(ns["synthesize"]) and callable(ns["contour_from_image"])
+    from fcgrasp.batch.engine import run
+    from fcgrasp.batch.job import grasp_item
+
+    assert ns["run"] is run and fcgrasp.batch.grasp_item is grasp_item
     assert callable(fcgrasp.synthesize) and fcgrasp.shapes.ellipse is not None
     from fcgrasp.images.pipeline import contour_from_image
     from fcgrasp.synthesis.synthesize import synthesize

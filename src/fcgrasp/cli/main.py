@@ -17,6 +17,9 @@ pixels by ten terms, 6 x 6 normal equations), where BLAS threads gain nothing an
 after each call, take the cores from the compiled kernels' own threads and from other
 processes (``benchmarks/bench_images.py``: 192 against 87 ms per Cornell photo with one
 other busy process). Worker processes started by the command inherit it.
+
+The kernels (:mod:`fcgrasp._kernels`) are reached only through the commands' modules and
+:mod:`fcgrasp._kernels.cache`; conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations
@@ -195,8 +198,9 @@ def _signals():
 
 
 def _load_compiler(command: str) -> None:
-    """The last of a command line's start-up: numba's one-time load of its registries, for a
-    command that runs compiled kernels (:func:`fcgrasp._kernels.cache.load_registries`)."""
+    """The last of a command line's start-up: the kernels' compiler loads its registries (once
+    per process), for a command that runs compiled kernels
+    (:func:`fcgrasp._kernels.cache.load_registries`)."""
     from .._kernels.cache import KERNELS, load_registries
 
     if command in KERNELS:
@@ -264,7 +268,7 @@ def main(argv=None) -> int:
     and again while they are built, and once more at the exit (about a fifth of a short
     run's time, ``benchmarks/bench_startup.py``). So collection is off while the command
     starts up; once its options are parsed (its modules imported) and, for a command that
-    runs compiled kernels, numba has loaded its typing and lowering registries (which it
+    runs compiled kernels, the compiler has loaded its typing and lowering registries (which it
     does once per process, on the first compiled call: another hundred thousand objects,
     which the collector walked some 150 times during that call), what start-up built is
     frozen (:func:`gc.freeze`: collections skip it) and collection is on again for the
@@ -316,7 +320,7 @@ def run() -> None:
 
     At its exit the interpreter runs the ``atexit`` handlers (the libraries' clean-up: the
     temporary folders of ``weakref.finalize``, worker processes and threads), flushes the
-    standard streams and then frees every object of every module one by one: with numba's
+    standard streams and then frees every object of every module one by one: with the compiler's
     registries loaded, about a fifth of a million objects and some 15 ms, for memory the
     operating system takes back at once. So the handlers run and the streams are flushed
     here, and the process ends with :func:`os._exit`. Where that cannot be done as Python
