@@ -136,15 +136,32 @@ def test_a_command_line_loads_numbas_registries_before_the_collector_is_on(blob_
     assert report["seen"] and all(report["seen"]), report["seen"]
 
 
-def test_load_registries_is_what_the_first_call_would_do():
+_FIRST_CALL_PROBE = textwrap.dedent("""
+    import json, sys
+    import numpy as np
     import numba
-
     from fcgrasp._kernels.cache import load_registries
+    from fcgrasp.geometry.polygon import self_intersects
 
-    assert load_registries() is True  # this numba has the step
-    assert "numba.np.arraymath" in sys.modules  # the registries' modules are loaded
-    assert load_registries() is True  # and again: a no-op
-    assert numba.njit(lambda x: x + 1)(1) == 2
+    before = "numba.np.arraymath" in sys.modules
+    loaded = load_registries()
+    after = {m for m in sys.modules if m.startswith(("numba", "scipy"))}
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    simple = self_intersects(square)  # a cached kernel's first call in this process
+    new = sorted(m for m in sys.modules if m.startswith(("numba", "scipy")) and m not in after)
+    print(json.dumps({"before": before, "loaded": loaded, "simple": not simple,
+                      "after": "numba.np.arraymath" in after, "new": new}))
+""")
+
+
+def test_load_registries_does_what_the_first_call_would_do():
+    """In a fresh process: the registries are not loaded by importing numba and the kernels;
+    :func:`load_registries` loads them, and the first kernel call then loads nothing more."""
+    r = subprocess.run([sys.executable, "-c", _FIRST_CALL_PROBE], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout) == {"before": False, "loaded": True, "simple": True,
+                                    "after": True, "new": []}
 
 
 _EXIT_PROBE = textwrap.dedent("""
