@@ -17,11 +17,15 @@ pixels by ten terms, 6 x 6 normal equations), where BLAS threads gain nothing an
 after each call, take the cores from the compiled kernels' own threads and from other
 processes (``benchmarks/bench_images.py``: 192 against 87 ms per Cornell photo with one
 other busy process). Worker processes started by the command inherit it.
+
+The kernels (:mod:`fcgrasp._kernels`) are reached only through the commands' modules and
+:mod:`fcgrasp._kernels.cache`; conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import gc
 import importlib
@@ -33,7 +37,7 @@ import time
 
 from .common import EXIT_USAGE, UsageError
 
-__all__ = ["main", "build_parser", "cli_message", "COMMANDS", "EXIT_INTERRUPTED",
+__all__ = ["main", "run", "build_parser", "cli_message", "COMMANDS", "EXIT_INTERRUPTED",
            "EXIT_TERMINATED", "EXIT_BROKEN_PIPE", "BLAS_THREADS"]
 
 #: Subcommand modules, in the order of ``fcgrasp --help``; each lists its commands and their
@@ -193,6 +197,16 @@ def _signals():
             signal.signal(signal.SIGINT, interrupt)
 
 
+def _load_compiler(command: str) -> None:
+    """The last of a command line's start-up: the kernels' compiler loads its registries (once
+    per process), for a command that runs compiled kernels
+    (:func:`fcgrasp._kernels.cache.load_registries`)."""
+    from .._kernels.cache import KERNELS, load_registries
+
+    if command in KERNELS:
+        load_registries()
+
+
 def _quiet_stdout() -> None:
     """After a broken pipe: point standard output at /dev/null, so that the interpreter's
     last flush does not complain (the recipe of Python's ``signal`` documentation)."""
@@ -216,6 +230,7 @@ def _run(argv, starting: bool = False) -> int:
             return EXIT_USAGE
         command = parser.commands.get(args.command)
         if starting:  # a command line's start-up is over (see main)
+            _load_compiler(args.command)
             gc.freeze()
             gc.enable()
         return args.handler(args)
@@ -252,7 +267,10 @@ def main(argv=None) -> int:
     objects that live until the exit, which the cyclic garbage collector would walk again
     and again while they are built, and once more at the exit (about a fifth of a short
     run's time, ``benchmarks/bench_startup.py``). So collection is off while the command
-    starts up; once its options are parsed (its modules imported), what start-up built is
+    starts up; once its options are parsed (its modules imported) and, for a command that
+    runs compiled kernels, the compiler has loaded its typing and lowering registries (which it
+    does once per process, on the first compiled call: another hundred thousand objects,
+    which the collector walked some 150 times during that call), what start-up built is
     frozen (:func:`gc.freeze`: collections skip it) and collection is on again for the
     work, which may be long (a batch, a track); at the exit everything is frozen, so that
     the interpreter does not walk it once more before the process ends. A call from Python
@@ -281,5 +299,44 @@ def main(argv=None) -> int:
             gc.enable()
 
 
+def _flushed(code: int) -> int:
+    """Flush the standard streams as the interpreter's exit would; a standard output closed
+    by its reader ends the run with :data:`EXIT_BROKEN_PIPE`, quietly (as in :func:`main`)."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _quiet_stdout()
+        code = EXIT_BROKEN_PIPE
+    except (AttributeError, OSError, ValueError):
+        pass  # no standard output, or a closed one
+    with contextlib.suppress(AttributeError, OSError, ValueError):
+        sys.stderr.flush()
+    return code
+
+
+def run() -> None:
+    """The command line's entry point (the ``fcgrasp`` script, ``python -m fcgrasp``):
+    :func:`main`, then the exit without the interpreter's tear-down.
+
+    At its exit the interpreter runs the ``atexit`` handlers (the libraries' clean-up: the
+    temporary folders of ``weakref.finalize``, worker processes and threads), flushes the
+    standard streams and then frees every object of every module one by one: with the compiler's
+    registries loaded, about a fifth of a million objects and some 15 ms, for memory the
+    operating system takes back at once. So the handlers run and the streams are flushed
+    here, and the process ends with :func:`os._exit`. Where that cannot be done as Python
+    would (another non-daemon thread still runs: Python waits for it; no
+    ``atexit._run_exitfuncs``), it exits as usual.
+    """
+    code = main()
+    others = [t for t in threading.enumerate()
+              if t is not threading.main_thread() and not t.daemon and t.is_alive()]
+    handlers = getattr(atexit, "_run_exitfuncs", None)  # what Python's own exit calls
+    if others or not callable(handlers):
+        sys.exit(code)
+    code = _flushed(code)
+    handlers()
+    os._exit(_flushed(code))
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    run()
