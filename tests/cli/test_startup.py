@@ -305,7 +305,7 @@ def test_the_real_kernels_are_cached_after_a_run():
 
     synthesize(ellipse(3.0, 2.0), mu=0.364, starts=4)
     assert cold_kernels("synth") == ()
-    assert set(KERNELS) == {"synth", "demo", "eval", "track", "reach"}
+    assert set(KERNELS) == {"synth", "demo", "eval", "track", "reach", "fingers"}
     for command in KERNELS:
         assert set(_existing(command)) >= {"curve", "grasp", "brute", "polygon"}
 
@@ -349,6 +349,17 @@ def test_cold_kernels_a_notice_and_the_grasp_time_apart(capsys, monkeypatch, blo
     code, stdout, err = call_cli(capsys, *args)
     assert "time = 400" not in stdout and "s compiling the kernels, once)" in stdout
 
+
+def test_more_fingers_say_when_their_kernels_compile(capsys, monkeypatch, blob_csv):
+    import fcgrasp.cli.compiling as compiling
+
+    asked = []
+    monkeypatch.setattr(compiling, "cold_kernels",
+                        lambda command: asked.append(command) or ("polish",))
+    code, stdout, err = call_cli(capsys, "synth", blob_csv, "--fingers", "3")
+    assert code == 0 and asked == ["fingers"]
+    assert err.strip().startswith("fcgrasp: compiling the kernels")
+    assert set(_existing("fingers")) >= {"multi", "tuples", "polish"}
 
 def test_warm_kernels_no_notice_one_synthesis(capsys, monkeypatch, blob_csv, tmp_path):
     import fcgrasp.cli.compiling as compiling

@@ -38,7 +38,8 @@ KERNELS = {
     "track": ("brute", "curve", "grasp", "law", "outline", "polygon", "track", "nearest"),
 }
 KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"] + ("pads",),  # eval: a gripper
-               reach=KERNELS["track"])
+               reach=KERNELS["track"],
+               fingers=KERNELS["synth"] + ("tuples", "polish"))  # synth --fingers N > 2
 
 
 def _dispatchers(module):

@@ -100,6 +100,7 @@ def run_fingers(args, constraints) -> int:
     from ..io.inputs import load_input
     from ..synthesis.multi import synthesize_fingers
     from .common import expand_inputs, write_json
+    from .compiling import compile_notice
     from .objects import frame_constraints, object_kwargs
 
     refuse_pair_options(args)
@@ -110,6 +111,7 @@ def run_fingers(args, constraints) -> int:
     check_outputs([("--json", args.json, {}),
                    ("--plot", args.plot, {"stdout": False, "suffixes": PLOT_SUFFIXES})],
                   inputs=inputs)
+    compile_notice("fingers")
     contour, traced = load_input(inputs[0], harmonics=args.harmonics, depth=args.depth,
                                  roi=args.roi, height_threshold=args.height_threshold,
                                  colour_threshold=args.colour_threshold, **object_kwargs(args))
