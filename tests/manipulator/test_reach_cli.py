@@ -152,16 +152,21 @@ def test_bad_options_exit_2(capsys, ellipse_csv, tmp_path):
     assert code == 2 and "dt" in err
 
 
-def test_moving_object(capsys, ellipse_csv, tmp_path):
+@pytest.mark.parametrize("law", [None, "tanh"])
+def test_moving_object(capsys, ellipse_csv, tmp_path, law):
     pytest.importorskip("fcgrasp.tracking")
     out = tmp_path / "moving.json"
     code, _, err = run(capsys, ellipse_csv, "--object-velocity", "0.3,0", "--object-spin", "10",
-                       "--start", "0.1,0.45", "--max-time", "6", "--json", out)
+                       "--start", "0.1,0.45", "--max-time", "6", "--json", out,
+                       *(() if law is None else ("--law", law)))
     assert code == 0, err
     doc = json.loads(out.read_text())
     assert doc["status"] == "reached"
-    assert doc["time_to_grasp_s"] < doc["sequential_time_to_grasp_s"]
     assert doc["grasp"]["force_closure"] is True
+    if law == "tanh":   # its bounded steps take time to reach the grasp: overlapped with the arm
+        assert doc["time_to_grasp_s"] < doc["sequential_time_to_grasp_s"]
+    else:               # the default tracker (LM) has it at once: nothing to overlap
+        assert doc["time_to_grasp_s"] <= doc["sequential_time_to_grasp_s"]
 
 
 @pytest.mark.parametrize("args, flag", [
