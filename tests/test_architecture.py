@@ -19,6 +19,7 @@ PACKAGE = SRC / "fcgrasp"
 LAYERS = {
     "fcgrasp.checks": 0,
     "fcgrasp.version": 0,
+    "fcgrasp.lazy": 0,          # names of a package loaded on first use
     "fcgrasp._kernels": 1,
     "fcgrasp.io": 1,            # files: whole writes, frames, video, progress, image reading
     "fcgrasp.plots": 2,         # drawing plain values (results delegate .plot() here)

@@ -10,6 +10,8 @@ The names are loaded on first use (PEP 562), so that ``fcgrasp synth``, which ru
 per-item job of :mod:`fcgrasp.batch.job`, does not load the batch engine.
 """
 
+from ..lazy import lazy_names
+
 __all__ = ["run", "BatchResult", "Item", "Settings", "expand_items", "grasp_item"]
 
 #: Public name -> the module of this package that defines it.
@@ -17,15 +19,4 @@ _LAZY = {"run": "engine", "BatchResult": "engine", "Item": "items", "expand_item
          "Settings": "job", "grasp_item": "job"}
 
 
-def __getattr__(name):
-    import importlib
-
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, __all__)

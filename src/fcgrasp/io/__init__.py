@@ -4,6 +4,8 @@ The names are loaded on first use (PEP 562): whole-file writes do not load the
 image or video readers.
 """
 
+from ..lazy import lazy_names
+
 __all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_path", "CONTOUR_SUFFIXES",
            "load_contour", "read_points", "VIDEO_SUFFIXES", "FrameSource", "open_frames",
            "Progress", "OUTPUT_VIDEO_SUFFIXES", "VideoWriter"]
@@ -15,15 +17,4 @@ _LAZY = {"atomic_write_bytes": "atomic", "atomic_write_text": "atomic", "atomic_
          "Progress": "progress", "OUTPUT_VIDEO_SUFFIXES": "video", "VideoWriter": "video"}
 
 
-def __getattr__(name):
-    import importlib
-
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, __all__)
