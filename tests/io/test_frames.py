@@ -108,6 +108,16 @@ def test_mp4_frames_are_imageio_s_reader_s(tmp_path):
     # reading collected only its own garbage (ffmpeg's pipes, without a ResourceWarning:
     # the warnings are errors here) and left nothing frozen
     assert gc.get_freeze_count() == 0
+    # a caller's own freeze (a process that freezes before forking) is kept
+    held = [[i] for i in range(1000)]
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        again = [img for _, img, _ in open_frames(path)]
+        assert frozen > 1000 and gc.get_freeze_count() > 0.9 * frozen  # not unfrozen (0)
+    finally:
+        gc.unfreeze()
+    assert len(again) == 5 and len(held) == 1000
     with warnings.catch_warnings():  # imageio-ffmpeg leaves an exited ffmpeg's pipes to gc
         warnings.simplefilter("ignore", ResourceWarning)
         reader = iio2.get_reader(path, format="FFMPEG")

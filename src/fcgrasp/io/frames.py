@@ -196,13 +196,17 @@ def _quiet_pipes(*, collect: bool = True):
 def _young_garbage():
     """Collect, on leaving, the garbage made inside the block, and only that.
 
-    What the process held on entering is frozen (:func:`gc.freeze`) until the
-    collection is done: a full collection of a process that has loaded the
-    kernels scans every object it holds (150-200 ms, longer than reading a short
-    video), this one only the block's. Nothing is lost: frozen objects are
-    unfrozen after it.
+    A full collection of a process that has loaded the kernels scans every object
+    it holds (150-200 ms, longer than reading a short video). Collections skip
+    frozen objects (:func:`gc.freeze`): where the caller has frozen what it holds
+    (the command line does after its start-up) a collection is all it takes, and
+    the caller's freeze is kept. Where nothing is frozen, what the process held on
+    entering is frozen until the collection is done, then unfrozen: nothing else
+    was frozen to lose.
     """
-    gc.freeze()
+    mine = gc.get_freeze_count() == 0
+    if mine:
+        gc.freeze()
     try:
         yield
     finally:
@@ -211,7 +215,8 @@ def _young_garbage():
             try:
                 gc.collect()
             finally:
-                gc.unfreeze()
+                if mine:
+                    gc.unfreeze()
 
 
 def _image_files(paths) -> list:
