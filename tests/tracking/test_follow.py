@@ -166,6 +166,27 @@ def test_the_first_frame_with_an_object_chooses_the_harmonics_for_all():
         assert [r.track.contour.harmonics for r in results[1:]] == [chosen] * 6
 
 
+
+def test_frames_without_an_object_each_wait_for_one_stage(monkeypatch):
+    """Before the first object, a frame waits for the stage of the frame before it only: a
+    long run of empty frames costs the same per frame (counted, not timed)."""
+    import fcgrasp.tracking.frames as frames_module
+
+    frames = _video("photo", n=3)
+    blank = frames[0].copy()
+    blank[:] = blank[0, 0]
+    chosen = contour_from_array(frames[0], nodes=FRAME_NODES).contour.harmonics
+    calls = []
+    real = frames_module._value
+    monkeypatch.setattr(frames_module, "_value", lambda p: calls.append(1) or real(p))
+    for empty in (20, 40):
+        calls.clear()
+        results = list(track_frames([blank] * empty + frames, mu=MU, workers=2))
+        assert [r.ok for r in results] == [False] * empty + [True] * 3
+        assert [r.track.contour.harmonics for r in results[empty:]] == [chosen] * 3
+        # each frame: its chain's last stage, the frame before's, its own result
+        assert len(calls) <= 3 * (empty + 3)
+
 def test_followed_reads_the_mask_in_the_searched_region_as_in_the_whole_image():
     from types import SimpleNamespace
 

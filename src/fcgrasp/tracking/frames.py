@@ -296,18 +296,22 @@ def _contour_of(segmented, harmonics, nodes):
 def _prepare(image, previous, follow, harmonics, nodes):
     """A frame's image stage: segmented around the object of ``previous`` (frame k -
     :data:`FOLLOW_STRIDE`'s stage, a ``Future`` or :class:`_Done`, or ``None``), then its
-    contour; the tuple of :func:`_contour_of`.
+    contour; the tuple of :func:`_contour_of` and the harmonics decided so far (``None``
+    while no frame up to this one has an object).
 
-    ``harmonics`` is a number, or the stages of the frames before this one while the
-    harmonics are not known yet: the first of them with a contour chose them, and if none
-    has, this frame chooses (:func:`track_frames`). The segmentation does not wait for them.
+    ``harmonics`` is a number, or, while the harmonics are not known yet, a tuple of the
+    stage of the frame before this one (empty for the first): the first frame with a
+    contour chose them, and if none up to the one before has, this frame chooses
+    (:func:`track_frames`). The segmentation does not wait for it, and each frame waits
+    for one stage only: a long run of frames without an object costs no more per frame.
     """
     last = None if previous is None or not follow else _value(previous)[4]
     segmented = _segment_of(image, last, follow)
     if isinstance(harmonics, tuple):
-        harmonics = next((c.harmonics for c in (_value(e)[0] for e in harmonics)
-                          if c is not None), None)
-    return _contour_of(segmented, harmonics, nodes)
+        harmonics = _value(harmonics[0])[5] if harmonics else None
+    out = _contour_of(segmented, harmonics, nodes)
+    return out + (harmonics if harmonics is not None or out[0] is None
+                  else out[0].harmonics,)
 
 
 def _value(prepared):
@@ -416,7 +420,7 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         nonlocal tracker
         contour, image_s, searched = None, 0.0, None
         if error is None:
-            contour, error, image_s, searched, _ = _value(prepared)
+            contour, error, image_s, searched = _value(prepared)[:4]
         if error is not None:
             return FrameResult(index, None, error, image_s, read_s, image, searched)
         if harmonics[0] is None:  # the first frame with an object chose them
@@ -447,8 +451,9 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         pools = ([ThreadPoolExecutor(1, thread_name_prefix=f"fcgrasp-chain{c}")
                   for c in range(FOLLOW_STRIDE)] if follow
                  else [ThreadPoolExecutor(workers, thread_name_prefix="fcgrasp-frames")])
-    ahead = 2 * FOLLOW_STRIDE if follow else 2 * (workers - 1)  # busy workers, bounded memory
-    choosers = []  # the stages of the frames read before the harmonics were known
+    # frames read ahead: the workers kept busy, the memory bounded; none without workers
+    ahead = 0 if not pools else 2 * FOLLOW_STRIDE if follow else 2 * (workers - 1)
+    choosers = []  # the stage of the last frame read before the harmonics were known
     pending = collections.deque()
     # the image stages of the last FOLLOW_STRIDE frames (None: a bad frame), oldest first
     stages = collections.deque([None] * FOLLOW_STRIDE, maxlen=FOLLOW_STRIDE)
@@ -473,14 +478,15 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
                 # choice follows the pixel noise and jumps between frames of the same object);
                 # until it is known, a frame's fit waits for the frames before it, its
                 # segmentation does not
-                chosen = harmonics[0] if harmonics[0] is not None else tuple(choosers)
+                chosen = (harmonics[0] if harmonics[0] is not None
+                          else tuple(choosers[-1:]))
                 if pools:
                     pool = pools[position % FOLLOW_STRIDE] if follow else pools[0]
                     prepared = pool.submit(_prepare, image, stages[0], follow, chosen, nodes)
                 else:
                     prepared = _Done(_prepare(image, stages[0], follow, chosen, nodes))
                 if harmonics[0] is None:
-                    choosers.append(prepared)
+                    choosers[:] = [prepared]   # the next frame waits for this one
             stages.append(prepared)
             position += 1
             pending.append((index, image, error, read_s, prepared))
