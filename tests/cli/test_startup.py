@@ -199,6 +199,18 @@ def test_the_entry_point_exits_with_the_code_after_the_clean_up(blob_csv, args, 
         assert r.stderr.startswith("fcgrasp: error: --mu")
 
 
+
+def test_a_profiled_or_imported_entry_point_is_not_cut_short(blob_csv):
+    """Under a profiler the command ends as Python does (the profile prints); importing
+    ``fcgrasp.__main__`` runs nothing."""
+    r = subprocess.run([sys.executable, "-m", "cProfile", "-m", "fcgrasp", "synth", str(blob_csv)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "force closure" in r.stdout and "function calls" in r.stdout
+    r = subprocess.run([sys.executable, "-c", "import fcgrasp.__main__; print('after')"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and r.stdout == "after\n", r.stderr
+
 def test_namespaces_keep_every_public_name():
     import fcgrasp
     import fcgrasp.batch

@@ -64,6 +64,11 @@ def test_scales_the_computation_cannot_represent_are_refused_naming_the_input(k)
         Contour.from_points(phone_outline() * k)
 
 
+
+def test_one_point_repeated_is_refused_for_its_points_not_its_scale():
+    with pytest.raises(ValueError, match="^xy: expected at least 8 distinct points, got 1"):
+        Contour.from_points(np.ones((10, 2)))
+
 def test_complex_points_are_refused_not_truncated():
     z = phone_outline() @ np.array([1.0, 1j])
     with pytest.raises(ValueError, match="xy: expected real numbers"):

@@ -324,14 +324,17 @@ def run() -> None:
     registries loaded, about a fifth of a million objects and some 15 ms, for memory the
     operating system takes back at once. So the handlers run and the streams are flushed
     here, and the process ends with :func:`os._exit`. Where that cannot be done as Python
-    would (another non-daemon thread still runs: Python waits for it; no
-    ``atexit._run_exitfuncs``), it exits as usual.
+    would, it exits as usual (:class:`SystemExit`): another non-daemon thread still runs
+    (Python waits for it), no ``atexit._run_exitfuncs``, or the process is not done at the
+    command's end: a profiler or tracer runs it (``python -m cProfile -m fcgrasp``, a
+    debugger), or Python is to stay interactive (``python -i``).
     """
     code = main()
     others = [t for t in threading.enumerate()
               if t is not threading.main_thread() and not t.daemon and t.is_alive()]
     handlers = getattr(atexit, "_run_exitfuncs", None)  # what Python's own exit calls
-    if others or not callable(handlers):
+    watched = sys.getprofile() is not None or sys.gettrace() is not None or sys.flags.inspect
+    if others or watched or not callable(handlers):
         sys.exit(code)
     code = _flushed(code)
     handlers()

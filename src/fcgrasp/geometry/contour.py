@@ -241,8 +241,8 @@ class Contour:
         before it is reported.
         """
         pts = as_points(xy, "xy")
-        extent = float(np.max(np.ptp(pts, axis=0))) if pts.shape[0] > 1 else MIN_EXTENT
-        if not (MIN_EXTENT <= extent <= MAX_EXTENT):
+        extent = float(np.max(np.ptp(pts, axis=0))) if pts.shape[0] > 1 else 0.0
+        if extent > 0 and not (MIN_EXTENT <= extent <= MAX_EXTENT):  # one point: below
             raise ValueError(f"xy: the outline spans {extent:.3g}, outside the range "
                              f"{MIN_EXTENT:g} to {MAX_EXTENT:g} the computation can represent; "
                              "rescale it (grasps do not depend on the units)")
