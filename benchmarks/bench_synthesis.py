@@ -302,7 +302,8 @@ def last_stop_search(c, fingers):
     tuples of the turning samples (by this stop's faster seed search), every start
     through the coarse stage (at most 30 iterations), the best one on through the four
     fine temperatures of the soft-min; its epsilon."""
-    from fcgrasp._kernels.multi import COLLAPSED, VIOLATED, run_fingers_batch
+    from fcgrasp._kernels.multi import COLLAPSED, VIOLATED
+    from fcgrasp._kernels.polish import fingers_batch
     from fcgrasp.closure.fingers import (COARSE_SLOW, COARSE_TEMPERATURES, FINE_TEMPERATURES,
                                          FingerProblem)
     from fcgrasp.synthesis.multi import spread_tuples
@@ -314,12 +315,12 @@ def last_stop_search(c, fingers):
                                          finger_seeds(c, p, count=6)]) * c.length)
     none = np.empty((s0.shape[0], 0, fingers + 3))
     coarse = p.kernel(c, temps=COARSE_TEMPERATURES, slow=COARSE_SLOW, max_iter=30)
-    fa, st, _, eps, mask = run_fingers_batch(s0, c.curve, cen, coarse, none)
+    fa, st, _, eps, mask = fingers_batch(s0, c.curve, cen, coarse, none, False)
     best = int(np.argmax(np.where((st != COLLAPSED) & (st != VIOLATED) & (mask == 0), eps,
                                   -np.inf)))
     fine = p.kernel(c, temps=FINE_TEMPERATURES, max_iter=p.max_iter - 30)
-    _, st, _, eps, mask = run_fingers_batch(np.ascontiguousarray(fa[best:best + 1]), c.curve,
-                                            cen, fine, none[:1])
+    _, st, _, eps, mask = fingers_batch(np.ascontiguousarray(fa[best:best + 1]), c.curve,
+                                        cen, fine, none[:1], False)
     return float(eps[0]) if st[0] != COLLAPSED and mask[0] == 0 else -math.inf
 
 

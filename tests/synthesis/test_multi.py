@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import fcgrasp
-from fcgrasp._kernels.multi import CONVERGED, run_fingers_batch
+from fcgrasp._kernels.multi import CONVERGED
+from fcgrasp._kernels.polish import fingers_batch
 from fcgrasp.closure.fingers import FingerProblem
 from fcgrasp.shapes import ellipse, star
 from fcgrasp.synthesis.multi import spread_tuples, synthesize_fingers
@@ -61,8 +62,8 @@ def test_single_starts_reach_force_closure_on_convex_shapes(law):
         s0 = rng.uniform(0.0, c.length, (200, 3))
         s0 = s0[np.min(np.abs(np.diff(np.sort(s0, axis=1), axis=1)), axis=1) > 0.01 * c.length]
         none = np.empty((s0.shape[0], 0, 6))
-        _, st, _, eps, mask = run_fingers_batch(s0, c.curve, c.centroid.copy(), p.kernel(c),
-                                                none)
+        _, st, _, eps, mask = fingers_batch(s0, c.curve, c.centroid.copy(), p.kernel(c),
+                                            none, False)
         ok = (st == CONVERGED) & (eps > 0) & (mask == 0)
         assert ok.mean() >= 0.99, (name, law, ok.mean())
 

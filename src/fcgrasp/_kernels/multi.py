@@ -45,7 +45,7 @@ __all__ = ["MultiProblem", "GRADIENT", "LM", "CONVERGED", "STALLED", "MAX_ITER",
            "VIOLATED", "STATUS_NAMES", "COLLAPSED_BIT", "MIN_SPACING_BIT", "MAX_SPAN_BIT",
            "AVOID_BIT", "MULTI_COLUMNS", "wrenches_from_frames", "hull_quality",
            "soft_quality", "epsilon_batch", "soft_batch", "violation", "violation_batch",
-           "run_fingers", "run_fingers_batch", "hull_above", "hull_facets"]
+           "run_fingers", "hull_above", "hull_facets"]
 
 GRADIENT = 0
 LM = 2
@@ -532,25 +532,3 @@ def run_fingers(start, curve, centroid, problem, traj, out):
         status = STALLED
     return status, it, eps, mask
 
-
-@numba.njit(cache=True)
-def run_fingers_batch(starts, curve, centroid, problem, traj):
-    """:func:`run_fingers` from each row of ``starts`` (B, n), one after the other (a
-    search's batch takes a millisecond or two: less than the threads of a parallel region
-    take to wake on a busy machine), recording into
-    ``traj[r]`` (``traj``: (B, T, n + 3), or (B, 0, n + 3) not to record); returns the
-    final arc lengths (B, n), status, iterations, epsilon and violation mask (B,) each."""
-    b = starts.shape[0]
-    n = starts.shape[1]
-    final = np.empty((b, n))
-    status = np.empty(b, dtype=np.int64)
-    iters = np.empty(b, dtype=np.int64)
-    eps = np.empty(b)
-    mask = np.empty(b, dtype=np.int64)
-    for r in range(b):
-        st, it, e, m = run_fingers(starts[r], curve, centroid, problem, traj[r], final[r])
-        status[r] = st
-        iters[r] = it
-        eps[r] = e
-        mask[r] = m
-    return final, status, iters, eps, mask

@@ -30,10 +30,10 @@ import numpy as np
 
 from .curve import TWO_PI, Curve, wrap
 from .multi import (COLLAPSED, COLLAPSED_BIT, CONVERGED, MAX_ITER, STALLED, VIOLATED,
-                    MultiProblem, hull_facets, violation, wrenches_from_frames)
+                    MultiProblem, hull_facets, run_fingers, violation, wrenches_from_frames)
 from .multi import _frames, _record
 
-__all__ = ["lp_max_min", "polish_fingers", "polish_fingers_batch", "START_RADIUS",
+__all__ = ["lp_max_min", "polish_fingers", "fingers_batch", "START_RADIUS",
            "MIN_RADIUS", "GAIN_TOL", "SLOW_GAIN", "ACCEPT", "GOOD"]
 
 #: The box's first half-width and the smallest one (times ``R``).
@@ -271,10 +271,13 @@ def polish_fingers(start, curve, centroid, problem, traj, out):
 
 
 @numba.njit(cache=True)
-def polish_fingers_batch(starts, curve, centroid, problem, traj):
-    """:func:`polish_fingers` from each row of ``starts`` (B, n), recording into ``traj[r]``
-    (``traj``: (B, T, n + 3), or (B, 0, n + 3) not to record); returns the final arc
-    lengths (B, n), status, iterations, epsilon and violation mask (B,) each."""
+def fingers_batch(starts, curve, centroid, problem, traj, polish):
+    """The N-finger law (:func:`~fcgrasp._kernels.multi.run_fingers`) or, with ``polish``,
+    the end-game (:func:`polish_fingers`) from each row of ``starts`` (B, n), one after the
+    other (a search's batch takes a millisecond or two: less than the threads of a parallel
+    region take to wake on a busy machine), recording into ``traj[r]`` (``traj``: (B, T,
+    n + 3), or (B, 0, n + 3) not to record); returns the final arc lengths (B, n), status,
+    iterations, epsilon and violation mask (B,) each."""
     b = starts.shape[0]
     n = starts.shape[1]
     final = np.empty((b, n))
@@ -283,7 +286,10 @@ def polish_fingers_batch(starts, curve, centroid, problem, traj):
     eps = np.empty(b)
     mask = np.empty(b, dtype=np.int64)
     for r in range(b):
-        st, it, e, m = polish_fingers(starts[r], curve, centroid, problem, traj[r], final[r])
+        if polish:
+            st, it, e, m = polish_fingers(starts[r], curve, centroid, problem, traj[r], final[r])
+        else:
+            st, it, e, m = run_fingers(starts[r], curve, centroid, problem, traj[r], final[r])
         status[r] = st
         iters[r] = it
         eps[r] = e

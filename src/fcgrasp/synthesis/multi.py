@@ -22,9 +22,9 @@ import numpy as np
 
 from .. import checks
 from .._kernels.curve import frames_batch
-from .._kernels.polish import polish_fingers_batch
+from .._kernels.polish import fingers_batch
 from .._kernels.multi import (COLLAPSED, CONVERGED, MULTI_COLUMNS, STATUS_NAMES, VIOLATED,
-                              run_fingers_batch, violation_batch)
+                              violation_batch)
 from ..closure.constraints import build_constraints
 from ..closure.contacts import Contacts
 from ..closure.fingers import (COARSE_MAX_ITER, COARSE_SLOW, COARSE_TEMPERATURES,
@@ -261,7 +261,7 @@ def _two_phases(contour, problem, s0, centroid, search):
     cap = min(SEARCH_COARSE_MAX_ITER if search else COARSE_MAX_ITER, problem.max_iter)
     coarse = problem.kernel(contour, temps=COARSE_TEMPERATURES, slow=COARSE_SLOW, max_iter=cap)
     traj_a = np.empty((s0.shape[0], cap + 1, n + MULTI_COLUMNS))
-    fa, sta, ita, epsa, maska = run_fingers_batch(s0, curve, centroid, coarse, traj_a)
+    fa, sta, ita, epsa, maska = fingers_batch(s0, curve, centroid, coarse, traj_a, False)
     ok = (sta != COLLAPSED) & (sta != VIOLATED) & (maska == 0)
     if not ok.any():  # every start infeasible: the first one's run is the report
         return (s0[0], fa[0], sta[0], ita[0], epsa[0], maska[0], traj_a[0, :ita[0] + 1],
@@ -270,15 +270,13 @@ def _two_phases(contour, problem, s0, centroid, search):
     top = np.argsort(-score, kind="stable")[:POLISHED]
     top = top[score[top] > -np.inf]
     rest = problem.max_iter - cap
-    if search:
+    if search:   # the end-game for a search, the law's own fine stages for one start
         fine = problem.kernel(contour, max_iter=rest)
-        second = polish_fingers_batch
     else:
         fine = problem.kernel(contour, temps=FINE_TEMPERATURES, max_iter=rest)
-        second = run_fingers_batch
     traj_b = np.empty((top.shape[0], rest + 1, n + MULTI_COLUMNS))
-    fb, stb, itb, epsb, maskb = second(np.ascontiguousarray(fa[top]), curve, centroid, fine,
-                                       traj_b)
+    fb, stb, itb, epsb, maskb = fingers_batch(np.ascontiguousarray(fa[top]), curve, centroid,
+                                              fine, traj_b, bool(search))
     best = int(np.argmax(np.where((stb != COLLAPSED) & (maskb == 0), epsb, -np.inf)))
     w = top[best]
     tail = traj_b[best, 1:itb[best] + 1].copy()
