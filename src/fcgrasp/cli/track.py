@@ -74,7 +74,9 @@ def register(p, _name: str = "track") -> None:
     p.add_argument("--plot", metavar="PATH",
                    help="write a figure of the run like Fig. 7 (PNG)")
     p.add_argument("--workers", type=positive_int, default=None, metavar="N",
-                   help="threads for the image pipeline (default 2, at most the CPUs)")
+                   help="threads for the image pipeline (default 2, at most the CPUs; "
+                   "following the object, frames make two chains, so more than 2 add "
+                   "nothing; 1: no frame is read ahead)")
     p.add_argument("--progress", choices=("auto", "always", "never"), default="auto",
                    help="progress line on standard error (auto: on a terminal, for inputs "
                    f"of {LONG_INPUT} frames or more)")
