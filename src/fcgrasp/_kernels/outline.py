@@ -134,16 +134,7 @@ def _normal_at(s, half_width, xy, cum, length):
     """The polygon's inward unit normal at arc length ``s`` (see :func:`window_normals`)."""
     n = xy.shape[0]
     s = s % length
-    # the edge under s
-    lo = 0
-    hi = n
-    while hi - lo > 1:
-        mid = (lo + hi) >> 1
-        if cum[mid] <= s:
-            lo = mid
-        else:
-            hi = mid
-    k = lo
+    k = _edge_at(s, cum)
     k1 = (k + 1) % n
     ex = xy[k1, 0] - xy[k, 0]
     ey = xy[k1, 1] - xy[k, 1]
