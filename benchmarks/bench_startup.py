@@ -22,8 +22,10 @@ the command's own floor.
 The target (issue 11): ``synth contour.csv`` <= 0.5 s warm.
 
 A second table splits the warm ``synth contour.csv`` into its parts, timed inside one
-process (medians of ``--breakdown-runs``): numpy, numba, numba's first kernel load (it
-imports scipy.linalg for its BLAS check and installs its typing and lowering registries),
+process (medians of ``--breakdown-runs``): numpy, numba, numba's first kernel load (its BLAS
+check imports ``scipy.linalg.cython_blas``, which the command line loads by itself, not with
+all of ``scipy.linalg``, whose usual import the row prints beside it; then numba installs
+its typing and lowering registries),
 each kernel's load from the cache, and the command's own work. The first five are the
 floor of any command that calls a cached numba kernel; the line below the table sums them.
 """
@@ -161,7 +163,11 @@ import numpy
 t.append(time.perf_counter())
 import numba
 t.append(time.perf_counter())
-import scipy.linalg.cython_blas  # numba's BLAS check, on its first kernel load
+if sys.argv[2] == "usual":
+    import scipy.linalg.cython_blas  # numba's BLAS check, as numba would import it
+else:
+    from fcgrasp._kernels.cache import load_blas_module
+    load_blas_module()  # as the command line loads it (fcgrasp._kernels.cache)
 t.append(time.perf_counter())
 from numba.core.registry import cpu_target
 cpu_target.target_context.refresh()  # the rest of the first load: numba's registries
@@ -193,12 +199,16 @@ def _breakdown(csv, folder, runs) -> list:
 
     env = _env()
     out, walls = [], []
+    usual = []
     for _ in range(runs):
         t0 = time.perf_counter()
-        r = subprocess.run([sys.executable, "-c", _BREAKDOWN, str(csv)], cwd=folder, env=env,
-                           capture_output=True, text=True, timeout=900, check=True)
+        r = subprocess.run([sys.executable, "-c", _BREAKDOWN, str(csv), "own"], cwd=folder,
+                           env=env, capture_output=True, text=True, timeout=900, check=True)
         walls.append(time.perf_counter() - t0)
         out.append(json.loads(r.stdout.strip().splitlines()[-1]))
+        r = subprocess.run([sys.executable, "-c", _BREAKDOWN, str(csv), "usual"], cwd=folder,
+                           env=env, capture_output=True, text=True, timeout=900, check=True)
+        usual.append(json.loads(r.stdout.strip().splitlines()[-1])["scipy"])
     med = {k: statistics.median(o[k] for o in out)
            for k in ("numpy", "numba", "scipy", "registries", "synth")}
     n = len(out[0]["loads"])
@@ -206,7 +216,9 @@ def _breakdown(csv, folder, runs) -> list:
     loads = sum(each)
     return statistics.median(walls), [("import numpy", med["numpy"]),
             ("import numba (after numpy)", med["numba"]),
-            ("numba's first kernel load: scipy.linalg (numba's BLAS check)", med["scipy"]),
+            ("numba's BLAS check: scipy.linalg.cython_blas loaded by itself "
+             f"(the usual import, all of scipy.linalg: {statistics.median(usual):.3f} s)",
+             med["scipy"]),
             ("numba's first kernel load: its typing and lowering registries",
              med["registries"]),
             (f"{n} kernel loads (index, unpickle, bitcode parse and link; "

@@ -399,3 +399,50 @@ def test_a_batch_measures_its_first_input_twice_when_cold(capsys, monkeypatch, t
     assert len(calls) == 4
     assert lines[0]["compile_ms"] >= 250 and lines[0]["elapsed_ms"] < 250
     assert [x["compile_ms"] for x in lines[1:]] == [0.0, 0.0]
+
+
+_BLAS_PROBE = textwrap.dedent("""
+    import json, sys
+    import numpy as np
+    import numba
+    from fcgrasp._kernels.cache import load_registries
+
+    load_registries()
+    package_after_load = "scipy.linalg" in sys.modules
+    @numba.njit
+    def dot(a, b):  # a kernel whose BLAS call goes through scipy.linalg.cython_blas
+        return np.dot(a, b)
+    a = np.arange(9.0).reshape(3, 3) / 7.0
+    same_product = bool(np.allclose(dot(a, a), a @ a, rtol=1e-14, atol=0.0))
+    import scipy.linalg
+    import scipy.linalg.cython_blas as blas
+    solved = scipy.linalg.solve(np.array([[2.0, 1.0], [1.0, 3.0]]), np.array([3.0, 5.0]))
+    print(json.dumps({"package_after_load": package_after_load, "same_product": same_product,
+                      "attribute": scipy.linalg.cython_blas is blas
+                                   is sys.modules["scipy.linalg.cython_blas"],
+                      "solved": solved.tolist(), "finders_left": sum(
+                          type(f).__name__ == "_Attach" for f in sys.meta_path)}))
+""")
+
+
+def test_numbas_blas_check_loads_cython_blas_alone_and_scipy_linalg_still_works():
+    """The registries' BLAS check finds ``scipy.linalg.cython_blas`` loaded by itself, so
+    ``scipy.linalg`` (0.09 s) is not imported by it; a BLAS call in a kernel still works, and a
+    later ``import scipy.linalg`` is the usual package with the module as its attribute."""
+    r = subprocess.run([sys.executable, "-c", _BLAS_PROBE], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    assert report == {"package_after_load": False, "same_product": True, "attribute": True,
+                      "solved": pytest.approx([0.8, 1.4], rel=1e-14), "finders_left": 0}
+
+
+def test_load_blas_module_leaves_an_imported_scipy_linalg_alone():
+    """With ``scipy.linalg`` already imported there is nothing to save: nothing is loaded."""
+    r = subprocess.run([sys.executable, "-c", textwrap.dedent("""
+        import sys, scipy.linalg
+        from fcgrasp._kernels.cache import load_blas_module
+        print(load_blas_module(), sum(type(f).__name__ == "_Attach" for f in sys.meta_path))
+    """)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["False", "0"]

@@ -24,11 +24,13 @@ from __future__ import annotations
 
 import hashlib
 import importlib
+import importlib.machinery
+import importlib.util
 import os
 import pickle
 import sys
 
-__all__ = ["KERNELS", "cold_kernels", "module_cached", "load_registries"]
+__all__ = ["KERNELS", "cold_kernels", "module_cached", "load_registries", "load_blas_module"]
 
 #: Kernel modules (of :mod:`fcgrasp._kernels`) each command runs (for ``synth``, a test runs
 #: it on a contour file and compares); a module that does not exist is skipped (``outline``:
@@ -123,7 +125,8 @@ def load_registries() -> bool:
 
     Numba loads them once per process, before the first kernel is compiled or loaded from
     the cache: they import ``numba.np.arraymath`` (whose BLAS check imports
-    ``scipy.linalg``) and build about a hundred thousand objects, about a third of a warm
+    ``scipy.linalg.cython_blas``: loaded first by :func:`load_blas_module`, without the rest
+    of ``scipy.linalg``) and build about a hundred thousand objects, about a third of a warm
     command's start-up (``benchmarks/bench_startup.py``). Loading them a moment earlier
     changes nothing that is computed; a command line does it while it starts up, with the
     garbage collector off, so that the collector does not walk what they build again and
@@ -137,6 +140,7 @@ def load_registries() -> bool:
     """
     from numba.core.registry import cpu_target
 
+    load_blas_module()
     loaded = False
     for context in ("target_context", "typing_context"):
         refresh = getattr(getattr(cpu_target, context, None), "refresh", None)
@@ -144,3 +148,70 @@ def load_registries() -> bool:
             refresh()  # idempotent: numba refreshes them again before every compilation
             loaded = True
     return loaded
+
+
+#: The module whose import is numba's BLAS check, and the package it belongs to.
+BLAS_MODULE, BLAS_PACKAGE = "scipy.linalg.cython_blas", "scipy.linalg"
+
+
+def load_blas_module() -> bool:
+    """Load ``scipy.linalg.cython_blas`` by itself, so that numba's BLAS check finds it.
+
+    Numba's registries check that a BLAS exists by importing ``scipy.linalg.cython_blas``;
+    importing it the usual way first imports all of ``scipy.linalg`` (its ``__init__``:
+    about 0.09 s, a sixth of a warm command) for a module that needs none of it (the
+    extension imports only ``scipy`` and ``scipy._lib``). Loaded here from its own file
+    under its own name, the check finds it in :data:`sys.modules`, and ``scipy.linalg``
+    is imported only by a command that uses it. When it is, :class:`_Attach` makes the
+    module its attribute, as the usual import would have (``scipy.linalg.cython_blas``).
+
+    Returns
+    -------
+    bool
+        Whether it was loaded here: ``False`` when it or its package is already imported,
+        or its file is not found (then numba imports it the usual way).
+    """
+    if BLAS_MODULE in sys.modules or BLAS_PACKAGE in sys.modules:
+        return False
+    try:
+        scipy = importlib.import_module("scipy")
+        folder = os.path.join(os.path.dirname(scipy.__file__), "linalg")
+        paths = [os.path.join(folder, "cython_blas" + suffix)
+                 for suffix in importlib.machinery.EXTENSION_SUFFIXES]
+        path = next(p for p in paths if os.path.isfile(p))
+        spec = importlib.util.spec_from_file_location(BLAS_MODULE, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[BLAS_MODULE] = module
+        spec.loader.exec_module(module)
+    except Exception:  # no such file, or it would not load: numba imports it as usual
+        sys.modules.pop(BLAS_MODULE, None)
+        return False
+    sys.meta_path.insert(0, _Attach())
+    return True
+
+
+class _Attach:
+    """An import finder that, when ``scipy.linalg`` is imported, sets the BLAS module
+    loaded by :func:`load_blas_module` as its attribute, then leaves ``sys.meta_path``."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name != BLAS_PACKAGE:
+            return None
+        sys.meta_path.remove(self)
+        spec = None
+        for finder in sys.meta_path:  # the finders that would have found it
+            find = getattr(finder, "find_spec", None)
+            spec = find(name, path, target) if callable(find) else None
+            if spec is not None:
+                break
+        if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
+            return spec
+        execute = spec.loader.exec_module
+
+        def exec_module(module):
+            execute(module)
+            if BLAS_MODULE in sys.modules:
+                module.cython_blas = sys.modules[BLAS_MODULE]
+
+        spec.loader.exec_module = exec_module
+        return spec
