@@ -347,7 +347,7 @@ def _fitted(g, gripper, shape, cache):
     return g if fits else replace(g, force_closure=False, status="violated", reason=why)
 
 
-def with_holes(grasp, holes, *, gripper=None):
+def with_holes(grasp, holes, *, gripper=None, max_opening: float | None = None):
     """The better of an outside grasp and the grasps across rims and inside holes.
 
     Parameters
@@ -360,6 +360,9 @@ def with_holes(grasp, holes, *, gripper=None):
     gripper : Gripper, optional
         Its widest contact opening bounds the rim and internal grasps, and it
         must fit them (:func:`gripper_fits`).
+    max_opening : float, optional
+        A bound of its own on the rim and internal grasps' opening (a tracker's hard
+        ``max_opening``); with a gripper, the smaller of the two.
 
     Returns
     -------
@@ -374,6 +377,8 @@ def with_holes(grasp, holes, *, gripper=None):
         return grasp
     shape = Shape(grasp.contour, holes)
     limit = None if gripper is None else gripper.contact_opening
+    if max_opening is not None:
+        limit = max_opening if limit is None else min(limit, max_opening)
     inner = synthesize_shape(shape, mu=grasp.mu, kinds=("rim", "internal"), max_opening=limit,
                              target_quality=grasp.target_quality, gripper=gripper)
     if inner.force_closure and (not grasp.force_closure or inner.opening < grasp.opening):
