@@ -24,24 +24,29 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from .. import checks
 from .._kernels.law import STATUS_NAMES, with_fields
-from .._kernels.track import track_step
+from .._kernels.pair import is_grasp
+from .._kernels.track import track_step, track_two_step
 from ..closure.constraints import CONTOUR_FREE, build_constraints, kernel_arrays
 from ..closure.problem import MIN_OPENING, Problem
 from ..geometry.contour import Contour
+from ..geometry.shape import Shape
+from ..synthesis.holes import ShapeGrasp, with_holes
 from ..synthesis.result import Grasp
 from ..synthesis.synthesize import (DEFAULT_STARTS, DEFAULT_TARGET_QUALITY, check_start_fractions,
                                     spread_starts, synthesize)
-from .base import FrameRecord, FrameValues, finite_or_none
+from .base import FrameRecord, TrackFrame
 from .carry import DEFAULT_CARRY_SAMPLES, check_samples
+from .holes import (ShapeTrackFrame, as_shape, check_hole_constraints, curve_change,
+                    nearest_curves, opening_mask)
 from .multi import FingerTracker, check_finger_tracker_options
 
-__all__ = ["Tracker", "TrackFrame", "track", "check_tracker_options", "FRAME_STATUSES"]
+__all__ = ["Tracker", "ShapeTracker", "TrackFrame", "track", "check_tracker_options",
+           "FRAME_STATUSES"]
 
 #: What a frame's ``status`` can be.
 FRAME_STATUSES = {
@@ -52,99 +57,6 @@ FRAME_STATUSES = {
                      "re-synthesised (recovered=True)",
     "lost": "no grasp at the end of the frame (recover=False, or re-synthesis found none)",
 }
-
-@dataclass(frozen=True, init=False)
-class TrackFrame(FrameValues):
-    """The tracked grasp on one frame's contour.
-
-    Attributes
-    ----------
-    index : int
-        Frame number of the tracker, 0 for the contour it was built on.
-    s : ndarray of shape (2,)
-        Arc lengths of the contacts on this frame's contour, in ``[0, L)``.
-    points : ndarray of shape (2, 2)
-        Contact points (rows), world coordinates.
-    normals : ndarray of shape (2, 2)
-        Unit inward normals at the contacts (rows).
-    theta : ndarray of shape (2,)
-        Errors of eq. (5)-(6), radians.
-    quality : float
-        ``m = (alpha - max theta) / alpha`` at the end of the frame.
-    force_closure : bool
-        The pair is a grasp at the end of the frame: force closure, every hard
-        constraint satisfied, contacts apart.
-    status : str
-        One of :data:`FRAME_STATUSES`.
-    recovered : bool
-        The pair was re-synthesised this frame (``status == "resynthesized"``).
-    elapsed_s : float
-        Wall time of the tracker's work on the frame (carry, control and any
-        re-synthesis), seconds; contour extraction is not included.
-    contour : Contour
-        This frame's contour.
-    mu : float
-    iterations : int
-        Control iterations run on the tracked pair this frame.
-    arrival_quality : float
-        Quality of the carried pair before control (NaN for a synthesised frame 0).
-    control_status : str
-        How the law stopped: ``"converged"`` (target quality), ``"max_iter"``
-        (the frame's budget), ``"stalled"``, ``"collapsed"``, or ``"synthesis"``.
-    reason : str
-        One sentence on the frame.
-    violated : tuple of str
-        Hard constraints violated at the end of the frame.
-    """
-
-    index: int
-    s: np.ndarray
-    points: np.ndarray
-    normals: np.ndarray
-    theta: np.ndarray
-    quality: float
-    force_closure: bool
-    status: str
-    recovered: bool
-    elapsed_s: float
-    contour: object = field(repr=False)
-    mu: float = 0.0
-    iterations: int = 0
-    arrival_quality: float = math.nan
-    control_status: str = ""
-    reason: str = ""
-    violated: tuple = ()
-
-    def __init__(self, index, s, points, normals, theta, quality, force_closure, status,
-                 recovered, elapsed_s, contour, mu=0.0, iterations=0, arrival_quality=math.nan,
-                 control_status="", reason="", violated=()):
-        # all fields in one assignment: the generated frozen __init__ sets them one by one
-        # (17 object.__setattr__ calls), which costs as much as the frame's control step
-        object.__setattr__(self, "__dict__", {
-            "index": index, "s": s, "points": points, "normals": normals, "theta": theta,
-            "quality": quality, "force_closure": force_closure, "status": status,
-            "recovered": recovered, "elapsed_s": elapsed_s, "contour": contour, "mu": mu,
-            "iterations": iterations, "arrival_quality": arrival_quality,
-            "control_status": control_status, "reason": reason, "violated": violated})
-
-    @property
-    def opening(self) -> float:
-        """float: the finger opening ``|p1 - p2|``."""
-        return float(math.hypot(*(self.points[0] - self.points[1])))
-
-    def to_dict(self) -> dict:
-        """A JSON-ready summary (degrees for angles; NaN as ``None``)."""
-        return {"frame": int(self.index), "status": self.status, "reason": self.reason,
-                "force_closure": bool(self.force_closure), "quality": float(self.quality),
-                "recovered": bool(self.recovered), "iterations": int(self.iterations),
-                "control_status": self.control_status,
-                "arrival_quality": finite_or_none(self.arrival_quality),
-                "opening": self.opening, "elapsed_ms": 1e3 * float(self.elapsed_s),
-                "mu": float(self.mu), "alpha_deg": math.degrees(self.alpha),
-                "contour": {"length": float(self.contour.length),
-                            "harmonics": int(self.contour.harmonics)},
-                "contacts": self.contacts(), "violated": list(self.violated)}
-
 
 class Tracker(FrameRecord):
     """Keep a two-finger force-closure grasp on a moving, deforming contour.
@@ -208,6 +120,11 @@ class Tracker(FrameRecord):
     """
 
     def __new__(cls, contour=None, *, fingers: int = 2, **options):
+        if isinstance(contour, Shape) and cls is Tracker:
+            if not _pair(fingers):
+                raise ValueError(f"fingers: a grasp on an object with holes has two fingers, "
+                                 f"not {fingers!r}")
+            return super().__new__(ShapeTracker)
         if _pair(fingers):
             return super().__new__(cls)
         checks.integer(fingers, "fingers", low=2)  # raises for a non-integer
@@ -267,6 +184,14 @@ class Tracker(FrameRecord):
         # the fields of TrackStep, unpacked (naming them costs as much as the control step)
         (s1, s2, law_status, iterations, grasp, arrived, mask, _, theta_max, arrival_theta,
          opening, _) = track_step(self._q, contour.curve, kp, self._samples, rows)
+        return self._decide(contour, t0, rows, s1, s2, law_status, iterations, grasp, arrived,
+                            mask, theta_max, arrival_theta, opening)
+
+    def _decide(self, contour, t0, rows, s1, s2, law_status, iterations, grasp, arrived, mask,
+                theta_max, arrival_theta, opening) -> TrackFrame:
+        """The frame from a control step's outcome (``rows`` as
+        :func:`~fcgrasp._kernels.track.track_step` fills them): kept, regained, re-synthesised
+        or lost."""
         rows.setflags(write=False)
         self._q = rows[1:3]
         problem = self._problem
@@ -282,8 +207,8 @@ class Tracker(FrameRecord):
                         grasp, "resynthesized", True, t0, iterations=iterations,
                         arrival_quality=arrival_quality,
                         reason=f"force closure lost ({why}) after {iterations} iterations; "
-                        f"re-synthesised from {grasp.n_starts} starts: m = {grasp.quality:.3f}")
-                why += (f"; re-synthesis from {grasp.n_starts} starts found no grasp "
+                        f"re-synthesised {self._searched(grasp)}: m = {grasp.quality:.3f}")
+                why += (f"; re-synthesis {self._searched(grasp)} found no grasp "
                         f"({grasp.status})")
             status = "lost"
             reason = f"no grasp after {iterations} iterations: {why}"
@@ -291,11 +216,19 @@ class Tracker(FrameRecord):
             status = "regained"
             reason = (f"force closure lost on arrival (m = {arrival_quality:.3f}), regained in "
                       f"{iterations} iterations")
-        return TrackFrame(self._count, rows[0], rows[1:3], rows[3:5], rows[5],
-                          problem.quality(theta_max), bool(grasp), status, False,
-                          time.perf_counter() - t0, contour, problem.mu, iterations,
-                          arrival_quality, STATUS_NAMES[law_status], reason,
-                          self._names(mask) if mask else ())
+        return self._frame(self._count, rows[0], rows[1:3], rows[3:5], rows[5],
+                           problem.quality(theta_max), bool(grasp), status, False,
+                           time.perf_counter() - t0, contour, problem.mu, iterations,
+                           arrival_quality, STATUS_NAMES[law_status], reason,
+                           self._names(mask) if mask else ())
+
+    #: The frame of a control step (its fields in order).
+    _frame = TrackFrame
+
+    @staticmethod
+    def _searched(grasp) -> str:
+        """Where a re-synthesis searched, for reasons."""
+        return f"from {grasp.n_starts} starts"
 
     def _names(self, mask) -> tuple:
         m = int(mask)
@@ -371,6 +304,166 @@ class Tracker(FrameRecord):
                 f"iterations_per_frame={self._ipf}, frames={self._count})")
 
 
+class ShapeTracker(Tracker):
+    """Keep a two-finger grasp on a moving object with holes: external, across a rim, or
+    inside a hole (:mod:`fcgrasp.synthesis.holes`).
+
+    ``Tracker(shape, ...)`` with a :class:`~fcgrasp.geometry.shape.Shape` is one; its
+    options are :class:`Tracker`'s, and ``start`` may also be a
+    :class:`~fcgrasp.synthesis.holes.ShapeGrasp`. Per frame (:meth:`update` takes a Shape,
+    or a Contour: a shape without holes):
+
+    1. each contact's curve is the new shape's curve nearest to its last position
+       (:func:`~fcgrasp.tracking.holes.nearest_curves`); if its hole vanished
+       (:func:`~fcgrasp.tracking.holes.curve_change`) the frame is re-synthesised
+       (``recover``; the reason says why) or, without ``recover``, both contacts are
+       carried to the outer contour as an external pair;
+    2. an external grasp is tracked as :class:`Tracker` tracks it on the outer contour, an
+       internal one as on its hole's contour taken for an object (its force and normals
+       reversed, as synthesis finds it), a rim grasp by the two-curve law, each contact
+       carried to and moving on its own curve
+       (:func:`~fcgrasp._kernels.track.track_two_step`, eq. (9) per curve; damped
+       Gauss-Newton, whatever ``law``);
+    3. the grasp test is synthesis's: force closure, contacts apart, the hard opening
+       constraints (the only hard ones that apply across curves:
+       :func:`~fcgrasp.tracking.holes.check_hole_constraints`); a lost grasp is
+       re-synthesised on the shape: the outer contour's grasp, or a rim or internal one
+       where it needs a smaller opening (:func:`~fcgrasp.synthesis.holes.with_holes`).
+
+    Frames are :class:`~fcgrasp.tracking.holes.ShapeTrackFrame`.
+    """
+
+    def __init__(self, shape, *, start=None, **options):
+        self._shape = as_shape(shape)
+        self._kind, self._curves, self._note = "external", (0, 0), ""
+        self._start = start
+        if isinstance(start, ShapeGrasp):
+            start = None  # carried in _first
+        super().__init__(self._shape.outer, start=start, **options)
+
+    def update(self, shape):
+        """Carry the grasp to the next frame's shape (or contour) and control it."""
+        t0 = time.perf_counter()
+        return self._append(self._step(as_shape(shape), t0))
+
+    @property
+    def kind(self) -> str:
+        """str: the kind of the grasp being tracked."""
+        return self._kind
+
+    def _step(self, shape, t0):
+        self._shape = shape
+        kind = self._kind
+        if kind != "external":
+            near, _ = nearest_curves(shape, self._q, samples=self._samples)
+            gone = curve_change(kind, self._curves, near)
+            if gone is not None:
+                return self._vanished(shape, gone, t0)
+            self._curves = (0, int(near[1])) if kind == "rim" else (int(near[0]),) * 2
+        if kind == "rim":
+            return self._rim_step(shape, t0)
+        return Tracker._step(self, shape.curves[self._curves[0]], t0)
+
+    def _rim_step(self, shape, t0):
+        a, b = shape.outer, shape.curves[self._curves[1]]
+        p = self._problem
+        min_d = p.min_distance(a)
+        rows = np.empty((6, 2))
+        s1, s2, status, it, theta_max, arrival, d, d0 = track_two_step(
+            self._q, a.curve, b.curve, -1.0, p.alpha, p.target, self._ipf, min_d,
+            self._samples, rows)
+        mask, amask = opening_mask(self._hard, d), opening_mask(self._hard, d0)
+        return self._decide(a, t0, rows, s1, s2, status, it,
+                            is_grasp(theta_max, d, mask, p.alpha, min_d),
+                            is_grasp(arrival, d0, amask, p.alpha, min_d), mask, theta_max,
+                            arrival, d)
+
+    def _vanished(self, shape, why, t0):
+        if self._recover:
+            grasp = self._on_shape(self._synthesize(shape.outer, starts=self._starts))
+            found = "" if grasp.force_closure else " no grasp"
+            return self._from_grasp(
+                grasp, "resynthesized" if grasp.force_closure else "lost", grasp.force_closure,
+                t0, iterations=0, reason=f"{why}; re-synthesised {self._searched(grasp)}:"
+                f"{found} m = {grasp.quality:.3f}")
+        self._kind, self._curves, self._note = "external", (0, 0), why
+        return Tracker._step(self, shape.outer, t0)
+
+    def _frame(self, index, s, points, normals, theta, *fields):
+        kind, curves, shape = self._kind, self._curves, self._shape
+        fields = list(fields)
+        fields[5] = shape.outer                       # the frame's contour
+        if self._note:
+            fields[10] = f"{self._note}; {fields[10]}"  # the reason
+            self._note = ""
+        return ShapeTrackFrame(index, s, points, -normals if kind == "internal" else normals,
+                               theta, *fields, kind=kind, curves=curves, shape=shape,
+                               lengths=tuple(shape.curves[c].length for c in curves))
+
+    def _searched(self, grasp) -> str:
+        n = len(self._shape.holes)
+        where = f"on the outer contour and its {n} hole{'s' * (n != 1)}"
+        return where if isinstance(grasp, ShapeGrasp) else f"{where} (outer: " \
+            f"{grasp.n_starts} starts)"
+
+    def _on_shape(self, grasp):
+        """The better of ``grasp`` (on the outer contour) and the shape's rim and internal
+        grasps (:func:`~fcgrasp.synthesis.holes.with_holes`), within the hard openings."""
+        widest = [c.d_max for c in self._hard if c.name == "max_opening"]
+        inner = with_holes(grasp, self._shape.holes, max_opening=min(widest, default=None))
+        if inner is not grasp and opening_mask(self._hard, inner.opening):
+            return grasp  # a rim narrower than min_opening
+        return inner
+
+    def _resynthesize(self, contour, s):
+        outer = self._shape.outer
+        if self._kind == "external":
+            return self._on_shape(Tracker._resynthesize(self, outer, s))
+        return self._on_shape(self._synthesize(outer, starts=self._starts))
+
+    def _from_grasp(self, grasp, status, recovered, t0, *, iterations=None,
+                    arrival_quality=math.nan, reason=None):
+        shape = self._shape
+        if isinstance(grasp, ShapeGrasp):
+            self._kind, self._curves = grasp.kind, tuple(grasp.curves)
+        else:
+            self._kind, self._curves = "external", (0, 0)
+        self._q = grasp.points
+        curves = self._curves
+        return ShapeTrackFrame(
+            self._count, grasp.s, grasp.points, grasp.normals, grasp.theta,
+            float(grasp.quality), bool(grasp.force_closure), status, recovered,
+            time.perf_counter() - t0, shape.outer, self._problem.mu,
+            getattr(grasp, "iterations", 0) if iterations is None else iterations,
+            arrival_quality, "synthesis", reason or grasp.reason,
+            tuple(getattr(grasp, "violated", ())), kind=self._kind, curves=curves,
+            shape=shape, lengths=tuple(shape.curves[c].length for c in curves))
+
+    def _first(self, contour, start) -> None:
+        check_hole_constraints(self._hard)
+        t0 = time.perf_counter()
+        start = self._start
+        if isinstance(start, (Grasp, ShapeGrasp)):
+            self._kind = getattr(start, "kind", "external")
+            self._curves = tuple(getattr(start, "curves", (0, 0)))
+            self._q = start.points
+            self._append(self._step(self._shape, t0))
+            return
+        outer = self._shape.outer
+        grasp = self._synthesize(outer, **({"starts": self._starts} if start is None
+                                           else {"start": start}))
+        if start is not None and not grasp.force_closure and self._recover:
+            grasp = self._synthesize(outer, starts=np.vstack([np.asarray(start, dtype=float),
+                                                              spread_starts(self._starts)]))
+        grasp = self._on_shape(grasp)
+        self._append(self._from_grasp(grasp, "synthesized" if grasp.force_closure else "lost",
+                                      False, t0))
+
+    def __repr__(self) -> str:
+        return (f"ShapeTracker(mu={self.mu:g}, kind={self._kind!r}, "
+                f"iterations_per_frame={self._ipf}, frames={self._count})")
+
+
 def _pair(fingers) -> bool:
     """``fingers`` asks for the pair tracker (the integer 2)."""
     return isinstance(fingers, (int, np.integer)) and not isinstance(fingers, bool) \
@@ -397,9 +490,20 @@ def check_tracker_options(*, mu: float, start=None, iterations_per_frame: int = 
                           target_quality: float = DEFAULT_TARGET_QUALITY, recover: bool = True,
                           starts: int = DEFAULT_STARTS,
                           carry_samples: int = DEFAULT_CARRY_SAMPLES, history=None,
-                          fingers: int = 2, **constraint_options) -> None:
+                          fingers: int = 2, holes: bool = False, **constraint_options) -> None:
     """Raise the ``ValueError`` that :class:`Tracker` would raise for these options,
-    without a contour, so that a stream can be refused before any of its frames is read."""
+    without a contour, so that a stream can be refused before any of its frames is read
+    (``holes``: of a :class:`ShapeTracker`, the frames being shapes)."""
+    if checks.boolean(holes, "holes"):
+        if not _pair(fingers):
+            raise ValueError(f"fingers: a grasp on an object with holes has two fingers, "
+                             f"not {fingers!r}")
+        check_hole_constraints(_options(
+            mu=mu, start=start, iterations_per_frame=iterations_per_frame, law=law,
+            target_quality=target_quality, recover=recover, starts=starts,
+            carry_samples=carry_samples, history=history,
+            **constraint_options)["problem"].hard)
+        return
     if not _pair(fingers):
         checks.integer(fingers, "fingers", low=2)
         given = {"start": start, "iterations_per_frame": iterations_per_frame, "law": law,
