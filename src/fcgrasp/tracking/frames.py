@@ -49,10 +49,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..checks import boolean, instance, integer
-from ..closure.contacts import Contacts
 from ..closure.problem import DEFAULT_TARGET_QUALITY
 from ..images.photo import segment_photo
 from ..images.pipeline import contour_from_segmentation
+from ..synthesis.holes import with_holes
+from .holes import frame_shape
 from .tracker import Tracker, check_tracker_options
 
 __all__ = ["FrameResult", "track_frames", "search_region", "kept_in_region", "Followed",
@@ -236,7 +237,9 @@ class FrameResult:
         in ``fcgrasp synth``: :meth:`fcgrasp.closure.contacts.Contacts.to_json`),
         ``elapsed_ms`` (the tracker's control update) and ``image_ms``
         (segmentation, outline and contour fit); for a tracked frame also
-        ``recovered``, ``iterations``, ``opening``, ``reason``; for a bad frame
+        ``recovered``, ``iterations``, ``opening``, ``reason``; on an object with holes
+        (``holes``) ``kind`` and, in each contact, ``curve`` and ``kind`` (as ``fcgrasp synth
+        --holes``: :meth:`~fcgrasp.tracking.holes.ShapeTrackFrame.contacts`); for a bad frame
         ``status = "bad_frame"`` and ``error``.
         """
         if self.track is None:
@@ -244,10 +247,9 @@ class FrameResult:
                     "quality": None, "contacts": None, "elapsed_ms": 0.0,
                     "image_ms": 1e3 * self.image_s, "error": self.error}
         t = self.track
-        contacts = Contacts(s=t.s, points=t.points, normals=t.normals, theta=t.theta,
-                            length=t.contour.length)
+        kind = {"kind": t.kind} if hasattr(t, "kind") else {}  # on an object with holes
         return {"frame": self.index, "status": t.status, "force_closure": bool(t.force_closure),
-                "quality": float(t.quality), "contacts": contacts.to_json(),
+                "quality": float(t.quality), **kind, "contacts": t.contacts(),
                 "elapsed_ms": 1e3 * float(t.elapsed_s), "image_ms": 1e3 * self.image_s,
                 "recovered": bool(t.recovered), "iterations": int(t.iterations),
                 "opening": t.opening, "reason": t.reason}
@@ -282,18 +284,20 @@ def _segment_of(image, last=None, follow=True):
     return seg, None, time.perf_counter() - t0, region, now
 
 
-def _contour_of(segmented, harmonics, nodes):
+def _contour_of(segmented, harmonics, nodes, entry=None):
     """The contour of a frame's segmentation (:func:`_segment_of`'s result): ``(contour or
-    None, error or None, seconds, searched region, Followed or None)``."""
+    None, error or None, seconds, searched region, Followed or None)``; with holes (their
+    smallest width ``entry``), a :class:`~fcgrasp.geometry.shape.Shape`."""
     seg, error, seconds, region, now = segmented
     if seg is None:
         return None, error, seconds, region, now
     t0 = time.perf_counter()
-    contour = contour_from_segmentation(seg, harmonics=harmonics, nodes=nodes).contour
+    traced = contour_from_segmentation(seg, harmonics=harmonics, nodes=nodes)
+    contour = traced.contour if entry is None else frame_shape(traced, min_width=entry)
     return contour, None, seconds + time.perf_counter() - t0, region, now
 
 
-def _prepare(image, previous, follow, harmonics, nodes):
+def _prepare(image, previous, follow, harmonics, nodes, entry=None):
     """A frame's image stage: segmented around the object of ``previous`` (frame k -
     :data:`FOLLOW_STRIDE`'s stage, a ``Future`` or :class:`_Done`, or ``None``), then its
     contour; the tuple of :func:`_contour_of` and the harmonics decided so far (``None``
@@ -309,9 +313,9 @@ def _prepare(image, previous, follow, harmonics, nodes):
     segmented = _segment_of(image, last, follow)
     if isinstance(harmonics, tuple):
         harmonics = _value(harmonics[0])[5] if harmonics else None
-    out = _contour_of(segmented, harmonics, nodes)
+    out = _contour_of(segmented, harmonics, nodes, entry)
     return out + (harmonics if harmonics is not None or out[0] is None
-                  else out[0].harmonics,)
+                  else getattr(out[0], "outer", out[0]).harmonics,)
 
 
 def _value(prepared):
@@ -355,7 +359,7 @@ def _hand_options(gripper, fingers, options) -> dict:
 
 def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int = FRAME_NODES,
                  workers: int | None = None, gripper=None, rank: str = "lift",
-                 fingers: int = 2, follow: bool = True, **options):
+                 fingers: int = 2, follow: bool = True, holes: bool = False, **options):
     """Track a grasp through a stream of images.
 
     Parameters
@@ -393,6 +397,11 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         Search each frame around the object of the frame a stride before,
         the whole frame only when it is not found there (module docstring);
         ``False``: every frame whole.
+    holes : bool
+        Each frame is a :class:`~fcgrasp.geometry.shape.Shape`: the object's contour and its
+        holes a finger (the gripper's pad) can enter, as ``fcgrasp synth --holes`` finds
+        them; the grasp may be across a rim or inside a hole
+        (:class:`~fcgrasp.tracking.tracker.ShapeTracker`).
     **options
         Keywords of :class:`~fcgrasp.tracking.Tracker`.
 
@@ -409,7 +418,8 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         the frame source.
     """
     options = _hand_options(gripper, fingers, options)
-    check_tracker_options(mu=mu, **options)
+    check_tracker_options(mu=mu, holes=holes, **options)
+    entry = None if not holes else 0.0 if gripper is None else gripper.width
     workers = (min(DEFAULT_WORKERS, os.cpu_count() or 1) if workers is None
                else integer(workers, "workers", low=1))
     follow = boolean(follow, "follow")
@@ -424,7 +434,7 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         if error is not None:
             return FrameResult(index, None, error, image_s, read_s, image, searched)
         if harmonics[0] is None:  # the first frame with an object chose them
-            harmonics[0] = contour.harmonics
+            harmonics[0] = getattr(contour, "outer", contour).harmonics
             choosers.clear()
         if tracker is None:
             first = dict(options)
@@ -433,9 +443,12 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
 
                 hard = [c for c in first.get("constraints") or [] if c.name != "max_opening"]
                 first["start"] = grasp_for_gripper(
-                    contour, mu=mu, gripper=gripper, rank=rank, law=first.get("law"),
+                    getattr(contour, "outer", contour), mu=mu, gripper=gripper, rank=rank,
+                    law=first.get("law"),
                     target_quality=first.get("target_quality", DEFAULT_TARGET_QUALITY),
                     constraints=hard)
+                if holes:  # as synth --holes chooses: across a rim where it is narrower
+                    first["start"] = with_holes(first["start"], contour.holes, gripper=gripper)
             tracker = Tracker(contour, mu=mu, **{"history": 1, **first})
             frame = tracker.frame
         else:
@@ -482,9 +495,10 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
                           else tuple(choosers[-1:]))
                 if pools:
                     pool = pools[position % FOLLOW_STRIDE] if follow else pools[0]
-                    prepared = pool.submit(_prepare, image, stages[0], follow, chosen, nodes)
+                    prepared = pool.submit(_prepare, image, stages[0], follow, chosen, nodes,
+                                           entry)
                 else:
-                    prepared = _Done(_prepare(image, stages[0], follow, chosen, nodes))
+                    prepared = _Done(_prepare(image, stages[0], follow, chosen, nodes, entry))
                 if harmonics[0] is None:
                     choosers[:] = [prepared]   # the next frame waits for this one
             stages.append(prepared)
