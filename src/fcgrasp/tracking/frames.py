@@ -357,6 +357,20 @@ def _hand_options(gripper, fingers, options) -> dict:
     return options
 
 
+def _gripper_start(contour, mu, gripper, rank, options):
+    """The first grasp with a gripper: the one it can execute, as ``fcgrasp synth`` chooses it
+    on an image (on a Shape, as ``synth --holes``: across a rim where that is narrower)."""
+    from ..synthesis.choice import grasp_for_gripper
+
+    hard = [c for c in options.get("constraints") or [] if c.name != "max_opening"]
+    grasp = grasp_for_gripper(
+        getattr(contour, "outer", contour), mu=mu, gripper=gripper, rank=rank,
+        law=options.get("law"),
+        target_quality=options.get("target_quality", DEFAULT_TARGET_QUALITY), constraints=hard)
+    return grasp if not hasattr(contour, "holes") else with_holes(grasp, contour.holes,
+                                                                   gripper=gripper)
+
+
 def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int = FRAME_NODES,
                  workers: int | None = None, gripper=None, rank: str = "lift",
                  fingers: int = 2, follow: bool = True, holes: bool = False, **options):
@@ -398,10 +412,8 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         the whole frame only when it is not found there (module docstring);
         ``False``: every frame whole.
     holes : bool
-        Each frame is a :class:`~fcgrasp.geometry.shape.Shape`: the object's contour and its
-        holes a finger (the gripper's pad) can enter, as ``fcgrasp synth --holes`` finds
-        them; the grasp may be across a rim or inside a hole
-        (:class:`~fcgrasp.tracking.tracker.ShapeTracker`).
+        Each frame a Shape: the object and the holes its fingers can enter, as ``fcgrasp synth
+        --holes`` finds them; the grasp may be across a rim or in a hole (``ShapeTracker``).
     **options
         Keywords of :class:`~fcgrasp.tracking.Tracker`.
 
@@ -439,16 +451,7 @@ def track_frames(frames, *, mu: float, harmonics: int | None = None, nodes: int 
         if tracker is None:
             first = dict(options)
             if gripper is not None:
-                from ..synthesis.choice import grasp_for_gripper
-
-                hard = [c for c in first.get("constraints") or [] if c.name != "max_opening"]
-                first["start"] = grasp_for_gripper(
-                    getattr(contour, "outer", contour), mu=mu, gripper=gripper, rank=rank,
-                    law=first.get("law"),
-                    target_quality=first.get("target_quality", DEFAULT_TARGET_QUALITY),
-                    constraints=hard)
-                if holes:  # as synth --holes chooses: across a rim where it is narrower
-                    first["start"] = with_holes(first["start"], contour.holes, gripper=gripper)
+                first["start"] = _gripper_start(contour, mu, gripper, rank, first)
             tracker = Tracker(contour, mu=mu, **{"history": 1, **first})
             frame = tracker.frame
         else:
