@@ -73,6 +73,10 @@ def register(p, _name: str = "track") -> None:
                    help="frame rate of --video (default: the input's, else 10)")
     p.add_argument("--plot", metavar="PATH",
                    help="write a figure of the run like Fig. 7 (PNG)")
+    p.add_argument("--holes", action="store_true",
+                   help="also grasp across the rims of the object's holes and inside them "
+                   "(holes the gripper's fingers can enter), as synth --holes, and track that "
+                   "grasp; JSON contacts gain curve, kind")
     p.add_argument("--workers", type=positive_int, default=None, metavar="N",
                    help="threads for the image pipeline (default 2, at most the CPUs; "
                    "following the object, frames make two chains, so more than 2 add "
@@ -167,6 +171,13 @@ def _warm_up(args) -> float:
     t0 = time.perf_counter()
     motion = fig7_motion()
     track(motion, times=motion.times(3), mu=args.mu, law=args.law, fingers=args.fingers)
+    if args.holes:  # and the kernels of a grasp across a rim
+        from ..geometry.shape import Shape
+        from ..geometry.shapes import ellipse
+
+        ring = [Shape(ellipse(3.0, 3.0, center=(x, 0.0)), (ellipse(2.0, 2.0, center=(x, 0.0)),))
+                for x in (0.0, 0.05, 0.1)]
+        track(ring, mu=args.mu, law=args.law)
     return 1e3 * (time.perf_counter() - t0)
 
 
@@ -175,6 +186,9 @@ def run(args) -> int:
     from .compiling import compile_notice
     from .synth import check_synthesis_options, constraints_from_args
 
+    if args.holes and args.fingers != 2:
+        raise UsageError(f"--holes: a grasp across a rim or inside a hole has two fingers, not "
+                         f"--fingers {args.fingers}")
     if args.fingers != 2:
         from .fingers import check_track_fingers
 
@@ -208,6 +222,12 @@ def run(args) -> int:
         options.update(gripper=gripper, rank="lift" if args.rank == "auto" else args.rank)
     if args.plot:
         options["history"] = None
+    if args.holes:
+        from ..tracking.tracker import check_tracker_options
+
+        options["holes"] = True
+        check_tracker_options(mu=args.mu, **{k: v for k, v in options.items()
+                                             if k not in ("gripper", "rank")})
     from ..io.frames import open_frames
 
     try:
