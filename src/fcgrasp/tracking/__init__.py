@@ -4,12 +4,15 @@
 world and runs a few iterations of the control law per frame, re-synthesising
 when force closure is lost; :func:`track` runs it over a stream of contours or
 a time-varying curve such as :class:`DeformingEllipse` (the paper's Fig. 7,
-:func:`fig7_motion`). Video and folders of frames: :func:`fcgrasp.tracking.frames.track_frames`.
+:func:`fig7_motion`). On an object with holes (a :class:`~fcgrasp.geometry.shape.Shape`),
+``Tracker`` is a :class:`ShapeTracker`: the grasp may be across a rim or inside a hole
+(:mod:`fcgrasp.tracking.holes`). Video and folders of frames:
+:func:`fcgrasp.tracking.frames.track_frames`.
 """
 
 from ..geometry.motion import DeformingEllipse, fig7_motion
 from .carry import nearest_arc_length
-from .tracker import FRAME_STATUSES, TrackFrame, Tracker, track
+from .tracker import FRAME_STATUSES, ShapeTracker, TrackFrame, Tracker, track
 
-__all__ = ["Tracker", "TrackFrame", "track", "FRAME_STATUSES", "DeformingEllipse",
-           "fig7_motion", "nearest_arc_length"]
+__all__ = ["Tracker", "ShapeTracker", "TrackFrame", "track", "FRAME_STATUSES",
+           "DeformingEllipse", "fig7_motion", "nearest_arc_length"]

@@ -331,6 +331,16 @@ class ShapeTracker(Tracker):
        where it needs a smaller opening (:func:`~fcgrasp.synthesis.holes.with_holes`).
 
     Frames are :class:`~fcgrasp.tracking.holes.ShapeTrackFrame`.
+
+    Examples
+    --------
+    >>> from fcgrasp.geometry.shape import Shape
+    >>> from fcgrasp.shapes import ellipse
+    >>> ring = [Shape(ellipse(3.0, 3.0, center=(x, 0.0)), (ellipse(2.0, 2.0, center=(x, 0.0)),))
+    ...         for x in (0.0, 0.1, 0.2)]
+    >>> last = track(ring, mu=0.364)[-1]
+    >>> last.kind, last.curves, bool(last.force_closure), round(last.opening, 6)
+    ('rim', (0, 1), True, 1.0)
     """
 
     def __init__(self, shape, *, start=None, **options):
