@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from common import ALPHA, call_cli
+from rendering import paper
 
 SHAPE = (200, 260)  # rows, cols
 N_FRAMES = 16
@@ -23,16 +24,38 @@ def ring_at(k, n=N_FRAMES):
     return np.array([100.0 + 50.0 * t, 95.0 + 10.0 * t]), 55.0 + 8.0 * t, 32.0 + 4.0 * t
 
 
-def render(k, n=N_FRAMES, supersample=4):
-    """Frame k: a dark ring on white, each pixel the fraction of its sub-pixel centres inside."""
+#: The C of the cut ring: its gap's half-angle about the +x direction (radians).
+GAP = math.radians(15.0)
+
+
+def coverage(k, n=N_FRAMES, supersample=4, cut=False):
+    """Frame k's ring (``cut``: a C, its rim cut through about +x): the fraction of each
+    pixel's sub-pixel centres inside."""
     c, big, r = ring_at(k, n)
     rows, cols = SHAPE
     off = (np.arange(supersample) + 0.5) / supersample - 0.5
     y = (np.arange(rows)[:, None] + off[None, :]).ravel()
     x = (np.arange(cols)[:, None] + off[None, :]).ravel()
-    d = np.hypot(x[None, :] - c[0], y[:, None] - c[1])
-    inside = ((d <= big) & (d >= r)).reshape(rows, supersample, cols, supersample)
-    return np.rint(255 * (1.0 - inside.mean(axis=(1, 3)))).astype(np.uint8)
+    dx, dy = x[None, :] - c[0], y[:, None] - c[1]
+    d = np.hypot(dx, dy)
+    inside = (d <= big) & (d >= r)
+    if cut:
+        inside &= np.abs(np.arctan2(dy, dx)) > GAP
+    return inside.reshape(rows, supersample, cols, supersample).mean(axis=(1, 3))
+
+
+def render(k, n=N_FRAMES):
+    """Frame k: a dark ring on white (a silhouette)."""
+    return np.rint(255 * (1.0 - coverage(k, n))).astype(np.uint8)
+
+
+def render_photo(k, n=N_FRAMES, cut=False):
+    """Frame k: a blue ring on textured paper, with noise (a photo)."""
+    cover = coverage(k, n, cut=cut)[..., None]
+    rng = np.random.default_rng(k)
+    ring = np.array([70.0, 60.0, 160.0]) + rng.normal(0.0, 3.0, SHAPE + (3,))
+    img = (1.0 - cover) * paper(SHAPE, seed=k) + cover * ring
+    return np.clip(np.rint(img), 0, 255).astype(np.uint8)
 
 
 @pytest.fixture(scope="module")
@@ -43,6 +66,32 @@ def folder(tmp_path_factory):
     for k in range(N_FRAMES):
         iio.imwrite(path / f"f{k:02d}.png", render(k))
     return path
+
+
+def exact_c_angles(doc, k):
+    """Independent: each contact's nearest boundary of the exact C of frame k (outer arc, hole
+    arc, or a cut face), its distance to it and the angle between its squeezing force and
+    that boundary's normal into the material."""
+    c, big, r = ring_at(k)
+    pts = [np.array(ct["point"]) for ct in doc["contacts"]]
+    out = []
+    for i, p in enumerate(pts):
+        v = p - c
+        rho, phi = np.linalg.norm(v), math.atan2(v[1], v[0])
+        u = v / rho
+        faces = []
+        if abs(phi) >= GAP:  # on the arcs
+            faces += [(abs(rho - big), -u), (abs(rho - r), u)]
+        for side in (1.0, -1.0):   # the cut faces: rays at +-GAP, normals away from the gap
+            e = np.array([math.cos(side * GAP), math.sin(side * GAP)])
+            normal = side * np.array([-e[1], e[0]])
+            t = np.clip(v @ e, r, big)
+            faces.append((float(np.linalg.norm(v - t * e)), normal))
+        dist, n = min(faces, key=lambda f: f[0])
+        other = pts[1 - i]
+        force = (other - p) / np.linalg.norm(other - p)
+        out.append((dist, math.acos(np.clip(n @ force, -1, 1))))
+    return out
 
 
 def check_rim(doc, k):
@@ -114,3 +163,30 @@ def test_bad_hole_options_exit_2(folder, capsys, args, message):
     code, _, err = call_cli(capsys, "track", str(folder), *args)
     assert code == 2 and message in err
     assert "Traceback" not in err
+
+
+def test_a_photo_of_a_ring_cut_open_re_synthesises_when_its_hole_reaches_the_outside(tmp_path,
+                                                                                      capsys):
+    """A photo-like video: the rim grasp is tracked until the ring is cut open (its hole merges
+    into the outside: a notch, not a hole); that frame is re-synthesised and says why."""
+    import imageio.v3 as iio
+
+    cut_at = 10
+    folder = tmp_path / "photos"
+    folder.mkdir()
+    for k in range(N_FRAMES):
+        iio.imwrite(folder / f"f{k:02d}.png", render_photo(k, cut=k >= cut_at))
+    jsonl = tmp_path / "cut.jsonl"
+    code, _, err = call_cli(capsys, "track", str(folder), "--holes", "--jsonl", str(jsonl))
+    assert code == 0, err
+    docs = read_jsonl(jsonl)
+    for d in docs[:cut_at]:
+        check_rim(d, d["frame"])
+    d = docs[cut_at]
+    assert d["status"] == "resynthesized" and d["recovered"] is True
+    assert d["reason"].startswith("hole 1 vanished")
+    for d in docs[cut_at:]:
+        assert d["force_closure"] is True and d["kind"] == "external"
+        assert [ct["curve"] for ct in d["contacts"]] == [0, 0]
+        for dist, theta in exact_c_angles(d, d["frame"]):
+            assert dist < ON_EDGE_PX and theta <= ALPHA, f"frame {d['frame']}"
