@@ -103,6 +103,7 @@ class _Stats:
         self.bad = 0
         self.grasps = 0
         self.statuses: dict = {}
+        self.kinds: dict = {}
         self.min_quality = math.inf
         self.control_s: list = []
         self.image_s: list = []
@@ -120,6 +121,8 @@ class _Stats:
         t = result.track
         self.statuses[t.status] = self.statuses.get(t.status, 0) + 1
         self.grasps += bool(t.force_closure)
+        if hasattr(t, "kind"):  # --holes
+            self.kinds[t.kind] = self.kinds.get(t.kind, 0) + 1
         self.min_quality = min(self.min_quality, float(t.quality))
         if t.index > 0:
             self.control_s.append(t.elapsed_s)
@@ -131,6 +134,8 @@ class _Stats:
         lines = [f"{name}: {self.frames} frames, force closure in {self.grasps} ({parts})"]
         if self.grasps:
             lines.append(f"  min quality {self.quality} = {self.min_quality:.4f}")
+        if self.kinds:
+            lines.append("  grasps: " + ", ".join(f"{v} {k}" for k, v in sorted(self.kinds.items())))
         if self.control_s:
             median = 1e6 * float(np.median(self.control_s))
             lines.append(f"  control update: median {median:.1f} us per frame")
@@ -234,8 +239,19 @@ def run(args) -> int:
         source = open_frames(args.input)
     except ValueError as exc:
         raise _input_error(exc) from None
-    compile_ms = _warm_up(args) if compile_notice("track") else 0.0
+    compile_ms = _warm_up(args) if compile_notice("track") or _rim_cold(args) else 0.0
     return _track(args, source, options, compile_ms)
+
+
+def _rim_cold(args) -> bool:
+    """With ``--holes``, whether the two-curve kernels will compile on first use (they are not
+    among the ``track`` command's: :data:`fcgrasp._kernels.cache.KERNELS`)."""
+    if not args.holes:
+        return False
+    from .._kernels import twocurves
+    from .._kernels.cache import module_cached
+
+    return not module_cached(twocurves)
 
 
 def _line(result, fingers: int) -> dict:
