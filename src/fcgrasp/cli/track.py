@@ -244,14 +244,13 @@ def run(args) -> int:
 
 
 def _rim_cold(args) -> bool:
-    """With ``--holes``, whether the two-curve kernels will compile on first use (they are not
-    among the ``track`` command's: :data:`fcgrasp._kernels.cache.KERNELS`)."""
+    """With ``--holes``, whether the two-curve kernels will compile on first use
+    (:func:`fcgrasp.tracking.holes.rim_kernels_cold`)."""
     if not args.holes:
         return False
-    from .._kernels import twocurves
-    from .._kernels.cache import module_cached
+    from ..tracking.holes import rim_kernels_cold
 
-    return not module_cached(twocurves)
+    return rim_kernels_cold()
 
 
 def _line(result, fingers: int) -> dict:

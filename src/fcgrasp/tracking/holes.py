@@ -44,7 +44,7 @@ from .base import TrackFrame
 from .carry import nearest_arc_length
 
 __all__ = ["ShapeTrackFrame", "as_shape", "nearest_curves", "curve_change",
-           "check_hole_constraints", "opening_mask", "frame_shape"]
+           "check_hole_constraints", "opening_mask", "frame_shape", "rim_kernels_cold"]
 
 
 @dataclass(frozen=True, init=False)
@@ -211,3 +211,13 @@ def frame_shape(traced, *, min_width: float = 0.0) -> Shape:
         except ValueError:
             continue
     return shape
+
+
+def rim_kernels_cold() -> bool:
+    """Whether the two-curve kernels of a rim grasp will compile on first use: they are not
+    among those of the ``track`` command (:data:`fcgrasp._kernels.cache.KERNELS`), whose
+    notice and warm-up cover a grasp on one contour."""
+    from .._kernels import twocurves
+    from .._kernels.cache import module_cached
+
+    return not module_cached(twocurves)
