@@ -73,6 +73,10 @@ def register(p, _name: str = "track") -> None:
                    help="frame rate of --video (default: the input's, else 10)")
     p.add_argument("--plot", metavar="PATH",
                    help="write a figure of the run like Fig. 7 (PNG)")
+    p.add_argument("--holes", action="store_true",
+                   help="also grasp across the rims of the object's holes and inside them "
+                   "(holes the gripper's fingers can enter), as synth --holes, and track that "
+                   "grasp; JSON contacts gain curve, kind")
     p.add_argument("--workers", type=positive_int, default=None, metavar="N",
                    help="threads for the image pipeline (default 2, at most the CPUs; "
                    "following the object, frames make two chains, so more than 2 add "
@@ -99,6 +103,7 @@ class _Stats:
         self.bad = 0
         self.grasps = 0
         self.statuses: dict = {}
+        self.kinds: dict = {}
         self.min_quality = math.inf
         self.control_s: list = []
         self.image_s: list = []
@@ -116,6 +121,8 @@ class _Stats:
         t = result.track
         self.statuses[t.status] = self.statuses.get(t.status, 0) + 1
         self.grasps += bool(t.force_closure)
+        if hasattr(t, "kind"):  # --holes
+            self.kinds[t.kind] = self.kinds.get(t.kind, 0) + 1
         self.min_quality = min(self.min_quality, float(t.quality))
         if t.index > 0:
             self.control_s.append(t.elapsed_s)
@@ -127,6 +134,8 @@ class _Stats:
         lines = [f"{name}: {self.frames} frames, force closure in {self.grasps} ({parts})"]
         if self.grasps:
             lines.append(f"  min quality {self.quality} = {self.min_quality:.4f}")
+        if self.kinds:
+            lines.append("  grasps: " + ", ".join(f"{v} {k}" for k, v in sorted(self.kinds.items())))
         if self.control_s:
             median = 1e6 * float(np.median(self.control_s))
             lines.append(f"  control update: median {median:.1f} us per frame")
@@ -167,6 +176,13 @@ def _warm_up(args) -> float:
     t0 = time.perf_counter()
     motion = fig7_motion()
     track(motion, times=motion.times(3), mu=args.mu, law=args.law, fingers=args.fingers)
+    if args.holes:  # and the kernels of a grasp across a rim
+        from ..geometry.shape import Shape
+        from ..geometry.shapes import ellipse
+
+        ring = [Shape(ellipse(3.0, 3.0, center=(x, 0.0)), (ellipse(2.0, 2.0, center=(x, 0.0)),))
+                for x in (0.0, 0.05, 0.1)]
+        track(ring, mu=args.mu, law=args.law)
     return 1e3 * (time.perf_counter() - t0)
 
 
@@ -175,6 +191,9 @@ def run(args) -> int:
     from .compiling import compile_notice
     from .synth import check_synthesis_options, constraints_from_args
 
+    if args.holes and args.fingers != 2:
+        raise UsageError(f"--holes: a grasp across a rim or inside a hole has two fingers, not "
+                         f"--fingers {args.fingers}")
     if args.fingers != 2:
         from .fingers import check_track_fingers
 
@@ -208,14 +227,30 @@ def run(args) -> int:
         options.update(gripper=gripper, rank="lift" if args.rank == "auto" else args.rank)
     if args.plot:
         options["history"] = None
+    if args.holes:
+        from ..tracking.tracker import check_tracker_options
+
+        options["holes"] = True
+        check_tracker_options(mu=args.mu, **{k: v for k, v in options.items()
+                                             if k not in ("gripper", "rank")})
     from ..io.frames import open_frames
 
     try:
         source = open_frames(args.input)
     except ValueError as exc:
         raise _input_error(exc) from None
-    compile_ms = _warm_up(args) if compile_notice("track") else 0.0
+    compile_ms = _warm_up(args) if compile_notice("track") or _rim_cold(args) else 0.0
     return _track(args, source, options, compile_ms)
+
+
+def _rim_cold(args) -> bool:
+    """With ``--holes``, whether the two-curve kernels will compile on first use
+    (:func:`fcgrasp.tracking.holes.rim_kernels_cold`)."""
+    if not args.holes:
+        return False
+    from ..tracking.holes import rim_kernels_cold
+
+    return rim_kernels_cold()
 
 
 def _line(result, fingers: int) -> dict:
