@@ -26,7 +26,8 @@ half its pixels at exactly one colour). The others are ranked:
      the table (a shadow or a print on the table has none); 1 without depth.
 
 ``--point X,Y`` chooses the candidate under a pixel and ``--object K`` the
-``K``-th by rank (:func:`choose`).
+``K``-th by rank (:func:`choose`). The hull's area and the strands' distance transforms
+are compiled (:mod:`fcgrasp._kernels.masks`). Conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations
@@ -35,6 +36,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
+
+from .._kernels.masks import hull_area2, squared_distance
 
 __all__ = ["Candidate", "candidates", "objectness", "choose", "prune_strands", "STRAND_FRACTION"]
 
@@ -111,28 +114,15 @@ def _is_padding(values: np.ndarray) -> bool:
 
 def _hull_area(region: np.ndarray) -> float:
     """Area of the convex hull of a region's pixels (as unit squares): the hull of the
-    outer corners of each row's first and last pixel (Andrew's monotone chain)."""
+    outer corners of each row's first and last pixel (Andrew's monotone chain, compiled:
+    :func:`fcgrasp._kernels.masks.hull_area2`, exact in integers)."""
     rows = np.nonzero(region.any(axis=1))[0]
     first = np.argmax(region[rows], axis=1)
     last = region.shape[1] - 1 - np.argmax(region[rows, ::-1], axis=1)
     pts = np.concatenate([np.column_stack([first, rows]), np.column_stack([first, rows + 1]),
                           np.column_stack([last + 1, rows]), np.column_stack([last + 1, rows + 1])])
-    pts = np.unique(pts, axis=0).tolist()  # sorted by x, then y
-    if len(pts) < 3:
-        return 0.0
-
-    def half(points):
-        chain = []
-        for p in points:
-            while len(chain) >= 2 and ((chain[-1][0] - chain[-2][0]) * (p[1] - chain[-2][1])
-                                       - (chain[-1][1] - chain[-2][1]) * (p[0] - chain[-2][0])) <= 0:
-                chain.pop()
-            chain.append(p)
-        return chain
-
-    hull = np.array(half(pts)[:-1] + half(pts[::-1])[:-1], dtype=float)
-    x, y = hull[:, 0], hull[:, 1]
-    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    pts = np.unique(pts.astype(np.int64), axis=0)  # sorted by x, then y
+    return 0.5 * float(hull_area2(pts))
 
 
 def objectness(region: np.ndarray, box, shape, *, above=None, largest: float | None = None) -> dict:
@@ -282,12 +272,15 @@ def prune_strands(region: np.ndarray) -> np.ndarray:
 
 
 def _prune(region: np.ndarray) -> np.ndarray:
-    # the distance of each pixel to the background, outside the box being background
-    inside = ndimage.distance_transform_edt(np.pad(region, 1))
-    r = STRAND_FRACTION * float(inside.max())
+    # the squared distance of each pixel to the background, outside the box being background
+    # (exact integers, :func:`fcgrasp._kernels.masks.squared_distance`: the distances of
+    # scipy's distance_transform_edt squared; d <= k is d^2 <= k^2 for integer k)
+    inside = squared_distance(np.pad(region, 1))
+    r = STRAND_FRACTION * float(np.sqrt(float(inside.max())))
     if r < 1.5:
         return region
     k = int(round(r))
+    kk = k * k
     # the opening by the disc x^2 + y^2 <= k^2, by exact distance transforms: a pixel
     # stays in the erosion when no background pixel is within k of it, and is in the
     # dilation of a set when one of its pixels is (the same sets as binary_opening with
@@ -295,14 +288,14 @@ def _prune(region: np.ndarray) -> np.ndarray:
     # The erosion is the distance above, padded: the nearest background of a pixel is
     # the same however wide the background around the box
     pad = k + 2
-    eroded = np.pad(inside > k, pad - 1)
-    opened = (ndimage.distance_transform_edt(~eroded) <= k)[pad:-pad, pad:-pad]
+    eroded = np.pad(inside > kk, pad - 1)
+    opened = (squared_distance(~eroded) <= kk)[pad:-pad, pad:-pad]
     lab, n = ndimage.label(opened)
     if n == 0:
         return region
     sizes = np.bincount(lab.ravel())[1:]
     core = lab == (int(np.argmax(sizes)) + 1)
-    grown = (ndimage.distance_transform_edt(~core) <= k) & region
+    grown = (squared_distance(~core) <= kk) & region
     lab, n = ndimage.label(grown)
     if n > 1:  # the grown core hangs together; bits of strand beside it do not
         sizes = np.bincount(lab[core])
