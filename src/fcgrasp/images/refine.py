@@ -53,7 +53,7 @@ def _gradient(rgb: np.ndarray) -> np.ndarray:
     return np.sqrt(g)
 
 
-def shadow_like(rgb: np.ndarray, paper: np.ndarray) -> np.ndarray:
+def shadow_like(rgb: np.ndarray, paper: np.ndarray, *, where=None) -> np.ndarray:
     """ndarray of bool: pixels whose colour is the paper's scaled by one factor (docstring).
 
     Parameters
@@ -62,17 +62,23 @@ def shadow_like(rgb: np.ndarray, paper: np.ndarray) -> np.ndarray:
     paper : ndarray of bool, shape (rows, cols)
         Pixels of the bare paper near them: their median is the paper's colour and
         the spread of their channel ratios the noise.
+    where : ndarray of bool, shape (rows, cols), optional
+        Only these pixels are tested (the others are ``False``); each pixel's test is
+        its own, so the answer on them is the same. Default: all.
     """
     ref = np.median(rgb[paper], axis=0)
     ref = np.maximum(ref, 1.0)
-    q = rgb / ref
-    k = q.mean(axis=2)
-    dev = np.abs(q - k[..., None]).max(axis=2)
-    qp = q[paper]
+    qp = rgb[paper] / ref
     kp = qp.mean(axis=1)
     noise = 1.4826 * np.median(np.abs(qp - kp[:, None]).max(axis=1)) + 1e-3
+    at = np.ones(rgb.shape[:2], dtype=bool) if where is None else where
+    q = rgb[at] / ref
+    k = q.mean(axis=1)
+    dev = np.abs(q - k[:, None]).max(axis=1)
+    out = np.zeros(rgb.shape[:2], dtype=bool)
     # the ratios' noise grows as the light falls (the same sensor noise over less signal)
-    return (k >= SHADOW_FLOOR) & (k < 1.0) & (dev * k < 3.0 * noise)
+    out[at] = (k >= SHADOW_FLOOR) & (k < 1.0) & (dev * k < 3.0 * noise)
+    return out
 
 
 def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.ndarray,
@@ -115,7 +121,7 @@ def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.
     seeds = erode(reg, BAND)
     ring = outer & ~reg
     if rgb.shape[2] == 3 and (bg & ring).sum() >= 20:
-        shade = shadow_like(rgb, bg & ring)
+        shade = shadow_like(rgb, bg & ring, where=seeds)
         kept = seeds & ~shade
         if kept.sum() >= max(4, 0.05 * seeds.sum()):
             seeds = kept
