@@ -25,6 +25,7 @@ Modules, from the bottom up:
 ``multi``        n contacts: edge wrenches, Ferrari-Canny quality, the n-contact law
 ``polish``       n contacts: the exact end-game of the search (linear programs on the facets)
 ``outline``      the input polygon: nearest edges, its own normals, the input check
+``masks``        pixel masks: the exact distance transform, a convex hull's area
 ``cache``        what numba has cached (the compile notice)
 
 Conventions (shapes, orientation, units, the named tuples): ``docs/conventions.md``,

@@ -35,9 +35,10 @@ __all__ = ["KERNELS", "cold_kernels", "module_cached", "load_registries"]
 #: the compiled outline queries, being added).
 KERNELS = {
     "synth": ("brute", "curve", "grasp", "multi", "outline", "polygon"),
-    "track": ("brute", "curve", "grasp", "law", "outline", "polygon", "track", "nearest"),
+    "track": ("brute", "curve", "grasp", "law", "outline", "polygon", "track", "nearest",
+              "masks"),  # masks: the segmentation of the frames
 }
-KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"] + ("pads",),  # eval: a gripper
+KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"] + ("pads", "masks"),  # gripper, photos
                reach=KERNELS["track"],
                fingers=KERNELS["synth"] + ("tuples", "polish"))  # synth --fingers N > 2
 
