@@ -420,3 +420,34 @@ def test_the_kind_of_image_can_be_given():
         segment_photo(photo, silhouette="no")
     with pytest.raises(ValueError, match="silhouette: a silhouette has no depth"):
         segment_photo(photo, depth=np.ones((ROWS, COLS)), silhouette=True)
+
+
+def _mask_box(mask):
+    rows = np.nonzero(mask.any(axis=1))[0]
+    cols = np.nonzero(mask.any(axis=0))[0]
+    return (cols[0], rows[0], cols[-1] + 1, rows[-1] + 1)
+
+
+@pytest.mark.parametrize("roi", [None, (60, 40, 290, 210)])
+def test_the_segmentation_s_box_lets_the_outline_skip_its_labelling(roi):
+    """``Segmentation.box`` is its mask's box, the mask one 4-connected region without holes;
+    traced within it, the outline is the one traced from the mask alone."""
+    from scipy import ndimage
+
+    from fcgrasp.images.silhouette import outline_from_mask
+
+    yy, xx = np.mgrid[:ROWS, :COLS]
+    ring = _ellipse_mask() & ~(((xx - 170) ** 2 + (yy - 118) ** 2) < 9 ** 2)
+    strand = (np.abs(yy - 150) < 1.5) & (xx > 180) & (xx < 260)  # pruned off
+    cases = [_photo(ring), _photo(_ellipse_mask(a=50, b=40) | strand, colour=(200, 40, 40)),
+             np.where((_ellipse_mask(b=35) | strand)[..., None], 30, 220).astype(np.uint8)
+             * np.ones(3, dtype=np.uint8)]
+    for image in cases:
+        seg = segment_photo(image, roi=roi)
+        assert seg.box == _mask_box(seg.mask)
+        labels, n = ndimage.label(seg.mask)
+        assert n == 1 and not (ndimage.binary_fill_holes(seg.mask) & ~seg.mask).any()
+        fast, slow = outline_from_mask(seg.mask, box=seg.box), outline_from_mask(seg.mask)
+        np.testing.assert_array_equal(fast.points, slow.points)
+        np.testing.assert_array_equal(fast.mask, slow.mask)
+        assert fast.n_objects == slow.n_objects == 1

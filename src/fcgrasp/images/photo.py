@@ -103,6 +103,11 @@ class Segmentation:
         With depth, for an object tall enough to cut: the height above the table of
         the cross-section ``mask`` is (:func:`grasp_section`, depth units); ``None``
         when ``mask`` is the whole object seen from above.
+    box : tuple of int or None
+        ``(x0, y0, x1, y1)``, end exclusive, of ``mask``'s pixels, which are one
+        4-connected region without holes (as :func:`segment_photo` makes it: the outline
+        traces it without labelling it, :func:`~fcgrasp.images.silhouette.outline_from_mask`);
+        ``None`` when not known.
     """
 
     mask: np.ndarray
@@ -115,6 +120,15 @@ class Segmentation:
     frame: tuple = (0, 0, 0, 0)
     table_residual: float | None = None
     section_height: float | None = None
+    box: tuple | None = None
+
+
+def _box_of(mask: np.ndarray, offset=(0, 0)) -> tuple:
+    """``(x0, y0, x1, y1)``, end exclusive, of a mask's pixels, shifted by ``(x, y)`` offset."""
+    rows = np.nonzero(mask.any(axis=1))[0]
+    cols = np.nonzero(mask.any(axis=0))[0]
+    return (int(cols[0]) + offset[0], int(rows[0]) + offset[1], int(cols[-1]) + 1 + offset[0],
+            int(rows[-1]) + 1 + offset[1])
 
 
 def parse_roi(roi, shape) -> tuple[slice, slice]:
@@ -399,7 +413,7 @@ def _grown(weak, strong):
 
 def _placed(obj, shape, rs, cs):
     """The object of a searched region in the whole image: strands pruned, its holes filled
-    (and before), and whether it touches the region's frame."""
+    (and before), whether it touches the region's frame, and its box in the image."""
     from .objects import prune_strands
 
     box = ndimage.find_objects(obj.astype(np.int8))[0]
@@ -410,7 +424,8 @@ def _placed(obj, shape, rs, cs):
     full[rs, cs][box] = _fill_holes(obj_box)
     sr, sc = full[rs, cs].shape
     cut = bool(box[0].start == 0 or box[1].start == 0 or box[0].stop == sr or box[1].stop == sc)
-    return full, unfilled, cut
+    return full, unfilled, cut, _box_of(obj_box, (cs.start + box[1].start,
+                                                  rs.start + box[0].start))
 
 
 def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIGHT_THRESHOLD,
@@ -474,20 +489,20 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
         if silhouette and depth is not None:
             raise ValueError("silhouette: a silhouette has no depth; give one or the other")
     img = np.asarray(image)
-    if img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype == np.uint8:
-        # only to tell binary images: the channels' sum (exact in 16 bits)
-        gray = img[..., 0].astype(np.uint16) + img[..., 1] + img[..., 2]
-    else:
-        gray = to_gray(img, "image")
-    rows, cols = gray.shape
-    rs, cs = (slice(0, rows), slice(0, cols)) if roi is None else parse_roi(roi, gray.shape)
+    rgb8 = img.ndim == 3 and img.shape[2] in (3, 4) and img.dtype == np.uint8
+    gray = None if rgb8 else to_gray(img, "image")  # an 8-bit colour image needs none
+    rows, cols = img.shape[:2]
+    rs, cs = (slice(0, rows), slice(0, cols)) if roi is None else parse_roi(roi, (rows, cols))
     if depth is not None:
         depth = np.asarray(depth, dtype=float)
-        if depth.shape != gray.shape:
+        if depth.shape != (rows, cols):
             raise ValueError(f"depth: size {depth.shape[1]}x{depth.shape[0]} differs from the "
                              f"photo's {cols}x{rows}")
-    sub_gray = gray[rs, cs]
     sub_img = img[rs, cs]
+    # 8-bit colour: only to tell binary images, the channels' sum (exact in 16 bits), and
+    # only where the object is searched
+    sub_gray = (sub_img[..., 0].astype(np.uint16) + sub_img[..., 1] + sub_img[..., 2] if rgb8
+                else gray[rs, cs])
     lo, hi = float(sub_gray.min()), float(sub_gray.max())
     if silhouette is None:
         binary = not np.any((sub_gray != lo) & (sub_gray != hi))
@@ -551,13 +566,16 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
             obj = lab == int(np.argmax(np.bincount(lab.ravel())[1:])) + 1
         if obj.sum() < min_size:
             obj = labels == chosen.label
-    full, unfilled, cut = _placed(obj, gray.shape, rs, cs)
+    full, unfilled, cut, box = _placed(obj, (rows, cols), rs, cs)
     level = None
     if above is not None:   # the mask is empty outside the region searched
         full, unfilled, level = grasp_section(full, unfilled, fit.height, height_threshold,
                                               fraction=grasp_height)
+        if level is not None:  # the section: its largest piece, filled
+            box = _box_of(full)
     return Segmentation(mask=full, n_objects=len(found), method=method, objects=found,
                         chosen=chosen.rank, unfilled=unfilled, cut_by_frame=cut,
                         frame=(cs.start, rs.start, cs.stop, rs.stop),
                         table_residual=None if fit is None else fit.residual,
-                        section_height=None if level is None else level * fit.noise)
+                        section_height=None if level is None else level * fit.noise,
+                        box=box)

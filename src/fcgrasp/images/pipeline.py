@@ -202,7 +202,7 @@ def contour_from_segmentation(seg: Segmentation, *, harmonics: int | None = None
     -------
     ImageContour
     """
-    outline = outline_from_mask(seg.mask)
+    outline = outline_from_mask(seg.mask, box=seg.box)
     tol = noise_tolerance(outline.points) if harmonics is None else PIXEL_TOLERANCE
     contour = Contour.from_points(outline.points, harmonics=harmonics, tolerance=tol,
                                   nodes=nodes)

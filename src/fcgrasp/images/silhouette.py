@@ -176,7 +176,7 @@ def segment(gray: np.ndarray) -> np.ndarray:
     return ~bright if border.mean() > 0.5 else bright
 
 
-def outline_from_mask(mask: np.ndarray) -> Outline:
+def outline_from_mask(mask: np.ndarray, *, box=None) -> Outline:
     """Trace the largest connected region of a mask with marching squares.
 
     Holes are filled; the mask is padded before tracing so that a region
@@ -185,6 +185,11 @@ def outline_from_mask(mask: np.ndarray) -> Outline:
     Parameters
     ----------
     mask : ndarray of bool, shape (rows, cols)
+    box : (x0, y0, x1, y1), optional
+        The box (end exclusive) of ``mask``'s pixels when they are known to be one
+        4-connected region without holes (:attr:`fcgrasp.images.photo.Segmentation.box`):
+        the region is traced as it is, without labelling and filling it (the same
+        outline, for less).
 
     Returns
     -------
@@ -202,20 +207,27 @@ def outline_from_mask(mask: np.ndarray) -> Outline:
         raise ValueError("image: no object found in the image")
     if mask.all():
         raise ValueError("image: the whole image is one object (no background)")
-    # only the box of the mask's pixels: every region is in it (a photo's mask is one
-    # object in a wide frame)
-    rows = np.nonzero(mask.any(axis=1))[0]
-    cols = np.nonzero(mask.any(axis=0))[0]
-    outer = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
-    labels, n = ndimage.label(mask[outer])
-    sizes = np.bincount(labels.ravel())[1:]
-    largest = int(np.argmax(sizes)) + 1
-    n_objects = int(np.sum(sizes >= max(16, 0.01 * sizes.max())))
-    inner = ndimage.find_objects(labels, max_label=largest)[largest - 1]  # trace its box only
-    box = tuple(slice(o.start + i.start, o.start + i.stop) for o, i in zip(outer, inner))
-    crop = _fill_holes(labels[inner] == largest)
-    obj = np.zeros_like(mask)
-    obj[box] = crop
+    if box is not None:  # one region, no holes: it is its own largest region, filled
+        x0, y0, x1, y1 = box
+        box = (slice(y0, y1), slice(x0, x1))
+        crop = mask[box]
+        obj = mask.copy()
+        n_objects = 1
+    else:
+        # only the box of the mask's pixels: every region is in it (a photo's mask is one
+        # object in a wide frame)
+        rows = np.nonzero(mask.any(axis=1))[0]
+        cols = np.nonzero(mask.any(axis=0))[0]
+        outer = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
+        labels, n = ndimage.label(mask[outer])
+        sizes = np.bincount(labels.ravel())[1:]
+        largest = int(np.argmax(sizes)) + 1
+        n_objects = int(np.sum(sizes >= max(16, 0.01 * sizes.max())))
+        inner = ndimage.find_objects(labels, max_label=largest)[largest - 1]  # its box only
+        box = tuple(slice(o.start + i.start, o.start + i.stop) for o, i in zip(outer, inner))
+        crop = _fill_holes(labels[inner] == largest)
+        obj = np.zeros_like(mask)
+        obj[box] = crop
     padded = np.pad(crop.astype(float), 1)
     contours = measure.find_contours(padded, 0.5)
     if not contours:

@@ -116,10 +116,12 @@ class Followed:
         with its ``mask`` and ``method``).
 
         ``before`` is the frame's a stride before (for the motion), or ``None``. The mask is
-        read within the segmentation's searched region (``frame``), where its object lies.
+        read within the segmentation's box of the object (``box``) if it has one, else
+        within its searched region (``frame``), where its object lies.
         """
         rows_, cols_ = traced.mask.shape
-        x0, y0, x1, y1 = getattr(traced, "frame", None) or (0, 0, 0, 0)
+        x0, y0, x1, y1 = (getattr(traced, "box", None) or getattr(traced, "frame", None)
+                          or (0, 0, 0, 0))
         if not (0 <= x0 < x1 <= cols_ and 0 <= y0 < y1 <= rows_):
             x0, y0, x1, y1 = 0, 0, cols_, rows_
         mask = traced.mask[y0:y1, x0:x1]
