@@ -17,3 +17,23 @@ def test_shadow_like_where_gives_the_same_answer_on_those_pixels():
     assert full.any() and not full.all()
     part = shadow_like(rgb, paper, where=where)
     np.testing.assert_array_equal(part, full & where)
+
+
+def test_shadow_like_is_the_test_over_the_channels_as_an_array():
+    """The channel-by-channel arithmetic is numpy's over an (N, 3) array, bit for bit."""
+    from fcgrasp.images.refine import SHADOW_FLOOR, shadow_like
+
+    rng = np.random.default_rng(7)
+    rgb = rng.uniform(0, 255, (50, 70, 3))
+    paper = rng.random((50, 70)) < 0.3
+    rgb[paper] = [180.0, 200.0, 190.0] + rng.normal(0, 2, (int(paper.sum()), 3))
+    rgb[10:30, 10:40] = rgb[10:30, 10:40][..., :1] * [0.8, 0.83, 0.81]  # shade-like
+    ref = np.maximum(np.median(rgb[paper], axis=0), 1.0)
+    q = rgb / ref
+    k = q.mean(axis=2)
+    dev = np.abs(q - k[..., None]).max(axis=2)
+    qp = q[paper]
+    noise = 1.4826 * np.median(np.abs(qp - qp.mean(axis=1)[:, None]).max(axis=1)) + 1e-3
+    expected = (k >= SHADOW_FLOOR) & (k < 1.0) & (dev * k < 3.0 * noise)
+    assert expected.any()
+    np.testing.assert_array_equal(shadow_like(rgb, paper), expected)

@@ -72,9 +72,11 @@ def shadow_like(rgb: np.ndarray, paper: np.ndarray, *, where=None) -> np.ndarray
     kp = qp.mean(axis=1)
     noise = 1.4826 * np.median(np.abs(qp - kp[:, None]).max(axis=1)) + 1e-3
     at = np.ones(rgb.shape[:2], dtype=bool) if where is None else where
-    q = rgb[at] / ref
-    k = q.mean(axis=1)
-    dev = np.abs(q - k[:, None]).max(axis=1)
+    # channel by channel (the mean over the three as numpy sums them, in order): the same
+    # numbers as over an (N, 3) array, without its slow reductions over an axis of three
+    q = [rgb[..., c][at] / ref[c] for c in range(3)]
+    k = (q[0] + q[1] + q[2]) / 3.0
+    dev = np.maximum(np.maximum(np.abs(q[0] - k), np.abs(q[1] - k)), np.abs(q[2] - k))
     out = np.zeros(rgb.shape[:2], dtype=bool)
     # the ratios' noise grows as the light falls (the same sensor noise over less signal)
     out[at] = (k >= SHADOW_FLOOR) & (k < 1.0) & (dev * k < 3.0 * noise)
@@ -112,7 +114,7 @@ def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.
     x0, x1 = max(xs.min() - m, 0), min(xs.max() + m + 1, cols)
     win = (slice(y0, y1), slice(x0, x1))
     reg = region[win]
-    img = np.asarray(image, dtype=float)[win]
+    img = np.asarray(image)[win].astype(float)
     rgb = img if img.ndim == 3 else img[..., None]
     rgb = rgb[..., :3]
     # the object's edge is within BAND pixels of the candidate's; farther out is background
