@@ -45,12 +45,18 @@ SHADOW_FLOOR = 0.5
 
 
 def _gradient(rgb: np.ndarray) -> np.ndarray:
-    """Colour gradient magnitude: the Sobel gradient's norm over the channels."""
-    g = np.zeros(rgb.shape[:2])
+    """Colour gradient magnitude: the Sobel gradient's norm over the channels (float64).
+
+    Three 8-bit channels are summed in float32, where every number is an exact integer
+    (a Sobel response is at most 4 x 255, six squares stay below 2^24): the same numbers
+    as in float64, for half the memory traffic.
+    """
+    dt = np.float32 if rgb.dtype == np.uint8 and rgb.shape[2] <= 3 else np.float64
+    g = np.zeros(rgb.shape[:2], dtype=dt)
     for c in range(rgb.shape[2]):
-        ch = rgb[..., c]
+        ch = rgb[..., c].astype(dt)
         g += ndimage.sobel(ch, axis=0) ** 2 + ndimage.sobel(ch, axis=1) ** 2
-    return np.sqrt(g)
+    return np.sqrt(g.astype(np.float64))
 
 
 def shadow_like(rgb: np.ndarray, paper: np.ndarray, *, where=None) -> np.ndarray:
@@ -114,9 +120,9 @@ def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.
     x0, x1 = max(xs.min() - m, 0), min(xs.max() + m + 1, cols)
     win = (slice(y0, y1), slice(x0, x1))
     reg = region[win]
-    img = np.asarray(image)[win].astype(float)
-    rgb = img if img.ndim == 3 else img[..., None]
-    rgb = rgb[..., :3]
+    raw = np.asarray(image)[win]
+    raw = (raw if raw.ndim == 3 else raw[..., None])[..., :3]
+    rgb = raw.astype(float)
     # the object's edge is within BAND pixels of the candidate's; farther out is background
     outer = dilate(reg, BAND)
     bg = ~outer | (background[win] & ~reg) | ((labels[win] != 0) & ~reg)
@@ -135,7 +141,7 @@ def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.
     markers = np.zeros(reg.shape, dtype=np.int32)
     markers[bg & ~seeds] = 2
     markers[seeds] = 1
-    cut = watershed(_gradient(rgb), markers) == 1
+    cut = watershed(_gradient(raw), markers) == 1
     out = np.zeros_like(region)
     out[win] = cut
     return out
