@@ -48,7 +48,7 @@ def run(files, photo: bool):
         t.append(time.perf_counter())
         seg = segment_photo(img, depth=depth)
         t.append(time.perf_counter())
-        outline = outline_from_mask(seg.mask)
+        outline = outline_from_mask(seg.mask, box=seg.box)  # as contour_from_segmentation
         t.append(time.perf_counter())
         contour = fcgrasp.Contour.from_points(outline.points,
                                               tolerance=noise_tolerance(outline.points))

@@ -275,7 +275,7 @@ def stage_times(path):
         now, ms = _cpu_ms(Followed.of, seg, last)
         st["Followed"].append(ms)
         chain[k % FOLLOW_STRIDE] = now
-        outline, ms = _cpu_ms(outline_from_mask, seg.mask)
+        outline, ms = _cpu_ms(outline_from_mask, seg.mask, box=seg.box)  # as the pipeline
         st["outline"].append(ms)
         st["EFD fit"].append(_cpu_ms(Contour.from_points, outline.points, harmonics=harmonics,
                                      tolerance=PIXEL_TOLERANCE, nodes=FRAME_NODES)[1])
