@@ -499,8 +499,7 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
             raise ValueError(f"depth: size {depth.shape[1]}x{depth.shape[0]} differs from the "
                              f"photo's {cols}x{rows}")
     sub_img = img[rs, cs]
-    # 8-bit colour: only to tell binary images, the channels' sum (exact in 16 bits), and
-    # only where the object is searched
+    # 8-bit colour: only to tell binary images, the channels' sum (exact in 16 bits) there
     sub_gray = (sub_img[..., 0].astype(np.uint16) + sub_img[..., 1] + sub_img[..., 2] if rgb8
                 else gray[rs, cs])
     lo, hi = float(sub_gray.min()), float(sub_gray.max())
@@ -571,8 +570,7 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
     if above is not None:   # the mask is empty outside the region searched
         full, unfilled, level = grasp_section(full, unfilled, fit.height, height_threshold,
                                               fraction=grasp_height)
-        if level is not None:  # the section: its largest piece, filled
-            box = _box_of(full)
+        box = box if level is None else _box_of(full)  # the section: one piece, filled
     return Segmentation(mask=full, n_objects=len(found), method=method, objects=found,
                         chosen=chosen.rank, unfilled=unfilled, cut_by_frame=cut,
                         frame=(cs.start, rs.start, cs.stop, rs.stop),
