@@ -136,12 +136,14 @@ def test_depth_traces_a_standing_box_at_half_its_height(tmp_path):
     # the section: the top and the wall down to where it is half as high as the top
     # (1/d is linear in the wall's rows, the height above the table nearly so): row ~125
     assert abs(rows.min() - 60) <= 2 and abs(rows.max() - 125) <= 3
+    assert seg.box == _mask_box(seg.mask)  # the section's own box
     half = 0.5 * np.median((1.0 / table - 1.0 / inv)[top])
     assert seg.section_height == pytest.approx(half, rel=0.1)
     flat = segment_photo(photo, depth=1.0 / table + rng.normal(0, 5e-4, inv.shape))
     assert flat.section_height is None      # nothing stands up: colour's whole object
     whole = segment_photo(photo, depth=depth, grasp_height=0.0)
     assert whole.section_height is None and np.nonzero(whole.mask.any(axis=1))[0].max() >= 138
+    assert whole.box == _mask_box(whole.mask) and flat.box == _mask_box(flat.mask)
     for bad in (1.0, -0.1, float("nan")):
         with pytest.raises(ValueError, match="grasp_height"):
             segment_photo(photo, depth=depth, grasp_height=bad)
