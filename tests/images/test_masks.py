@@ -63,3 +63,47 @@ def test_a_region_s_hull_area_covers_its_pixel_squares():
                                   for dx in (0, 1) for dy in (0, 1)])
         assert _hull_area(region) == pytest.approx(ConvexHull(corners).volume, abs=1e-7), trial
 
+
+
+def test_the_segment_table_is_scikit_images():
+    from skimage.measure._find_contours_cy import _get_contour_segments
+
+    from fcgrasp._kernels.masks import _SEGMENTS
+
+    names = {0: "top", 1: "left", 2: "right", 3: "bottom"}
+    where = {"top": (0, 0.5), "left": (0.5, 0), "right": (0.5, 1), "bottom": (1, 0.5)}
+    for case in range(16):
+        square = np.array([[case & 1, case >> 1 & 1], [case >> 2 & 1, case >> 3 & 1]], float)
+        ours = [(where[names[a]], where[names[b]]) for a, b in _SEGMENTS[case].reshape(2, 2)
+                if a >= 0]
+        assert ours == _get_contour_segments(square, 0.5, False, None), case
+
+
+def _skimage_longest(mask):
+    from skimage import measure
+
+    contours = measure.find_contours(mask.astype(float), 0.5)
+    return max(contours, key=len) if contours else np.empty((0, 2))
+
+
+def test_longest_contour_is_scikit_images_point_for_point():
+    """Random masks (specks, holes, diagonal touches, several regions) and smooth blobs:
+    the same points, in the same order, from the same start."""
+    from fcgrasp._kernels.masks import longest_contour
+
+    rng = np.random.default_rng(9)
+    masks = [np.zeros((2, 2), bool), np.ones((3, 3), bool), np.eye(4, dtype=bool)]
+    for trial in range(150):
+        rows, cols = rng.integers(2, 40, size=2)
+        masks.append(rng.random((rows, cols)) < rng.uniform(0.05, 0.95))
+    yy, xx = np.mgrid[:90, :120]
+    for trial in range(40):
+        blob = np.zeros((90, 120))
+        for _ in range(int(rng.integers(1, 5))):
+            cx, cy, r = rng.uniform(20, 100), rng.uniform(20, 70), rng.uniform(5, 25)
+            blob += np.exp(-((xx - cx) ** 2 + (yy - cy) ** 2) / (2 * r * r))
+        blob += rng.normal(0, 0.05, blob.shape)
+        masks.append(np.pad(blob > rng.uniform(0.3, 0.8), 1))
+    for k, mask in enumerate(masks):
+        np.testing.assert_array_equal(longest_contour(mask), _skimage_longest(mask),
+                                      err_msg=f"mask {k}")

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["squared_distance", "hull_area2"]
+__all__ = ["squared_distance", "hull_area2", "longest_contour"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -120,3 +120,147 @@ def hull_area2(points):
         j = i + 1 if i + 1 < k else 0
         area += hull[i, 0] * hull[j, 1] - hull[i, 1] * hull[j, 0]
     return abs(area)
+
+
+# marching squares on a binary mask at level 0.5, low values fully connected: per square
+# case (ul + 2 ur + 4 ll + 8 lr, a corner counting when it is set) its segments, each
+# (from, to) with the edge midpoints numbered 0 top, 1 left, 2 right, 3 bottom; -1: none.
+# The table of scikit-image's _get_contour_segments (``tests/images/test_masks.py``)
+_SEGMENTS = np.array([[-1, -1, -1, -1], [0, 1, -1, -1], [2, 0, -1, -1], [2, 1, -1, -1],
+                      [1, 3, -1, -1], [0, 3, -1, -1], [2, 0, 1, 3], [2, 3, -1, -1],
+                      [3, 2, -1, -1], [0, 1, 3, 2], [3, 0, -1, -1], [3, 1, -1, -1],
+                      [1, 2, -1, -1], [0, 2, -1, -1], [1, 0, -1, -1], [-1, -1, -1, -1]],
+                     dtype=np.int64)
+
+
+@numba.njit(cache=True, inline="always")
+def _midpoint(edge, r, c, rows, cols):
+    """The key of an edge midpoint of square (r, c): horizontal edges first, then vertical."""
+    if edge == 0:
+        return r * cols + c            # (r, c + 1/2)
+    if edge == 3:
+        return (r + 1) * cols + c      # (r + 1, c + 1/2)
+    if edge == 1:
+        return rows * cols + r * cols + c          # (r + 1/2, c)
+    return rows * cols + r * cols + c + 1          # (r + 1/2, c + 1)
+
+
+@numba.njit(cache=True, nogil=True)
+def longest_contour(mask):
+    """The longest contour of a binary mask, as ``skimage.measure.find_contours`` gives it.
+
+    ``find_contours(mask.astype(float), 0.5)`` (low values fully connected, their
+    orientation) and its longest contour, the first of the longest in its order: the same
+    segments, square by square in raster order, joined into contours by the same rules
+    (scikit-image's ``_assemble_contours``: a segment extends, prepends to, closes or joins
+    the contours whose ends it meets, the older one kept), so the same points in the same
+    order from the same start.
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (rows, cols)
+        At least 2 x 2.
+
+    Returns
+    -------
+    ndarray of shape (N, 2)
+        ``(row, col)`` of the contour's points (a closed contour repeats its first point
+        at the end); empty when the mask has no edge.
+    """
+    rows, cols = mask.shape
+    nseg = 0
+    for r in range(rows - 1):
+        for c in range(cols - 1):
+            case = (mask[r, c] + 2 * mask[r, c + 1] + 4 * mask[r + 1, c]
+                    + 8 * mask[r + 1, c + 1])
+            if case != 0 and case != 15:
+                nseg += 2 if case == 6 or case == 9 else 1
+    keys = 2 * rows * cols
+    starts = np.full(keys, -1, dtype=np.int64)   # contour starting at a point
+    ends = np.full(keys, -1, dtype=np.int64)     # contour ending at a point
+    node_key = np.empty(2 * nseg + 2, dtype=np.int64)
+    node_next = np.full(2 * nseg + 2, -1, dtype=np.int64)
+    first = np.empty(nseg + 1, dtype=np.int64)   # per contour: its first and last node,
+    last = np.empty(nseg + 1, dtype=np.int64)
+    size = np.zeros(nseg + 1, dtype=np.int64)    # its points (0: joined into another)
+    nodes = 0
+    count = 0
+    for r in range(rows - 1):
+        for c in range(cols - 1):
+            case = (mask[r, c] + 2 * mask[r, c + 1] + 4 * mask[r + 1, c]
+                    + 8 * mask[r + 1, c + 1])
+            for s in range(2):
+                if _SEGMENTS[case, 2 * s] < 0:
+                    break
+                a = _midpoint(_SEGMENTS[case, 2 * s], r, c, rows, cols)
+                b = _midpoint(_SEGMENTS[case, 2 * s + 1], r, c, rows, cols)
+                tail = starts[b]
+                starts[b] = -1
+                head = ends[a]
+                ends[a] = -1
+                if tail >= 0 and head >= 0:
+                    if tail == head:  # closed: the end point again
+                        node_key[nodes] = b
+                        node_next[last[head]] = nodes
+                        last[head] = nodes
+                        nodes += 1
+                        size[head] += 1
+                    elif tail > head:  # the younger (tail) goes after the older
+                        node_next[last[head]] = first[tail]
+                        last[head] = last[tail]
+                        size[head] += size[tail]
+                        size[tail] = 0
+                        starts[node_key[first[head]]] = head
+                        ends[node_key[last[head]]] = head
+                    else:  # the younger (head) goes before the older
+                        node_next[last[head]] = first[tail]
+                        starts[node_key[first[head]]] = -1
+                        first[tail] = first[head]
+                        size[tail] += size[head]
+                        size[head] = 0
+                        starts[node_key[first[tail]]] = tail
+                        ends[node_key[last[tail]]] = tail
+                elif tail < 0 and head < 0:  # a new contour
+                    node_key[nodes] = a
+                    node_key[nodes + 1] = b
+                    node_next[nodes] = nodes + 1
+                    first[count] = nodes
+                    last[count] = nodes + 1
+                    size[count] = 2
+                    starts[a] = count
+                    ends[b] = count
+                    nodes += 2
+                    count += 1
+                elif head < 0:  # before the contour starting at b
+                    node_key[nodes] = a
+                    node_next[nodes] = first[tail]
+                    first[tail] = nodes
+                    size[tail] += 1
+                    starts[a] = tail
+                    nodes += 1
+                else:  # after the contour ending at a
+                    node_key[nodes] = b
+                    node_next[last[head]] = nodes
+                    last[head] = nodes
+                    size[head] += 1
+                    ends[b] = head
+                    nodes += 1
+    best = -1
+    for k in range(count):
+        if size[k] > 0 and (best < 0 or size[k] > size[best]):
+            best = k
+    if best < 0:
+        return np.empty((0, 2))
+    out = np.empty((size[best], 2))
+    n = first[best]
+    half = rows * cols
+    for i in range(size[best]):
+        key = node_key[n]
+        if key < half:
+            out[i, 0] = key // cols
+            out[i, 1] = key % cols + 0.5
+        else:
+            out[i, 0] = (key - half) // cols + 0.5
+            out[i, 1] = (key - half) % cols
+        n = node_next[n]
+    return out

@@ -10,9 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
-from skimage import measure
 from skimage.filters import threshold_otsu
 
+from .._kernels.masks import longest_contour
 from ..io.images import IMAGE_SUFFIXES, read_color_image
 
 __all__ = ["Outline", "read_image", "to_gray", "segment", "outline_from_mask",
@@ -228,11 +228,12 @@ def outline_from_mask(mask: np.ndarray, *, box=None) -> Outline:
         crop = _fill_holes(labels[inner] == largest)
         obj = np.zeros_like(mask)
         obj[box] = crop
-    padded = np.pad(crop.astype(float), 1)
-    contours = measure.find_contours(padded, 0.5)
-    if not contours:
+    # marching squares at 0.5 on the padded region: the longest contour of
+    # skimage.measure.find_contours, compiled (point for point: tests/images/test_masks.py)
+    traced = longest_contour(np.pad(crop, 1))
+    if not len(traced):
         raise ValueError("image: no object outline found")
-    rc = max(contours, key=len) - 1.0 + np.array([box[0].start, box[1].start])
+    rc = traced - 1.0 + np.array([box[0].start, box[1].start])
     if np.allclose(rc[0], rc[-1]):
         rc = rc[:-1]
     xy = np.ascontiguousarray(rc[:, ::-1])  # (row, col) -> (x, y)
