@@ -45,15 +45,21 @@ SHADOW_FLOOR = 0.5
 
 
 def _gradient(rgb: np.ndarray) -> np.ndarray:
-    """Colour gradient magnitude: the Sobel gradient's norm over the channels."""
-    g = np.zeros(rgb.shape[:2])
+    """Colour gradient magnitude: the Sobel gradient's norm over the channels (float64).
+
+    Three 8-bit channels are summed in float32, where every number is an exact integer
+    (a Sobel response is at most 4 x 255, six squares stay below 2^24): the same numbers
+    as in float64, for half the memory traffic.
+    """
+    dt = np.float32 if rgb.dtype == np.uint8 and rgb.shape[2] <= 3 else np.float64
+    g = np.zeros(rgb.shape[:2], dtype=dt)
     for c in range(rgb.shape[2]):
-        ch = rgb[..., c]
+        ch = rgb[..., c].astype(dt)
         g += ndimage.sobel(ch, axis=0) ** 2 + ndimage.sobel(ch, axis=1) ** 2
-    return np.sqrt(g)
+    return np.sqrt(g.astype(np.float64))
 
 
-def shadow_like(rgb: np.ndarray, paper: np.ndarray) -> np.ndarray:
+def shadow_like(rgb: np.ndarray, paper: np.ndarray, *, where=None) -> np.ndarray:
     """ndarray of bool: pixels whose colour is the paper's scaled by one factor (docstring).
 
     Parameters
@@ -62,17 +68,25 @@ def shadow_like(rgb: np.ndarray, paper: np.ndarray) -> np.ndarray:
     paper : ndarray of bool, shape (rows, cols)
         Pixels of the bare paper near them: their median is the paper's colour and
         the spread of their channel ratios the noise.
+    where : ndarray of bool, shape (rows, cols), optional
+        Only these pixels are tested (the others are ``False``); each pixel's test is
+        its own, so the answer on them is the same. Default: all.
     """
     ref = np.median(rgb[paper], axis=0)
     ref = np.maximum(ref, 1.0)
-    q = rgb / ref
-    k = q.mean(axis=2)
-    dev = np.abs(q - k[..., None]).max(axis=2)
-    qp = q[paper]
+    qp = rgb[paper] / ref
     kp = qp.mean(axis=1)
     noise = 1.4826 * np.median(np.abs(qp - kp[:, None]).max(axis=1)) + 1e-3
+    at = np.ones(rgb.shape[:2], dtype=bool) if where is None else where
+    # channel by channel (the mean over the three as numpy sums them, in order): the same
+    # numbers as over an (N, 3) array, without its slow reductions over an axis of three
+    q = [rgb[..., c][at] / ref[c] for c in range(3)]
+    k = (q[0] + q[1] + q[2]) / 3.0
+    dev = np.maximum(np.maximum(np.abs(q[0] - k), np.abs(q[1] - k)), np.abs(q[2] - k))
+    out = np.zeros(rgb.shape[:2], dtype=bool)
     # the ratios' noise grows as the light falls (the same sensor noise over less signal)
-    return (k >= SHADOW_FLOOR) & (k < 1.0) & (dev * k < 3.0 * noise)
+    out[at] = (k >= SHADOW_FLOOR) & (k < 1.0) & (dev * k < 3.0 * noise)
+    return out
 
 
 def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.ndarray,
@@ -106,16 +120,16 @@ def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.
     x0, x1 = max(xs.min() - m, 0), min(xs.max() + m + 1, cols)
     win = (slice(y0, y1), slice(x0, x1))
     reg = region[win]
-    img = np.asarray(image, dtype=float)[win]
-    rgb = img if img.ndim == 3 else img[..., None]
-    rgb = rgb[..., :3]
+    raw = np.asarray(image)[win]
+    raw = (raw if raw.ndim == 3 else raw[..., None])[..., :3]
+    rgb = raw.astype(float)
     # the object's edge is within BAND pixels of the candidate's; farther out is background
     outer = dilate(reg, BAND)
     bg = ~outer | (background[win] & ~reg) | ((labels[win] != 0) & ~reg)
     seeds = erode(reg, BAND)
     ring = outer & ~reg
     if rgb.shape[2] == 3 and (bg & ring).sum() >= 20:
-        shade = shadow_like(rgb, bg & ring)
+        shade = shadow_like(rgb, bg & ring, where=seeds)
         kept = seeds & ~shade
         if kept.sum() >= max(4, 0.05 * seeds.sum()):
             seeds = kept
@@ -127,7 +141,7 @@ def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.
     markers = np.zeros(reg.shape, dtype=np.int32)
     markers[bg & ~seeds] = 2
     markers[seeds] = 1
-    cut = watershed(_gradient(rgb), markers) == 1
+    cut = watershed(_gradient(raw), markers) == 1
     out = np.zeros_like(region)
     out[win] = cut
     return out
