@@ -317,7 +317,7 @@ def test_the_real_kernels_are_cached_after_a_run():
 
     synthesize(ellipse(3.0, 2.0), mu=0.364, starts=4)
     assert cold_kernels("synth") == ()
-    assert set(KERNELS) == {"synth", "demo", "eval", "track", "reach", "fingers"}
+    assert set(KERNELS) == {"synth", "synth_image", "demo", "eval", "track", "reach", "fingers"}
     for command in KERNELS:
         assert set(_existing(command)) >= {"curve", "grasp", "brute", "polygon"}
 
@@ -446,3 +446,40 @@ def test_load_blas_module_leaves_an_imported_scipy_linalg_alone():
     """)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == ["False", "0"]
+
+
+_IMAGE_KERNELS_PROBE = textwrap.dedent("""
+    import contextlib, io, json, sys
+    from fcgrasp.cli.main import main
+
+    with contextlib.redirect_stdout(io.StringIO()):
+        code = main(["synth", sys.argv[1]])
+    used = set()
+    for name, module in list(sys.modules.items()):
+        if name.startswith("fcgrasp._kernels.") and module is not None:
+            for v in vars(module).values():
+                if getattr(v, "signatures", None) and \\
+                        getattr(getattr(v, "py_func", None), "__module__", None) == name:
+                    used.add(name.rpartition(".")[2])
+    print(json.dumps({"code": code, "used": sorted(used)}))
+""")
+
+
+def test_the_compile_notice_of_an_image_synth_counts_the_kernels_it_runs(tmp_path):
+    """``synth`` on an image runs the segmentation's mask kernels too: its notice
+    (``KERNELS["synth_image"]``) checks every kernel module the run compiles or loads."""
+    from PIL import Image, ImageDraw
+
+    from fcgrasp._kernels.cache import KERNELS
+
+    image = Image.new("RGB", (160, 120), (235, 232, 228))
+    ImageDraw.Draw(image).ellipse((40, 35, 120, 85), fill=(40, 60, 90))
+    path = tmp_path / "blob.png"
+    image.save(path)
+    r = subprocess.run([sys.executable, "-c", _IMAGE_KERNELS_PROBE, str(path)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    assert report["code"] == 0
+    assert "masks" in report["used"]
+    assert set(report["used"]) <= set(_existing("synth_image")), report["used"]

@@ -33,14 +33,16 @@ import sys
 __all__ = ["KERNELS", "cold_kernels", "module_cached", "load_registries", "load_blas_module"]
 
 #: Kernel modules (of :mod:`fcgrasp._kernels`) each command runs (for ``synth``, a test runs
-#: it on a contour file and compares); a module that does not exist is skipped (``outline``:
+#: it on a contour file and compares; ``synth_image``: ``synth`` with an image among its
+#: inputs, whose segmentation runs the mask kernels); a module that does not exist is skipped (``outline``:
 #: the compiled outline queries, being added).
 KERNELS = {
     "synth": ("brute", "curve", "grasp", "multi", "outline", "polygon"),
     "track": ("brute", "curve", "grasp", "law", "outline", "polygon", "track", "nearest",
               "masks"),  # masks: the segmentation of the frames
 }
-KERNELS.update(demo=KERNELS["synth"], eval=KERNELS["synth"] + ("pads", "masks"),  # gripper, photos
+KERNELS.update(demo=KERNELS["synth"], synth_image=KERNELS["synth"] + ("masks",),  # an image's
+               eval=KERNELS["synth"] + ("pads", "masks"),  # gripper, photos
                reach=KERNELS["track"],
                fingers=KERNELS["synth"] + ("tuples", "polish"))  # synth --fingers N > 2
 

@@ -315,6 +315,7 @@ class _Runner:
 
 
 def run_synth(args) -> int:
+    from ..io.images import IMAGE_SUFFIXES
     from .compiling import compile_notice
 
     if args.fingers != 2:
@@ -345,7 +346,9 @@ def run_synth(args) -> int:
     gripper = gripper_from_args(args)
     constraints = constraints_from_args(args, gripper=gripper)
     check_synthesis_options(args, constraints)
-    runner = _Runner(args, constraints, compile_notice("synth"), gripper)
+    images = any(os.path.splitext(str(p))[1].lower() in IMAGE_SUFFIXES for p in inputs)
+    runner = _Runner(args, constraints, compile_notice("synth_image" if images else "synth"),
+                     gripper)
     if batch:
         return _run_batch(args, inputs, runner)
     path = inputs[0]
