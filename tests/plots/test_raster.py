@@ -50,3 +50,21 @@ def test_overlay_of_a_track_frame_and_float_images():
     assert draw_overlay(rgba, FrameResult(0, frame, None, 0.0, 0.0)).shape == SHAPE + (3,)
     bad = draw_overlay(img, FrameResult(1, None, "no object", 0.0, 0.0))
     assert tuple(bad[0, 0]) == (230, 40, 40) and tuple(bad[60, 80]) == (255, 255, 255)
+
+
+def test_overlay_of_a_grasp_on_an_object_with_holes_draws_the_hole():
+    """A tracked rim grasp's frame: the hole's outline is drawn as well as the outer one."""
+    from fcgrasp.geometry.shape import Shape
+
+    outer = ellipse(45.0, 45.0, center=(80.0, 60.0))
+    hole = ellipse(20.0, 20.0, center=(85.0, 60.0))
+    frame = Tracker(Shape(outer, (hole,)), mu=MU).frame
+    img = np.full(SHAPE, 255, np.uint8)
+    out = draw_overlay(img, frame)
+    # pixels on the hole's circle, away from the grasp's line and markers, are drawn
+    angles = np.linspace(0.0, 2 * np.pi, 64, endpoint=False)
+    ring = np.column_stack([85.0 + 20.0 * np.cos(angles), 60.0 + 20.0 * np.sin(angles)])
+    far = np.min(np.linalg.norm(ring[:, None] - np.asarray(frame.points)[None], axis=2), axis=1) > 6
+    px = np.rint(ring[far]).astype(int)
+    drawn = np.any(out[px[:, 1], px[:, 0]] != 255, axis=1)
+    assert drawn.mean() > 0.9

@@ -57,7 +57,7 @@ def _outline_pixels(x, y, shape):
 
 
 def draw_overlay(image, result) -> np.ndarray:
-    """A frame with the traced outline, the contacts and their normals drawn on it.
+    """A frame with the traced outline (and its holes'), the contacts and their normals drawn on it.
 
     Parameters
     ----------
@@ -82,9 +82,11 @@ def draw_overlay(image, result) -> np.ndarray:
         out[:b], out[-b:], out[:, :b], out[:, -b:] = _RED, _RED, _RED, _RED
         return out
     contour = frame.contour
-    pts = contour.sample(int(min(4096, max(64, contour.length))))
-    r, c = _outline_pixels(pts[:, 0], pts[:, 1], (rows, cols))
-    out[r, c] = _OUTLINE
+    shape = getattr(frame, "shape", None)  # an object with holes: its holes' outlines too
+    for curve in (contour, *(getattr(shape, "holes", None) or ())):
+        pts = curve.sample(int(min(4096, max(64, curve.length))))
+        r, c = _outline_pixels(pts[:, 0], pts[:, 1], (rows, cols))
+        out[r, c] = _OUTLINE
     color = _YELLOW if frame.recovered else (_GREEN if frame.force_closure else _RED)
     points = np.asarray(frame.points)
     n = points.shape[0]
