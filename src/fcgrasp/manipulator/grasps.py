@@ -109,8 +109,9 @@ def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
     if start is not None:
         fractions = np.atleast_2d(np.asarray(start, dtype=float))
     else:  # the search's starts and the pair the hand straddles the object at
+        seeds = straddle_seeds(contour, robot)
         fractions = np.vstack([start_fractions(None, DEFAULT_STARTS if starts is None
-                                               else starts), straddle_seed(contour, robot)])
+                                               else starts), seeds])
     batch = run_starts(contour, mu=mu, starts=fractions, law=law, constraints=cons, **common)
     alpha = float(np.arctan(mu))
     good = np.nonzero(batch.force_closure)[0]
@@ -134,12 +135,21 @@ def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
                                        "into it"})
         good = good[fits.all(axis=1)]
     chosen = []
+    extra = []
+    if start is None:  # each depth the hand can straddle the object at is a candidate
+        first = len(fractions) - len(seeds)
+        for i in good[good >= first]:
+            p = contour.point(batch.s[i])
+            if not any(_same(p, contour.point(batch.s[j]), DISTINCT * contour.scale)
+                       for j in chosen):
+                chosen.append(i)
+                extra.append(i)
     for i in good[_straddle_order(contour, robot, batch.s[good], batch.quality[good])]:
         p = contour.point(batch.s[i])
         if any(_same(p, contour.point(batch.s[j]), DISTINCT * contour.scale) for j in chosen):
             continue
         chosen.append(i)
-        if len(chosen) == count:
+        if len(chosen) >= count + len(extra):
             break
     grasps = []
     for i in chosen:
@@ -180,6 +190,40 @@ def straddle_seed(contour, robot) -> np.ndarray:
     lateral = np.array([-toward[1], toward[0]]) / np.linalg.norm(toward)
     side = pts @ lateral
     return np.array([[np.argmin(side), np.argmax(side)]], dtype=float) / SEED_POINTS
+
+
+#: Depths (fractions of the object's extent along the approach, from its side nearest the
+#: base) at which :func:`straddle_seeds` straddles the object.
+STRADDLE_DEPTHS = (1.0, 0.75, 0.5, 0.25)
+
+
+def straddle_seeds(contour, robot) -> np.ndarray:
+    """Start pairs at which the hand straddles the part of the object nearest it.
+
+    For each depth ``f`` of :data:`STRADDLE_DEPTHS`: the two extreme points across the
+    approach of the outline's points within ``f`` of the object's extent along the
+    approach, from its side nearest the base (``f = 1``: :func:`straddle_seed`). A hand
+    that closes on the widest part of a star or a shield must pass its fingers beside the
+    parts nearer it; a straddle of the near part only does not.
+
+    Returns
+    -------
+    ndarray of shape (k, 2)
+        Perimeter fractions, distinct pairs, ``f = 1`` first.
+    """
+    pts = contour.sample(SEED_POINTS)
+    toward = contour.centroid - robot.base[:2]
+    toward = toward / np.linalg.norm(toward)
+    lateral = np.array([-toward[1], toward[0]])
+    depth, side = pts @ toward, pts @ lateral
+    lo, hi = depth.min(), depth.max()
+    out = []
+    for f in STRADDLE_DEPTHS:
+        near = np.nonzero(depth <= lo + f * (hi - lo))[0]
+        pair = (near[np.argmin(side[near])], near[np.argmax(side[near])])
+        if pair[0] != pair[1] and pair not in out:
+            out.append(pair)
+    return np.array(out, dtype=float) / SEED_POINTS
 
 
 def _straddle_order(contour, robot, s, quality):
