@@ -39,6 +39,35 @@ def test_tanh_law_decreases_v_and_bounds_the_speed():
     assert step.max() <= 0.02 * c.scale * 1.0000001  # lambda dt = 0.02 R
 
 
+def _theta_by_geometry(contour, traj):
+    """Independent: the angles between each contact's normal (into the object) and the chord
+    towards the other contact, from the contour's points and normals alone."""
+    f = contour.evaluate(np.asarray(traj).reshape(-1))
+    p, n = f.points.reshape(-1, 2, 2), f.normals.reshape(-1, 2, 2)
+    chord = p[:, 1] - p[:, 0]
+    chord /= np.linalg.norm(chord, axis=1, keepdims=True)
+    c1 = np.clip(np.sum(n[:, 0] * chord, axis=1), -1.0, 1.0)
+    c2 = np.clip(np.sum(-n[:, 1] * chord, axis=1), -1.0, 1.0)
+    return np.column_stack([np.arccos(c1), np.arccos(c2)])
+
+
+@pytest.mark.parametrize("start", [(0.48884954683346427, 0.9764623219360445),
+                                   (0.7146185366547527, 0.16705292878227218)])
+def test_the_tanh_step_does_not_chatter_across_a_kink(start):
+    """On the 5-lobed star from these starts the tanh law's fixed step once jumped back and
+    forth across the kink of max theta for all 2000 iterations at m = 0.46, V not falling:
+    now each sampled step lowers V by Armijo's part of what the gradient promises (halved
+    until it does), so V falls at every step and the run ends."""
+    c = star()
+    g = synthesize(c, mu=MU, start=start, law="tanh", target_quality=0.5, refine=False)
+    assert g.status in ("converged", "stalled") and g.iterations < 100, (g.status, g.iterations)
+    assert g.force_closure and g.quality >= 0.5
+    theta = _theta_by_geometry(c, g.trajectory)
+    np.testing.assert_allclose(theta, g.trajectory_theta, atol=1e-9)
+    v = 0.5 * np.sum(theta ** 2, axis=1)
+    assert np.all(np.diff(v) < 0.0)
+
+
 def test_lm_accepts_only_steps_that_decrease_v():
     c = star(amplitude=0.2, lobes=5)
     rng = np.random.default_rng(4)

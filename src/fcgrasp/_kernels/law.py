@@ -40,6 +40,9 @@ MAX_ITER = 2
 COLLAPSED = 3
 #: Status names by code.
 STATUS_NAMES = ("converged", "stalled", "max_iter", "collapsed")
+#: Armijo's sufficient-decrease constant of a fixed-step law's sampled step (the usual
+#: 1e-4 of Nocedal and Wright, "Numerical Optimization", eq. (3.4)).
+ARMIJO = 1e-4
 _GO_ON = -1
 _CRITICAL = -2  # an LM step too short to take: a critical point of V, not an iteration
 
@@ -238,11 +241,22 @@ def fixed_step(st, v, curve, law, target, good, ckind, cparam, cgain, params, mi
         d1 = -params[0] * math.tanh(params[1] * g1)
         d2 = -params[0] * math.tanh(params[1] * g2)
     length = curve.length
-    st = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve, law,
-                  ckind, cparam, cgain, params[4])
+    trial = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve, law,
+                     ckind, cparam, cgain, params[4])
+    vn = _lyapunov(trial)
+    # the sampled law must lower V (its Lyapunov function) by a part of what its gradient
+    # promises (Armijo's condition): a step that does not overshot the valley it crosses
+    # (the fixed step chatters across a kink of max theta) and is halved, down to the stall
+    while vn > v + ARMIJO * (g1 * d1 + g2 * d2) and max(abs(d1), abs(d2)) >= stall_tol \
+            and not collapsed(trial.d, min_d):
+        d1 *= 0.5
+        d2 *= 0.5
+        trial = evaluate(wrap(st.s1 + d1, length), wrap(st.s2 + d2, length), st.mask, curve,
+                         law, ckind, cparam, cgain, params[4])
+        vn = _lyapunov(trial)
+    st = trial
     if collapsed(st.d, min_d):
         return st, v, COLLAPSED
-    vn = _lyapunov(st)
     theta = _theta(st)
     if st.mask == 0 and not st.violated and theta <= good and vn > 0.5 * v:
         return st, vn, CONVERGED  # good enough, and only creeping on

@@ -95,6 +95,14 @@ class TanhLaw:
         ``lambda`` in length per unit time; default ``R``.
     dt : float
         Sampling time ``Delta t``; a step is at most ``lambda dt``.
+
+    Notes
+    -----
+    Sampled, a step is kept only if it lowers ``V`` by Armijo's part
+    (:data:`fcgrasp._kernels.law.ARMIJO`) of what the gradient promises; otherwise it is
+    halved until it does, down to the stall step, so that ``V`` falls at every sampled step
+    (the fixed step would otherwise jump back and forth across a kink of ``max theta``).
+    The gradient law's steps are kept the same way.
     """
 
     gain: float | None = None
