@@ -19,11 +19,16 @@ phone's own outline points, the MPEG-7 silhouette's traced pixel outline -- not 
 fitted contour's 512-point polygon the collision terms use -- by plain segment-to-edge
 distances and crossing tests in numpy (not the compiled kernel).
 
-    PYTHONPATH=src python3 benchmarks/bench_reach.py
+    PYTHONPATH=src python3 benchmarks/bench_reach.py [--classes]
+
+``--classes``: instead of the shapes above, the first silhouette of every one of the 27
+MPEG-7 classes (``Glas-1``, ``Heart-1``, ``apple-1``, ...): how the reach does on shapes
+nobody chose for it (the three silhouettes above are all glasses, the first three files).
 """
 
 from __future__ import annotations
 
+import argparse
 import pathlib
 import time
 
@@ -99,13 +104,37 @@ def exact_clearances(robot, qs, outline):
     return np.array(out)
 
 
+def classes():
+    """``name -> (contour, traced outline)`` for the first silhouette of each MPEG-7 class."""
+    from fcgrasp.images.pipeline import contour_from_image
+
+    out = {}
+    if not MPEG7.is_dir():
+        print(f"MPEG-7 silhouettes not found at {MPEG7}: nothing to run")
+        return out
+    names = sorted({p.name.rsplit("-", 1)[0] for p in MPEG7.glob("*-*")})
+    for name in names:
+        path = min(MPEG7.glob(f"{name}-*"), key=lambda p: int(p.stem.rsplit("-", 1)[1]))
+        try:
+            found = contour_from_image(str(path))
+        except ValueError as exc:
+            print(f"skip {path.name}: {exc}")
+            continue
+        out[f"mpeg7 {path.stem}"] = (found.contour, np.asarray(found.outline, dtype=float))
+    return out
+
+
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--classes", action="store_true",
+                        help="the first silhouette of every MPEG-7 class instead")
+    args = parser.parse_args()
     print(f"{'shape':24s} {'status':9s} {'sync s':>7s} {'seq s':>7s} {'faster':>6s} "
           f"{'T_syn':>5s} {'seq grasp':>9s} "
           f"{'min clear':>9s} {'exact links':>11s} {'exact tips':>10s} {'tol':>7s} "
           f"{'wall/sim':>8s}")
-    items = shapes()
-    reached = clear = faster = 0
+    items = classes() if args.classes else shapes()
+    reached = clear = faster = tied = slower = 0
     for name, (c, outline) in items.items():
         t0 = time.perf_counter()
         r = reach(c, mu=MU)
@@ -118,6 +147,8 @@ def main():
         ok_clear = r.reached and links > 0.0 and tips > -r.tolerance and mc is not None \
             and mc > 0.0
         quicker = a is not None and b is not None and a < b
+        tied += r.reached and r.synchronised.synthesis_time_s == 0.0
+        slower += a is not None and b is not None and a > b
         reached += r.reached
         clear += ok_clear
         faster += quicker
@@ -131,7 +162,8 @@ def main():
     print(f"targets: reached {reached}/{n} (target {n}/{n}: {'met' if reached == n else 'NOT met'}); "
           f"min clearance > 0, exact, {clear}/{n} (target {n}/{n}: "
           f"{'met' if clear == n else 'NOT met'}); synchronised faster {faster}/{n} "
-          f"(target >= 80%: {'met' if faster >= 0.8 * n else 'NOT met'})")
+          f"(target >= 80%: {'met' if faster >= 0.8 * n else 'NOT met'}); of the others, "
+          f"{tied} reached with T_syn = 0 (the two schemes are one loop), {slower} slower")
 
 
 if __name__ == "__main__":
