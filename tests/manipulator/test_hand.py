@@ -226,3 +226,58 @@ def test_straddle_seed_is_the_extremes_across_the_approach():
     side = robot.replace(base=(2 * robot.base[1], 0.0, 0.0))  # on the left, facing +x
     q = c.point(straddle_seed(c, side)[0] * c.length)
     np.testing.assert_allclose(sorted(q[:, 1]), [-B, B], atol=1e-3)
+
+
+def test_straddle_seeds_straddle_the_part_of_the_object_nearest_the_base():
+    """Each seed pair is the pair of lateral extremes (across the approach) of the outline's
+    points within its depth of the side nearest the base, checked on a dense sampling (equal
+    pairs of two depths are one seed); the whole depth first, equal to
+    :func:`straddle_seed`."""
+    from fcgrasp.manipulator.grasps import STRADDLE_DEPTHS, straddle_seed, straddle_seeds
+    from fcgrasp.shapes import star
+
+    c = star(lobes=8, amplitude=0.35)
+    robot = default_robot(c)
+    seeds = straddle_seeds(c, robot)
+    np.testing.assert_array_equal(seeds[0], straddle_seed(c, robot)[0])
+    assert 2 <= len(seeds) <= len(STRADDLE_DEPTHS)
+    toward = c.centroid - robot.base[:2]
+    toward /= np.linalg.norm(toward)
+    lateral = np.array([-toward[1], toward[0]])
+    dense = c.sample(20000)
+    depth, side = dense @ toward, dense @ lateral
+    lo, hi = depth.min(), depth.max()
+    step = c.length / 1024  # the seeds' own sampling
+    pairs = [np.sort(c.point(pair * c.length) @ lateral) for pair in seeds]
+    for f in STRADDLE_DEPTHS:  # each depth's extremes are a seed (equal pairs are one seed)
+        near = depth <= lo + f * (hi - lo)
+        want = np.array([side[near].min(), side[near].max()])
+        assert min(np.abs(p - want).max() for p in pairs) <= step, f
+
+
+def test_a_star_whose_near_lobes_hold_the_fingers_off_its_widest_is_reached_clear():
+    """An 8-lobed star: a hand straddling its widest lobes passes its fingers beside the
+    lobes nearer the base and stalled there (before the straddle depths); it is reached,
+    every capsule clear of the star at every step (dense points of the exact star, inside
+    by a point-in-polygon test of its 20000-point sampling)."""
+    from matplotlib.path import Path
+
+    from fcgrasp.shapes import star
+
+    c = star(lobes=8, amplitude=0.35)
+    r = reach(c, mu=MU, sequential=False)
+    assert r.status == "reached", r.reason
+    curve = c.sample(20000)
+    polygon = Path(curve)
+    run = r.synchronised
+    t = np.linspace(0.0, 1.0, 40)[:, None, None]
+    for k in range(0, run.q.shape[0], 4):
+        _, p0, p1, radius, _ = capsules(r.robot, run.q[k])
+        pts = p0[None] + t * (p1 - p0)[None]                     # (40, C, 2)
+        flat = pts.reshape(-1, 2)
+        d = np.sqrt(((flat[:, None] - curve[None, ::4]) ** 2).sum(-1)).min(axis=1)
+        d = d.reshape(pts.shape[:2]).min(axis=0) - radius
+        inside = polygon.contains_points(flat).reshape(pts.shape[:2]).any(axis=0)
+        clear = np.where(inside, -1.0, d)
+        assert clear[:-2].min() > 0.0, f"step {k}"
+        assert clear[-2:].min() > -2 * r.tolerance, f"step {k}"

@@ -11,10 +11,12 @@ it holds on the input (:func:`fcgrasp.synthesis.verify.check_on_input`) and
 the fingertip fits where it touches (:func:`fcgrasp.gripper.fit.finger_fit`).
 :func:`candidates` returns the distinct candidates, best quality first, each
 as the single-start synthesis that finds it (its trajectory is what the arm
-pursues), those whose chord lies across the direction from the arm's base to
-the object first (the hand straddles the object from the side it comes from),
-then by quality; :func:`fcgrasp.manipulator.reach` simulates each and keeps
-the one reached first.
+pursues): first the grasps of the hand's straddle seeds (:func:`straddle_seeds`:
+the object's lateral extremes across the approach at four depths from its side
+nearest the base), then those whose chord lies across the direction from the
+arm's base to the object (the hand straddles the object from the side it comes
+from), then by quality; :func:`fcgrasp.manipulator.reach` simulates each and
+keeps the one reached first.
 """
 
 from __future__ import annotations
@@ -30,7 +32,8 @@ from ..synthesis.choice import contact_samples, contact_tolerance, grasp_for_gri
 from ..synthesis.starts import start_fractions
 from ..synthesis.verify import check_on_input
 
-__all__ = ["hand_gripper", "candidates", "Candidates", "straddle_seed", "DISTINCT", "SEED_POINTS"]
+__all__ = ["hand_gripper", "candidates", "Candidates", "straddle_seed", "straddle_seeds",
+           "STRADDLE_DEPTHS", "DISTINCT", "SEED_POINTS"]
 
 #: Two candidates whose contacts are both nearer than this (times ``R``) are the same grasp.
 DISTINCT = 0.05
@@ -94,7 +97,8 @@ def _cap_constraints(options, cap):
 
 def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
                options: dict) -> Candidates:
-    """The distinct grasps the hand can execute, best quality first, at most ``count``.
+    """The distinct grasps the hand can execute: those of the straddle seeds, then at most
+    ``count`` more, in straddle order, then by quality (module docstring).
 
     ``options`` are :func:`fcgrasp.synthesize`'s (``start``, ``starts``,
     ``target_quality``, ``max_iter``, the constraints).
