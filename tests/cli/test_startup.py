@@ -483,3 +483,69 @@ def test_the_compile_notice_of_an_image_synth_counts_the_kernels_it_runs(tmp_pat
     assert report["code"] == 0
     assert "masks" in report["used"]
     assert set(report["used"]) <= set(_existing("synth_image")), report["used"]
+
+
+_LAYER_PROBE = textwrap.dedent("""
+    import sys
+    folder, stamped = sys.argv[1], sys.argv[2] == "1"
+    if stamped:
+        from fcgrasp._kernels.layer import install
+        assert install(folder)
+    sys.path.insert(0, folder)
+    import caller
+    print(caller.twice_plus(1.0))
+""")
+
+
+@pytest.mark.parametrize("stamped", [False, True])
+def test_a_kernel_recompiles_when_a_kernel_it_calls_from_another_file_changes(tmp_path,
+                                                                            stamped):
+    """Numba's cache knows only the file that defines a kernel: a caller's cached code keeps
+    an edited callee's old body (the premise, ``stamped=False``); with the layer's stamp
+    (:mod:`fcgrasp._kernels.layer`) the caller recompiles with the new one."""
+    folder = tmp_path / "layer"
+    folder.mkdir()
+    (folder / "callee.py").write_text(textwrap.dedent("""
+        import numba
+        @numba.njit(cache=True)
+        def plus(x):
+            return x + 1.0
+    """))
+    (folder / "caller.py").write_text(textwrap.dedent("""
+        import numba
+        from callee import plus
+        @numba.njit(cache=True)
+        def twice_plus(x):
+            return 2.0 * plus(x)
+    """))
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+
+    def run():
+        r = subprocess.run([sys.executable, "-c", _LAYER_PROBE, str(folder),
+                            "1" if stamped else "0"], capture_output=True, text=True,
+                           timeout=300, env=env)
+        assert r.returncode == 0, r.stderr
+        return float(r.stdout.split()[-1])
+
+    assert run() == 4.0
+    assert list((folder / "__pycache__").glob("caller.twice_plus-*.nbi")), "cached"
+    (folder / "callee.py").write_text((folder / "callee.py").read_text().replace("1.0", "10.0"))
+    assert run() == (22.0 if stamped else 4.0)
+
+
+def test_the_layer_digest_changes_with_any_source_of_the_layer(tmp_path):
+    from fcgrasp._kernels.layer import LAYER_FOLDER, layer_digest
+
+    for name in ("a.py", "b.py"):
+        (tmp_path / name).write_text("x = 1\n")
+    first = layer_digest(str(tmp_path))
+    assert layer_digest(str(tmp_path)) == first
+    (tmp_path / "b.py").write_text("x = 2\n")
+    second = layer_digest(str(tmp_path))
+    assert second != first
+    (tmp_path / "notes.txt").write_text("not a source")
+    assert layer_digest(str(tmp_path)) == second
+    import fcgrasp._kernels.law as law
+
+    stamp = law.run_batch._cache._impl._locator.get_source_stamp()
+    assert stamp[1] == layer_digest(LAYER_FOLDER)

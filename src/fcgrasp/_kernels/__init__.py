@@ -27,6 +27,7 @@ Modules, from the bottom up:
 ``outline``      the input polygon: nearest edges, its own normals, the input check
 ``masks``        pixel masks: the exact distance transform, a convex hull's area
 ``cache``        what numba has cached (the compile notice)
+``layer``        the layer's cache stamp: a kernel recompiles when any kernel source changes
 
 Conventions (shapes, orientation, units, the named tuples): ``docs/conventions.md``,
 section "The compiled kernels".
@@ -35,3 +36,7 @@ section "The compiled kernels".
 #: The environment variable that sets how many threads the parallel kernels start; read when
 #: numba loads, so a process (a Dask worker) must have it in its environment from the start.
 THREADS_VARIABLE = "NUMBA_NUM_THREADS"
+
+from .layer import install as _install_layer_stamp  # noqa: E402  (before any kernel exists)
+
+_install_layer_stamp()

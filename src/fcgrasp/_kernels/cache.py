@@ -62,7 +62,7 @@ def _source_stamps(path: str) -> tuple:
     return digest, (st.st_mtime, st.st_size)
 
 
-def _fresh(index: str, version: str, stamps: tuple) -> bool:
+def _fresh(index: str, version: str, stamps: tuple, layer: str | None = None) -> bool:
     try:
         with open(index, "rb") as fh:
             if pickle.load(fh) != version:  # the first record: the compiler's version
@@ -70,6 +70,8 @@ def _fresh(index: str, version: str, stamps: tuple) -> bool:
             data = fh.read()
     except (OSError, pickle.UnpicklingError, EOFError, ValueError):
         return False
+    if layer is not None and layer.encode() not in data:
+        return False  # stamped before the layer's sources changed (fcgrasp._kernels.layer)
     if stamps[0] in data:
         return True
     try:  # an older index format: (mtime, size) first in the record
@@ -99,7 +101,10 @@ def module_cached(module) -> bool:
         short = module.__name__.rpartition(".")[2]
         name = f"{short}.{k.py_func.__qualname__}-{k.py_func.__code__.co_firstlineno}{tag}"
         name = name.replace("<", "").replace(">", "")
-        if name in folders[folder] and _fresh(os.path.join(folder, name), version, stamps):
+        layer = getattr(getattr(k, "_cache", None), "_impl", None)
+        layer = getattr(getattr(layer, "_locator", None), "layer_digest", None)
+        if name in folders[folder] and _fresh(os.path.join(folder, name), version, stamps,
+                                              layer):
             return True
     return False
 
