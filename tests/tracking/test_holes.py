@@ -117,6 +117,17 @@ def test_a_hole_that_shrinks_away_is_re_synthesised_and_the_record_says_why():
     assert f.reason.startswith("hole 1 vanished") and "no grasp after" in f.reason
 
 
+def test_a_rim_grasp_lost_with_no_grasp_left_is_not_force_closure():
+    """The rim widens past the hard max_opening and the outside is wider still: the frame is
+    lost after a failed re-synthesis, and says so (no force closure)."""
+    tracker = Tracker(MovingAnnulus()(0.0), mu=MU, max_opening=1.0)   # the rim is 0.9 wide
+    assert tracker.frame.kind == "rim" and tracker.frame.force_closure
+    wider = Shape(ellipse(3.0, 3.0), (ellipse(1.2, 1.2, center=(0.5, 0.0)),))  # rim 1.3 wide
+    f = tracker.update(wider)
+    assert f.status == "lost" and "found no grasp" in f.reason
+    assert f.force_closure is False and f.to_dict()["force_closure"] is False
+
+
 def test_holes_found_in_another_order_keep_each_contact_on_its_own():
     outer = ellipse(5.0, 5.0)
     left, right = ellipse(1.0, 1.0, center=(-2.5, 0.0)), ellipse(1.5, 1.5, center=(2.2, 0.0))

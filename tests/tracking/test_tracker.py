@@ -148,6 +148,18 @@ def test_lost_without_recovery_and_regained_within_the_budget():
     assert 0 < turned.iterations <= 10
 
 
+def test_a_frame_lost_after_a_failed_re_synthesis_is_not_force_closure():
+    """With recovery, a frame whose re-synthesis finds no grasp either is lost: no force
+    closure, whatever object the re-synthesis returned."""
+    tracker = Tracker(ellipse(4.0, 1.0), mu=MU, max_opening=2.5)  # across the minor axis
+    assert tracker.frame.force_closure and tracker.frame.opening < 2.5
+    wide = tracker.update(ellipse(4.0, 2.0))   # minor axis 4 > 2.5: no grasp fits any more
+    assert wide.status == "lost" and not wide.recovered
+    assert "found no grasp" in wide.reason
+    assert wide.force_closure is False and wide.to_dict()["force_closure"] is False
+    assert "max_opening" in wide.violated or wide.quality < 0
+
+
 def test_max_opening_holds_in_every_frame():
     """Constraints apply as in synthesis: an ellipse growing past the hand's opening."""
     motion = DeformingEllipse(a=(2.0, 6.0), b=(1.0, 1.0), angle=(0.0, 0.5))
