@@ -200,16 +200,16 @@ class Tracker(FrameRecord):
         reason = "force closure kept"
         if not grasp:
             why = self._why_not(mask, theta_max, opening / contour.scale)
-            if self._recover:
-                grasp = self._resynthesize(contour, (s1, s2))
-                if grasp.force_closure:
+            if self._recover:  # (``grasp`` stays the control step's test: False)
+                found = self._resynthesize(contour, (s1, s2))
+                if found.force_closure:
                     return self._from_grasp(
-                        grasp, "resynthesized", True, t0, iterations=iterations,
+                        found, "resynthesized", True, t0, iterations=iterations,
                         arrival_quality=arrival_quality,
                         reason=f"force closure lost ({why}) after {iterations} iterations; "
-                        f"re-synthesised {self._searched(grasp)}: m = {grasp.quality:.3f}")
-                why += (f"; re-synthesis {self._searched(grasp)} found no grasp "
-                        f"({grasp.status})")
+                        f"re-synthesised {self._searched(found)}: m = {found.quality:.3f}")
+                why += (f"; re-synthesis {self._searched(found)} found no grasp "
+                        f"({found.status})")
             status = "lost"
             reason = f"no grasp after {iterations} iterations: {why}"
         elif not arrived:
