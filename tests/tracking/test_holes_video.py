@@ -134,6 +134,16 @@ def test_track_holes_keeps_the_rim_grasp_of_a_moving_ring(folder, tmp_path, caps
                for d in docs)
 
 
+def test_the_summary_counts_only_force_closure_grasps_by_kind(folder, tmp_path, capsys):
+    code, out, err = call_cli(capsys, "track", str(folder), "--holes")
+    assert code == 0, err
+    assert f"grasps: {N_FRAMES} rim" in out
+    # no grasp opens less than 20 px (the rim is 23 px wide): every frame lost, none counted
+    code, out, err = call_cli(capsys, "track", str(folder), "--holes", "--max-opening", "20")
+    assert code == 1, err      # not every frame a grasp
+    assert "force closure in 0 " in out and "grasps:" not in out
+
+
 def test_without_holes_the_ring_is_filled_as_before(folder, tmp_path, capsys):
     jsonl = tmp_path / "filled.jsonl"
     code, _, err = call_cli(capsys, "track", str(folder), "--jsonl", str(jsonl))
