@@ -121,7 +121,7 @@ class _Stats:
         t = result.track
         self.statuses[t.status] = self.statuses.get(t.status, 0) + 1
         self.grasps += bool(t.force_closure)
-        if hasattr(t, "kind"):  # --holes
+        if hasattr(t, "kind") and t.force_closure:  # --holes: the grasps by kind
             self.kinds[t.kind] = self.kinds.get(t.kind, 0) + 1
         self.min_quality = min(self.min_quality, float(t.quality))
         if t.index > 0:
