@@ -437,6 +437,43 @@ def test_numbas_blas_check_loads_cython_blas_alone_and_scipy_linalg_still_works(
                       "solved": pytest.approx([0.8, 1.4], rel=1e-14), "finders_left": 0}
 
 
+_MEANWHILE_PROBE = textwrap.dedent("""
+    import os, shutil, sys, tempfile
+    from fcgrasp._kernels.cache import load_blas_module
+
+    assert load_blas_module()
+
+    class Meanwhile:  # a finder during whose search scipy.linalg is imported (another thread's)
+        def find_spec(self, name, path=None, target=None):
+            if name == "fcgrasp_probe_module":
+                import scipy.linalg  # noqa: F401
+            return None
+
+    last = next(f for f in sys.meta_path if getattr(f, "__name__", "") == "PathFinder")
+    sys.meta_path.insert(sys.meta_path.index(last), Meanwhile())
+    folder = tempfile.mkdtemp()
+    with open(os.path.join(folder, "fcgrasp_probe_module.py"), "w") as f:
+        f.write("X = 1\\n")
+    sys.path.insert(0, folder)
+    try:
+        import fcgrasp_probe_module
+    finally:
+        shutil.rmtree(folder)
+    import scipy.linalg
+    print(fcgrasp_probe_module.X, scipy.linalg.cython_blas is sys.modules["scipy.linalg.cython_blas"])
+""")
+
+
+def test_an_import_under_way_while_scipy_linalg_is_imported_still_finds_its_module():
+    """The finder that attaches the BLAS module leaves ``sys.meta_path`` without changing the
+    list an import under way is going through (another thread's): its later finders are
+    still asked."""
+    r = subprocess.run([sys.executable, "-c", _MEANWHILE_PROBE], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["1", "True"]
+
+
 def test_load_blas_module_leaves_an_imported_scipy_linalg_alone():
     """With ``scipy.linalg`` already imported there is nothing to save: nothing is loaded."""
     r = subprocess.run([sys.executable, "-c", textwrap.dedent("""
