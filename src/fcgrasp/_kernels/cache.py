@@ -189,18 +189,22 @@ def load_blas_module() -> bool:
     except Exception:  # no such file, or it would not load: numba imports it as usual
         sys.modules.pop(BLAS_MODULE, None)
         return False
-    sys.meta_path.insert(0, _Attach())
+    # a new list, not one changed in place: an import going through the old one (another
+    # thread's) goes on through it unchanged
+    sys.meta_path = [_Attach(), *sys.meta_path]
     return True
 
 
 class _Attach:
     """An import finder that, when ``scipy.linalg`` is imported, sets the BLAS module
-    loaded by :func:`load_blas_module` as its attribute, then leaves ``sys.meta_path``."""
+    loaded by :func:`load_blas_module` as its attribute, then leaves ``sys.meta_path``
+    (for a new list without it: an import under way in another thread, going through the
+    old list, would skip a finder if it were changed in place)."""
 
     def find_spec(self, name, path=None, target=None):
         if name != BLAS_PACKAGE:
             return None
-        sys.meta_path.remove(self)
+        sys.meta_path = [f for f in sys.meta_path if f is not self]
         spec = None
         for finder in sys.meta_path:  # the finders that would have found it
             find = getattr(finder, "find_spec", None)
