@@ -159,6 +159,30 @@ def test_folder_glob_with_a_bad_frame(frames, tmp_path, run):
     assert [d["contacts"] for d in again] == [d["contacts"] for d in docs]
 
 
+def test_a_frame_whose_outline_cannot_take_the_harmonics_is_a_bad_frame(frames, tmp_path, run):
+    """A frame whose object is too small for the run's harmonics is reported in its line and
+    tracking goes on (README), not the end of the run."""
+    import imageio.v3 as iio
+
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    yy, xx = np.mgrid[:SHAPE[0], :SHAPE[1]]
+    speck = np.where((np.abs(xx - 130) < 4) & (np.abs(yy - 120) < 4), 0, 255).astype(np.uint8)
+    for k in range(8):
+        iio.imwrite(folder / f"f{k}.png", speck if k == 4 else frames[k])
+    jsonl = tmp_path / "track.jsonl"
+    r = run(folder, "--harmonics", "30", "--jsonl", jsonl)
+    assert r.returncode == 1, r.stderr  # one frame had no grasp
+    docs = read_jsonl(jsonl)
+    assert [d["frame"] for d in docs] == list(range(8))
+    bad = docs[4]
+    assert bad["status"] == "bad_frame" and bad["force_closure"] is False
+    assert "harmonics" in bad["error"]
+    for d in docs[:4] + docs[5:]:
+        assert d["force_closure"] is True
+        check_against_exact(d, d["frame"])
+
+
 def _one_line_error(r, *words):
     assert r.returncode == 2, r.stdout + r.stderr
     lines = r.stderr.strip().splitlines()
