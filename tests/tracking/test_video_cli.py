@@ -171,7 +171,7 @@ def test_a_frame_whose_outline_cannot_take_the_harmonics_is_a_bad_frame(frames, 
     for k in range(8):
         iio.imwrite(folder / f"f{k}.png", speck if k == 4 else frames[k])
     jsonl = tmp_path / "track.jsonl"
-    r = run(folder, "--harmonics", "30", "--jsonl", jsonl)
+    r = run(folder, "--harmonics", "16", "--jsonl", jsonl)  # the speck: at most 13
     assert r.returncode == 1, r.stderr  # one frame had no grasp
     docs = read_jsonl(jsonl)
     assert [d["frame"] for d in docs] == list(range(8))
