@@ -294,7 +294,10 @@ def _contour_of(segmented, harmonics, nodes, entry=None):
     if seg is None:
         return None, error, seconds, region, now
     t0 = time.perf_counter()
-    traced = contour_from_segmentation(seg, harmonics=harmonics, nodes=nodes)
+    try:  # an outline the run's harmonics cannot fit (too few points): a bad frame
+        traced = contour_from_segmentation(seg, harmonics=harmonics, nodes=nodes)
+    except ValueError as exc:
+        return None, str(exc), seconds + time.perf_counter() - t0, region, now
     contour = traced.contour if entry is None else frame_shape(traced, min_width=entry)
     return contour, None, seconds + time.perf_counter() - t0, region, now
 
