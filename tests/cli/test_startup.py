@@ -474,6 +474,29 @@ def test_an_import_under_way_while_scipy_linalg_is_imported_still_finds_its_modu
     assert r.stdout.split() == ["1", "True"]
 
 
+_LOOKED_UP_PROBE = textwrap.dedent("""
+    import importlib.util, sys
+    from fcgrasp._kernels.cache import load_blas_module
+
+    assert load_blas_module()
+    importlib.util.find_spec("scipy.linalg")   # looked up, not imported (a lazy loader's check)
+    looked_up = "scipy.linalg" in sys.modules
+    import scipy.linalg
+    print(looked_up, getattr(scipy.linalg, "cython_blas", None) is
+          sys.modules["scipy.linalg.cython_blas"],
+          sum(type(f).__name__ == "_Attach" for f in sys.meta_path))
+""")
+
+
+def test_scipy_linalg_looked_up_before_it_is_imported_still_gets_its_blas_module():
+    """``importlib.util.find_spec("scipy.linalg")`` imports nothing: the package imported
+    afterwards still has ``cython_blas`` as its attribute, and the finder is gone then."""
+    r = subprocess.run([sys.executable, "-c", _LOOKED_UP_PROBE], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["False", "True", "0"]
+
+
 def test_load_blas_module_leaves_an_imported_scipy_linalg_alone():
     """With ``scipy.linalg`` already imported there is nothing to save: nothing is loaded."""
     r = subprocess.run([sys.executable, "-c", textwrap.dedent("""
