@@ -197,28 +197,37 @@ def load_blas_module() -> bool:
 
 class _Attach:
     """An import finder that, when ``scipy.linalg`` is imported, sets the BLAS module
-    loaded by :func:`load_blas_module` as its attribute, then leaves ``sys.meta_path``
-    (for a new list without it: an import under way in another thread, going through the
-    old list, would skip a finder if it were changed in place)."""
+    loaded by :func:`load_blas_module` as its attribute, then leaves ``sys.meta_path``.
+
+    It leaves when the package is executed, not when it is looked up (a look-up,
+    ``importlib.util.find_spec``, imports nothing), and for a new list without it: an
+    import under way in another thread, going through the old list, would skip a finder
+    if it were changed in place.
+    """
 
     def find_spec(self, name, path=None, target=None):
         if name != BLAS_PACKAGE:
             return None
-        sys.meta_path = [f for f in sys.meta_path if f is not self]
         spec = None
         for finder in sys.meta_path:  # the finders that would have found it
-            find = getattr(finder, "find_spec", None)
+            find = None if finder is self else getattr(finder, "find_spec", None)
             spec = find(name, path, target) if callable(find) else None
             if spec is not None:
                 break
         if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
+            self._leave()  # nothing to attach to
             return spec
         execute = spec.loader.exec_module
 
         def exec_module(module):
+            self._leave()
             execute(module)
             if BLAS_MODULE in sys.modules:
                 module.cython_blas = sys.modules[BLAS_MODULE]
 
         spec.loader.exec_module = exec_module
         return spec
+
+    def _leave(self) -> None:
+        if self in sys.meta_path:
+            sys.meta_path = [f for f in sys.meta_path if f is not self]
