@@ -206,7 +206,8 @@ class FrameResult:
     track : TrackFrame or None
         The tracked grasp, or ``None`` for a bad frame.
     error : str or None
-        Why the frame could not be used (no object, unreadable).
+        Why the frame could not be used (no object, unreadable, an outline too small for
+        the run's harmonics).
     image_s : float
         Wall time of the image pipeline (segmentation, outline and contour fit), seconds.
     read_s : float
