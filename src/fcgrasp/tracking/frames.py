@@ -206,7 +206,8 @@ class FrameResult:
     track : TrackFrame or None
         The tracked grasp, or ``None`` for a bad frame.
     error : str or None
-        Why the frame could not be used (no object, unreadable).
+        Why the frame could not be used (no object, unreadable, an outline too small for
+        the run's harmonics).
     image_s : float
         Wall time of the image pipeline (segmentation, outline and contour fit), seconds.
     read_s : float
@@ -294,7 +295,10 @@ def _contour_of(segmented, harmonics, nodes, entry=None):
     if seg is None:
         return None, error, seconds, region, now
     t0 = time.perf_counter()
-    traced = contour_from_segmentation(seg, harmonics=harmonics, nodes=nodes)
+    try:  # an outline the run's harmonics cannot fit (too few points): a bad frame
+        traced = contour_from_segmentation(seg, harmonics=harmonics, nodes=nodes)
+    except ValueError as exc:
+        return None, str(exc), seconds + time.perf_counter() - t0, region, now
     contour = traced.contour if entry is None else frame_shape(traced, min_width=entry)
     return contour, None, seconds + time.perf_counter() - t0, region, now
 
