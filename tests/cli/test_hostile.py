@@ -278,6 +278,28 @@ def test_sigterm_in_a_real_process_removes_the_hidden_output(tmp_path, write_csv
     assert not out.exists() and leftovers(tmp_path) == []
 
 
+def test_a_signal_in_numbas_unpickling_of_a_kernel_is_sent_again_later():
+    """A SIGTERM that lands while numba unpickles a cached kernel (Python called from C,
+    whose exception C turns into SystemErrors: a traceback, exit 1) is deferred, as one in
+    a finalizer is; anywhere else it is raised at once."""
+    import os as _os
+
+    from fcgrasp.cli.main import in_fragile_frame
+
+    namespace = {}
+    fake = _os.path.join(_os.sep, "site", "numba", "core", "serialize.py")
+    exec(compile("import sys\ndef inner():\n    return sys._getframe()\nf = inner()\n",
+                 fake, "exec"), namespace)
+    assert in_fragile_frame(namespace["f"])
+
+    def caller():  # a frame of ours whose caller chain holds the fragile file
+        return sys._getframe()
+    exec(compile("def call(g):\n    return g()\n", fake, "exec"), namespace)
+    assert in_fragile_frame(namespace["call"](caller))
+    assert not in_fragile_frame(sys._getframe())
+    assert not in_fragile_frame(None)
+
+
 def test_a_closed_stdout_ends_quietly_with_141(blob_csv):
     with subprocess.Popen([sys.executable, "-m", "fcgrasp", "synth", str(blob_csv), "--json",
                            "-"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,

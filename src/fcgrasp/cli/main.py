@@ -139,6 +139,21 @@ def _chosen(argv) -> str | None:
     return next((a for a in argv if not a.startswith("-")), None)
 
 
+#: Python code that C code calls and whose exception the C code turns into a chain of
+#: ``SystemError`` (a traceback and exit 1, not 143): numba's unpickling of a cached kernel.
+FRAGILE_FILES = (os.path.join("numba", "core", "serialize.py"),)
+
+
+def in_fragile_frame(frame) -> bool:
+    """Whether ``frame`` or a caller of it runs one of :data:`FRAGILE_FILES`: a signal's
+    exception raised there is sent again a moment later (:func:`_signals`)."""
+    while frame is not None:
+        if frame.f_code.co_filename.endswith(FRAGILE_FILES):
+            return True
+        frame = frame.f_back
+    return False
+
+
 @contextlib.contextmanager
 def _signals():
     """SIGTERM raises :class:`Terminated` while the command runs (main thread only), so that
@@ -147,7 +162,8 @@ def _signals():
     A signal's exception raised while a finalizer (``__del__``, a weakref callback) runs is
     printed and dropped by Python ("Exception ignored in ..."), and the run would go on: such
     a :class:`Terminated` or ``KeyboardInterrupt`` is delivered again (the signal sent once
-    more, from another thread), so that it lands outside the finalizer.
+    more, from another thread), so that it lands outside the finalizer; so is one that lands
+    in numba's unpickling of a cached kernel (:func:`in_fragile_frame`).
     """
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -165,8 +181,8 @@ def _signals():
 
     def handler(error):
         def handle(signum, frame):
-            if in_hook.is_set():  # raised here it would be dropped too: once more, later
-                later(signum)
+            if in_hook.is_set() or in_fragile_frame(frame):  # raised here it would be
+                later(signum)  # dropped or mangled: once more, later
                 return
             raise error()
         return handle
