@@ -284,6 +284,7 @@ def test_a_signal_in_numbas_unpickling_of_a_kernel_is_sent_again_later():
     a finalizer is; anywhere else it is raised at once."""
     import os as _os
 
+    import fcgrasp._kernels.cache  # noqa: F401  (loaded by any command that runs kernels)
     from fcgrasp.cli.main import in_fragile_frame
 
     namespace = {}

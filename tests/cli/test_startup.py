@@ -317,7 +317,8 @@ def test_the_real_kernels_are_cached_after_a_run():
 
     synthesize(ellipse(3.0, 2.0), mu=0.364, starts=4)
     assert cold_kernels("synth") == ()
-    assert set(KERNELS) == {"synth", "synth_image", "demo", "eval", "track", "reach", "fingers"}
+    assert set(KERNELS) == {"synth", "synth_image", "demo", "eval", "track", "reach", "fingers",
+                            "fingers_image"}
     for command in KERNELS:
         assert set(_existing(command)) >= {"curve", "grasp", "brute", "polygon"}
 
@@ -593,18 +594,23 @@ def test_a_kernel_recompiles_when_a_kernel_it_calls_from_another_file_changes(tm
     assert run() == (22.0 if stamped else 4.0)
 
 
-def test_the_layer_digest_changes_with_any_source_of_the_layer(tmp_path):
+def test_the_layer_digest_changes_with_any_kernel_source_of_the_layer(tmp_path):
     from fcgrasp._kernels.layer import LAYER_FOLDER, layer_digest
 
     for name in ("a.py", "b.py"):
-        (tmp_path / name).write_text("x = 1\n")
+        (tmp_path / name).write_text("# numba.njit kernels\nx = 1\n")
     first = layer_digest(str(tmp_path))
     assert layer_digest(str(tmp_path)) == first
-    (tmp_path / "b.py").write_text("x = 2\n")
+    (tmp_path / "b.py").write_text("# numba.njit kernels\nx = 2\n")
     second = layer_digest(str(tmp_path))
     assert second != first
     (tmp_path / "notes.txt").write_text("not a source")
+    (tmp_path / "helper.py").write_text("y = 1  # no kernel here\n")
     assert layer_digest(str(tmp_path)) == second
+    (tmp_path / "helper.py").write_text("y = 2  # no kernel here\n")
+    assert layer_digest(str(tmp_path)) == second
+    (tmp_path / "__init__.py").write_text("Curve = None  # the kernels' named tuples\n")
+    assert layer_digest(str(tmp_path)) != second
     import fcgrasp._kernels.law as law
 
     stamp = law.run_batch._cache._impl._locator.get_source_stamp()

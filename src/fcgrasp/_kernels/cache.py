@@ -30,12 +30,13 @@ import os
 import pickle
 import sys
 
-__all__ = ["KERNELS", "cold_kernels", "module_cached", "load_registries", "load_blas_module"]
+__all__ = ["KERNELS", "cold_kernels", "module_cached", "load_registries", "load_blas_module",
+           "in_fragile_frame", "FRAGILE_FILES"]
 
 #: Kernel modules (of :mod:`fcgrasp._kernels`) each command runs (for ``synth``, a test runs
 #: it on a contour file and compares; ``synth_image``: ``synth`` with an image among its
-#: inputs, whose segmentation runs the mask kernels); a module that does not exist is skipped (``outline``:
-#: the compiled outline queries, being added).
+#: inputs, whose segmentation runs the mask kernels; ``fingers_image`` the same for
+#: ``synth --fingers N``); a module that does not exist is skipped.
 KERNELS = {
     "synth": ("brute", "curve", "grasp", "multi", "outline", "polygon"),
     "track": ("brute", "curve", "grasp", "law", "outline", "polygon", "track", "nearest",
@@ -45,6 +46,7 @@ KERNELS.update(demo=KERNELS["synth"], synth_image=KERNELS["synth"] + ("masks",),
                eval=KERNELS["synth"] + ("pads", "masks"),  # gripper, photos
                reach=KERNELS["track"],
                fingers=KERNELS["synth"] + ("tuples", "polish"))  # synth --fingers N > 2
+KERNELS["fingers_image"] = KERNELS["fingers"] + ("masks",)
 
 
 def _dispatchers(module):
@@ -236,3 +238,20 @@ class _Attach:
     def _leave(self) -> None:
         if self in sys.meta_path:
             sys.meta_path = [f for f in sys.meta_path if f is not self]
+
+
+#: Python code that C code calls and whose exception the C code turns into a chain of
+#: ``SystemError`` (a traceback and exit 1 where a signal should end a command with 143):
+#: numba's unpickling of a cached kernel.
+FRAGILE_FILES = (os.path.join("numba", "core", "serialize.py"),)
+
+
+def in_fragile_frame(frame) -> bool:
+    """Whether ``frame`` or a caller of it runs one of :data:`FRAGILE_FILES`: a command
+    line's signal handler sends its signal again a moment later there
+    (:func:`fcgrasp.cli.main.in_fragile_frame`)."""
+    while frame is not None:
+        if frame.f_code.co_filename.endswith(FRAGILE_FILES):
+            return True
+        frame = frame.f_back
+    return False

@@ -5,7 +5,7 @@ SHA-256): a change in a kernel it calls or inlines from another file of this lay
 law's step, inlined into the batch, the tracker and the input check) leaves the caller's
 machine code as it was, silently, for a developer editing the layer and for a user whose
 upgrade left numba's cache beside the new sources. Here every kernel of this folder is
-stamped with its own file's stamp *and* the digest of all the layer's sources
+stamped with its own file's stamp *and* the digest of all the layer's kernel sources
 (:func:`layer_digest`), so that numba recompiles whatever the change reaches.
 
 :func:`install` puts locators that add the digest (:func:`stamped_locators`, one for each
@@ -28,12 +28,17 @@ LAYER_FOLDER = os.path.dirname(os.path.abspath(__file__))
 
 
 def layer_digest(folder: str = LAYER_FOLDER) -> str:
-    """SHA-256 of the layer's sources: every ``*.py`` of ``folder``, by name, in name order."""
+    """SHA-256 of the layer's kernel sources, by name, in name order: the ``*.py`` files of
+    ``folder`` that define compiled kernels (``njit`` in their text) and its
+    ``__init__.py`` (the named tuples the kernels take), not its other helpers (this
+    module, the cache query), whose edits need no kernel recompiled."""
     h = hashlib.sha256()
     for name in sorted(f for f in os.listdir(folder) if f.endswith(".py")):
-        h.update(name.encode())
         with open(os.path.join(folder, name), "rb") as fh:
-            h.update(hashlib.sha256(fh.read()).digest())
+            source = fh.read()
+        if name == "__init__.py" or b"njit" in source:
+            h.update(name.encode())
+            h.update(hashlib.sha256(source).digest())
     return h.hexdigest()
 
 

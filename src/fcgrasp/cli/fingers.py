@@ -97,6 +97,7 @@ def check_track_fingers(args) -> None:
 
 def run_fingers(args, constraints) -> int:
     """Synthesise an ``args.fingers``-finger grasp on ``args.input`` (one input)."""
+    from ..io.images import IMAGE_SUFFIXES
     from ..io.inputs import load_input
     from ..synthesis.multi import synthesize_fingers
     from .common import expand_inputs, write_json
@@ -111,7 +112,8 @@ def run_fingers(args, constraints) -> int:
     check_outputs([("--json", args.json, {}),
                    ("--plot", args.plot, {"stdout": False, "suffixes": PLOT_SUFFIXES})],
                   inputs=inputs)
-    compile_notice("fingers")
+    image = os.path.splitext(str(inputs[0]))[1].lower() in IMAGE_SUFFIXES
+    compile_notice("fingers_image" if image else "fingers")
     contour, traced = load_input(inputs[0], harmonics=args.harmonics, depth=args.depth,
                                  roi=args.roi, height_threshold=args.height_threshold,
                                  colour_threshold=args.colour_threshold, **object_kwargs(args))

@@ -139,19 +139,12 @@ def _chosen(argv) -> str | None:
     return next((a for a in argv if not a.startswith("-")), None)
 
 
-#: Python code that C code calls and whose exception the C code turns into a chain of
-#: ``SystemError`` (a traceback and exit 1, not 143): numba's unpickling of a cached kernel.
-FRAGILE_FILES = (os.path.join("numba", "core", "serialize.py"),)
-
-
 def in_fragile_frame(frame) -> bool:
-    """Whether ``frame`` or a caller of it runs one of :data:`FRAGILE_FILES`: a signal's
-    exception raised there is sent again a moment later (:func:`_signals`)."""
-    while frame is not None:
-        if frame.f_code.co_filename.endswith(FRAGILE_FILES):
-            return True
-        frame = frame.f_back
-    return False
+    """Whether a signal's exception raised in ``frame`` would be mangled: it runs the
+    kernels' compiler's loading of a cached kernel
+    (:func:`fcgrasp._kernels.cache.in_fragile_frame`; ``False`` while no kernel is loaded)."""
+    cache = sys.modules.get(f"{__package__.rpartition('.')[0]}._kernels.cache")
+    return cache is not None and cache.in_fragile_frame(frame)
 
 
 @contextlib.contextmanager
@@ -163,7 +156,7 @@ def _signals():
     printed and dropped by Python ("Exception ignored in ..."), and the run would go on: such
     a :class:`Terminated` or ``KeyboardInterrupt`` is delivered again (the signal sent once
     more, from another thread), so that it lands outside the finalizer; so is one that lands
-    in numba's unpickling of a cached kernel (:func:`in_fragile_frame`).
+    while a cached kernel is unpickled (:func:`in_fragile_frame`).
     """
     if threading.current_thread() is not threading.main_thread():
         yield

@@ -135,7 +135,8 @@ class _Stats:
         if self.grasps:
             lines.append(f"  min quality {self.quality} = {self.min_quality:.4f}")
         if self.kinds:
-            lines.append("  grasps: " + ", ".join(f"{v} {k}" for k, v in sorted(self.kinds.items())))
+            kinds = sorted(self.kinds.items())
+            lines.append("  grasps: " + ", ".join(f"{v} {k}" for k, v in kinds))
         if self.control_s:
             median = 1e6 * float(np.median(self.control_s))
             lines.append(f"  control update: median {median:.1f} us per frame")
