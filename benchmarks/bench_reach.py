@@ -55,18 +55,23 @@ def shapes():
     phone = phone_outline()
     out["phone"] = (fcgrasp.Contour.from_points(phone, harmonics=32), phone)
     if MPEG7.is_dir():
-        from fcgrasp.images.pipeline import contour_from_image
-
-        for path in sorted(MPEG7.glob("*"))[:3]:
-            try:
-                found = contour_from_image(str(path))
-            except ValueError as exc:
-                print(f"skip {path.name}: {exc}")
-                continue
-            out[f"mpeg7 {path.stem}"] = (found.contour, np.asarray(found.outline, dtype=float))
+        _add_silhouettes(out, sorted(MPEG7.glob("*"))[:3])
     else:
         print(f"MPEG-7 silhouettes not found at {MPEG7}: skipped")
     return out
+
+
+def _add_silhouettes(out, paths):
+    """Add ``"mpeg7 NAME" -> (contour, traced outline)`` of each silhouette to ``out``."""
+    from fcgrasp.images.pipeline import contour_from_image
+
+    for path in paths:
+        try:
+            found = contour_from_image(str(path))
+        except ValueError as exc:
+            print(f"skip {path.name}: {exc}")
+            continue
+        out[f"mpeg7 {path.stem}"] = (found.contour, np.asarray(found.outline, dtype=float))
 
 
 def _point_segment(p, a, b):
@@ -106,21 +111,13 @@ def exact_clearances(robot, qs, outline):
 
 def classes():
     """``name -> (contour, traced outline)`` for the first silhouette of each MPEG-7 class."""
-    from fcgrasp.images.pipeline import contour_from_image
-
     out = {}
     if not MPEG7.is_dir():
         print(f"MPEG-7 silhouettes not found at {MPEG7}: nothing to run")
         return out
     names = sorted({p.name.rsplit("-", 1)[0] for p in MPEG7.glob("*-*")})
-    for name in names:
-        path = min(MPEG7.glob(f"{name}-*"), key=lambda p: int(p.stem.rsplit("-", 1)[1]))
-        try:
-            found = contour_from_image(str(path))
-        except ValueError as exc:
-            print(f"skip {path.name}: {exc}")
-            continue
-        out[f"mpeg7 {path.stem}"] = (found.contour, np.asarray(found.outline, dtype=float))
+    _add_silhouettes(out, [min(MPEG7.glob(f"{name}-*"),
+                               key=lambda p: int(p.stem.rsplit("-", 1)[1])) for name in names])
     return out
 
 
