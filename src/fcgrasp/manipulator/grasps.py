@@ -97,8 +97,9 @@ def _cap_constraints(options, cap):
 
 def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
                options: dict) -> Candidates:
-    """The distinct grasps the hand can execute: those of the straddle seeds, then at most
-    ``count`` more, in straddle order, then by quality (module docstring).
+    """The distinct grasps the hand can execute: those of the straddle seeds, then more in
+    straddle order, then by quality (module docstring), ``count`` in all (one more than the
+    straddle seeds' when they are as many).
 
     ``options`` are :func:`fcgrasp.synthesize`'s (``start``, ``starts``,
     ``target_quality``, ``max_iter``, the constraints).
@@ -153,7 +154,7 @@ def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
         if any(_same(p, contour.point(batch.s[j]), DISTINCT * contour.scale) for j in chosen):
             continue
         chosen.append(i)
-        if len(chosen) >= count + len(extra):
+        if len(chosen) >= max(count, len(extra) + 1):
             break
     grasps = []
     for i in chosen:
