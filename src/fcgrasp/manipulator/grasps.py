@@ -139,23 +139,20 @@ def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
                                        f"does not fit: the object stands {depth.max():.3g} "
                                        "into it"})
         good = good[fits.all(axis=1)]
-    chosen = []
-    extra = []
-    if start is None:  # each depth the hand can straddle the object at is a candidate
-        first = len(fractions) - len(seeds)
-        for i in good[good >= first]:
-            p = contour.point(batch.s[i])
-            if not any(_same(p, contour.point(batch.s[j]), DISTINCT * contour.scale)
-                       for j in chosen):
-                chosen.append(i)
-                extra.append(i)
-    for i in good[_straddle_order(contour, robot, batch.s[good], batch.quality[good])]:
-        p = contour.point(batch.s[i])
-        if any(_same(p, contour.point(batch.s[j]), DISTINCT * contour.scale) for j in chosen):
-            continue
-        chosen.append(i)
-        if len(chosen) >= max(count, len(extra) + 1):
+    # each depth the hand can straddle the object at is a candidate, then the straddle order
+    seeded = good[good >= len(fractions) - len(seeds)] if start is None else good[:0]
+    order = [(True, i) for i in seeded] + \
+        [(False, i) for i in good[_straddle_order(contour, robot, batch.s[good],
+                                                  batch.quality[good])]]
+    chosen, from_seeds = [], 0
+    for is_seed, i in order:
+        if not is_seed and len(chosen) >= max(count, from_seeds + 1):
             break
+        p = contour.point(batch.s[i])
+        if not any(_same(p, contour.point(batch.s[j]), DISTINCT * contour.scale)
+                   for j in chosen):
+            chosen.append(i)
+            from_seeds += is_seed
     grasps = []
     for i in chosen:
         g = synthesize(contour, mu=mu, law=law, start=batch.start[i] / contour.length,
@@ -190,11 +187,7 @@ def straddle_seed(contour, robot) -> np.ndarray:
     ndarray of shape (1, 2)
         Perimeter fractions.
     """
-    pts = contour.sample(SEED_POINTS)
-    toward = contour.centroid - robot.base[:2]
-    lateral = np.array([-toward[1], toward[0]]) / np.linalg.norm(toward)
-    side = pts @ lateral
-    return np.array([[np.argmin(side), np.argmax(side)]], dtype=float) / SEED_POINTS
+    return straddle_seeds(contour, robot)[:1]  # the whole depth comes first
 
 
 #: Depths (fractions of the object's extent along the approach, from its side nearest the
