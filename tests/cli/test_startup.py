@@ -52,9 +52,19 @@ _PROBE = textwrap.dedent("""
 
 
 def test_help_and_a_contour_file_never_import_the_image_stack(blob_csv):
-    """One process, three commands in turn (each later one may only add modules)."""
+    """One process, three commands in turn (each later one may only add modules).
+
+    The kernels are cached first, in a process of their own: compiling a kernel also
+    compiles the kernels it calls, so on a cold cache their modules show overloads too,
+    while a cached kernel is loaded with its callees inside it (what the compile notice
+    checks is the warm case).
+    """
+    env = dict(os.environ, MPLBACKEND="Agg")
+    warm = subprocess.run([sys.executable, "-m", "fcgrasp", "synth", str(blob_csv),
+                           "--json", "-"], capture_output=True, text=True, env=env, timeout=300)
+    assert warm.returncode == 0, warm.stderr
     r = subprocess.run([sys.executable, "-c", _PROBE, str(blob_csv)], capture_output=True,
-                       text=True, env=dict(os.environ, MPLBACKEND="Agg"), timeout=300)
+                       text=True, env=env, timeout=300)
     assert r.returncode == 0, r.stderr
     report = json.loads(r.stdout)
     top = report["help"]
