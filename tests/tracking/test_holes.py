@@ -158,7 +158,8 @@ def test_curve_change_rules():
     assert "vanished" in curve_change("rim", (0, 1), [0, 0])
     assert curve_change("internal", (2, 2), [1, 1]) is None
     assert "vanished" in curve_change("internal", (1, 1), [1, 0])
-    assert "vanished" in curve_change("internal", (1, 1), [1, 2])
+    split = curve_change("internal", (1, 1), [1, 2])   # a hole cut in two by a bridge
+    assert split.startswith("hole 1 split") and "holes 1 and 2" in split
 
 
 def test_no_holes_is_the_contour_tracker_exactly():

@@ -14,8 +14,9 @@ module holds what it needs besides the control step:
   as the motion is below half the distance to any other curve (the width of the
   rim), whatever order the holes of a traced frame come in. A hole contact whose
   nearest curve is now the outer contour, or the two contacts of an internal
-  grasp nearest to different curves, means that the hole vanished (closed, shrank
-  below the width a finger can enter, or merged into the outside as a notch):
+  grasp nearest to the outer contour, means that the hole vanished (closed, shrank
+  below the width a finger can enter, or merged into the outside as a notch), and
+  an internal grasp's contacts nearest to two different holes that it split:
   :func:`curve_change` says so, and the tracker re-synthesises on the frame.
 * **The hard constraints that apply across curves** (:func:`check_hole_constraints`):
   the opening's (``max_opening``, ``min_opening``; a gripper's widest opening is one),
@@ -154,6 +155,9 @@ def curve_change(kind: str, curves, near) -> str | None:
                 "closed, shrank below the entry width or merged into the outside)")
     if near[0] == near[1] != 0:
         return None
+    if near[0] != 0 and near[1] != 0:
+        return (f"hole {hole} split: its contacts are now nearest holes {int(near[0])} and "
+                f"{int(near[1])}")
     return (f"hole {hole} vanished: its contacts are now nearest curves {int(near[0])} and "
             f"{int(near[1])} (0: the outer contour)")
 
