@@ -19,11 +19,26 @@ phone's own outline points, the MPEG-7 silhouette's traced pixel outline -- not 
 fitted contour's 512-point polygon the collision terms use -- by plain segment-to-edge
 distances and crossing tests in numpy (not the compiled kernel).
 
-    PYTHONPATH=src python3 benchmarks/bench_reach.py [--classes]
+The issue's targets are read on this first table: the reach a user gets,
+``reach(contour, mu=MU)``, each scheme at its fastest candidate (the hand's straddle seeds
+among them, often a grasp already at the reach's quality: ``T_syn = 0``, nothing to gain).
+
+A second table is the paper's setting (Section VII, Fig. 8): ONE synthesis started at
+arbitrary contact points -- for a hand, the contour points nearest the default robot's
+initial fingertips (:func:`fcgrasp.tracking.nearest_arc_length`) -- run by
+``reach(contour, mu=MU, start=...)`` with the default reach's law and constraints (the
+hand's contact opening), the synchronised arm pursuing its moving contacts and the
+sequential one waiting for its end, both on that grasp; the gain ``seq - sync`` is the
+synthesis time melted into the reach. Same columns (``gain`` and ``start`` for ``seq
+grasp``; the exact clearances over both runs); a start from which the synthesis gives the
+hand no grasp is a row ``unreachable`` with that synthesis's status and reason.
+
+    PYTHONPATH=src python3 benchmarks/bench_reach.py [--classes] [--paper]
 
 ``--classes``: instead of the shapes above, the first silhouette of every one of the 27
 MPEG-7 classes (``Glas-1``, ``Heart-1``, ``apple-1``, ...): how the reach does on shapes
 nobody chose for it (the three silhouettes above are all glasses, the first three files).
+``--paper``: the second table alone.
 """
 
 from __future__ import annotations
@@ -36,9 +51,12 @@ import numpy as np
 from matplotlib.path import Path
 
 import fcgrasp
-from fcgrasp.manipulator import reach
+from fcgrasp.manipulator import default_robot, reach
 from fcgrasp.manipulator.clearance import capsules
+from fcgrasp.manipulator.grasps import hand_gripper
+from fcgrasp.manipulator.simulation import DEFAULT_CLEARANCE, DEFAULT_LAW, DEFAULT_REACH_QUALITY
 from fcgrasp.shapes import ellipse, phone_outline, star, superellipse
+from fcgrasp.tracking import nearest_arc_length
 
 MU = 0.364
 MPEG7 = pathlib.Path(__file__).resolve().parents[2] / "shared" / "data" / "mpeg7"
@@ -121,16 +139,21 @@ def classes():
     return out
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--classes", action="store_true",
-                        help="the first silhouette of every MPEG-7 class instead")
-    args = parser.parse_args()
-    print(f"{'shape':24s} {'status':9s} {'sync s':>7s} {'seq s':>7s} {'faster':>6s} "
-          f"{'T_syn':>5s} {'seq grasp':>9s} "
+HEADER = (f"{'shape':24s} {'status':9s} {'sync s':>7s} {'seq s':>7s} {'faster':>6s} "
+          f"{'T_syn':>5s} {{}} "
           f"{'min clear':>9s} {'exact links':>11s} {'exact tips':>10s} {'tol':>7s} "
           f"{'wall/sim':>8s}")
-    items = classes() if args.classes else shapes()
+
+
+def _nan(v):
+    return float("nan") if v is None else v
+
+
+def user_table(items):
+    """The reach a user gets, ``reach(contour, mu=MU)``: one row per shape, then the issue's
+    targets (read on this table)."""
+    print("the reach a user gets: reach(contour, mu) (its candidates, each scheme's fastest)")
+    print(HEADER.format(f"{'seq grasp':>9s}"))
     reached = clear = faster = tied = slower = 0
     for name, (c, outline) in items.items():
         t0 = time.perf_counter()
@@ -150,10 +173,10 @@ def main():
         clear += ok_clear
         faster += quicker
         own = "same" if r.sequential_grasp is r.grasp else "other"
-        print(f"{name:24s} {r.status:9s} {a if a is not None else float('nan'):7.2f} "
-              f"{b if b is not None else float('nan'):7.2f} {'yes' if quicker else 'no':>6s} "
+        print(f"{name:24s} {r.status:9s} {_nan(a):7.2f} "
+              f"{_nan(b):7.2f} {'yes' if quicker else 'no':>6s} "
               f"{r.synchronised.synthesis_time_s:5.2f} {own:>9s} "
-              f"{mc if mc is not None else float('nan'):9.4f} {links:11.4f} {tips:10.4f} "
+              f"{_nan(mc):9.4f} {links:11.4f} {tips:10.4f} "
               f"{r.tolerance:7.4f} {wall / max(sim, 1e-9):8.2f}", flush=True)
     n = len(items)
     print(f"targets: reached {reached}/{n} (target {n}/{n}: {'met' if reached == n else 'NOT met'}); "
@@ -161,6 +184,90 @@ def main():
           f"{'met' if clear == n else 'NOT met'}); synchronised faster {faster}/{n} "
           f"(target >= 80%: {'met' if faster >= 0.8 * n else 'NOT met'}); of the others, "
           f"{tied} reached with T_syn = 0 (the two schemes are one loop), {slower} slower")
+    print("(the issue's targets are read on this table: the reach a user gets)")
+
+
+def nearest_start(contour, robot):
+    """Perimeter fractions of the contour points nearest the robot's initial fingertips
+    (finger 1's first): the paper's arbitrary start for a hand."""
+    s = nearest_arc_length(contour, robot.fingertips())
+    return tuple(float(v) for v in np.mod(s / contour.length, 1.0))
+
+
+def _start_failure(c, robot, start):
+    """Why the synthesis from ``start`` gave the hand no grasp: that synthesis as ``reach``
+    runs it (its law, target quality and the hand's contact opening), its status and reason.
+    (``reach``'s own reason is about the multi-start fallback it then aims at.)"""
+    cap = hand_gripper(robot, DEFAULT_CLEARANCE * c.scale).contact_opening
+    g = fcgrasp.synthesize(c, mu=MU, law=DEFAULT_LAW, start=start,
+                           target_quality=DEFAULT_REACH_QUALITY, max_opening=cap)
+    return f"the synthesis from this start: {g.status}, {g.reason}"
+
+
+def paper_table(items):
+    """Section VII's comparison: one synthesis from the contour points nearest the default
+    robot's fingertips, both schemes on it; one row per shape, then a summary."""
+    print("paper's setting (Section VII): one synthesis from the contour points nearest the "
+          "fingertips, both schemes on it; gain = seq - sync; exact clearances over both runs")
+    print(HEADER.format(f"{'gain':>5s} {'start':>11s}"))
+    faster = reached = clear = no_grasp = 0
+    excess = []
+    nan = float("nan")
+    for name, (c, outline) in items.items():
+        robot = default_robot(c)  # the robot reach(contour) places for the object
+        start = nearest_start(c, robot)
+        t0 = time.perf_counter()
+        r = reach(c, mu=MU, robot=robot, start=start)
+        wall = time.perf_counter() - t0
+        sync, seq = r.synchronised, r.sequential
+        sim = sync.t[-1] + seq.t[-1]
+        if r.status == "unreachable":  # no grasp from this start: the runs reach() made
+            no_grasp += 1               # are of its fallback search's grasp, not shown
+            print(f"{name:24s} {r.status:11s} {'':35s}{start[0]:5.3f},{start[1]:5.3f}\n"
+                  f"  {name}: {_start_failure(c, robot, start)}", flush=True)
+            continue
+        a, b = r.time_to_grasp_s, r.sequential_time_to_grasp_s
+        ex = np.vstack([exact_clearances(r.robot, run.q, outline) for run in (sync, seq)])
+        links, tips = float(ex[:, :-2].min()), float(ex[:, -2:].min())
+        mc = None if sync.min_clearance is None or seq.min_clearance is None else \
+            min(sync.min_clearance, seq.min_clearance)
+        quicker = a is not None and b is not None and a < b
+        reached += r.reached
+        faster += quicker
+        clear += r.reached and links > 0.0 and tips > -r.tolerance and mc is not None \
+            and mc > 0.0
+        gain = b - a if a is not None and b is not None else nan
+        t_syn = sync.synthesis_time_s
+        if a is not None and b is not None:
+            excess.append(gain - t_syn)
+        print(f"{name:24s} {r.status:9s} {_nan(a):7.2f} {_nan(b):7.2f} "
+              f"{'yes' if quicker else 'no':>6s} {t_syn:5.2f} {gain:5.2f} "
+              f"{start[0]:5.3f},{start[1]:5.3f} {_nan(mc):9.4f} {links:11.4f} {tips:10.4f} "
+              f"{r.tolerance:7.4f} {wall / max(sim, 1e-9):8.2f}", flush=True)
+        for run in (sync, seq):
+            if not run.reached:
+                print(f"  {name}, {run.scheme}: {run.status}, {run.reason}")
+    n = len(items)
+    spread = f"gain - T_syn in [{min(excess):+.2f}, {max(excess):+.2f}] s" if excess else ""
+    print(f"paper's setting: synchronised faster {faster}/{n} (reached {reached}/{n}, "
+          f"{no_grasp} without a grasp from the start; min clearance > 0 on both runs, exact, "
+          f"{clear}/{n}; {spread} where both schemes reached); Section VII's comparison, "
+          "not the issue's target (read on the first table: the reach a user gets)")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--classes", action="store_true",
+                        help="the first silhouette of every MPEG-7 class instead")
+    parser.add_argument("--paper", action="store_true",
+                        help="only the paper's setting (one synthesis from the points nearest "
+                             "the fingertips)")
+    args = parser.parse_args()
+    items = classes() if args.classes else shapes()
+    if not args.paper:
+        user_table(items)
+        print()
+    paper_table(items)
 
 
 if __name__ == "__main__":
