@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from fcgrasp.manipulator import default_robot, reach, robot_from_dict
 from fcgrasp.manipulator.clearance import capsules
@@ -96,8 +97,9 @@ def test_csv_trajectory_reads_back(ellipse_csv, tmp_path):
 
 
 def _exact_clearance(robot, q, a, b, center, to_frame=None, n_curve=20000):
-    """Each capsule's clearance from the exact ellipse: dense points on the segment, dense
-    points on the curve, inside by the implicit equation (independent of the library);
+    """Each capsule's clearance from the exact ellipse: dense points on the segment, their
+    nearest of dense points on the curve (scipy's k-d tree, an exact nearest-neighbour
+    search), inside by the implicit equation (independent of the library);
     ``to_frame`` maps world points into the frame where the ellipse is axis-aligned."""
     _, p0, p1, radius, _ = capsules(robot, q)
     t = np.linspace(0.0, 1.0, 60)[:, None, None]
@@ -106,7 +108,7 @@ def _exact_clearance(robot, q, a, b, center, to_frame=None, n_curve=20000):
         pts = to_frame(pts)
     u = np.linspace(0.0, 2.0 * np.pi, n_curve, endpoint=False)
     curve = np.c_[center[0] + a * np.cos(u), center[1] + b * np.sin(u)]
-    d = np.sqrt(((pts[..., None, :] - curve[None, None]) ** 2).sum(-1)).min(axis=(0, 2))
+    d = cKDTree(curve).query(pts.reshape(-1, 2))[0].reshape(pts.shape[:2]).min(axis=0)
     inside = ((((pts[..., 0] - center[0]) / a) ** 2 + ((pts[..., 1] - center[1]) / b) ** 2)
               < 1.0).any(axis=0)
     return np.where(inside, -1.0, d - radius)
@@ -281,3 +283,57 @@ def test_a_star_whose_near_lobes_hold_the_fingers_off_its_widest_is_reached_clea
         clear = np.where(inside, -1.0, d)
         assert clear[:-2].min() > 0.0, f"step {k}"
         assert clear[-2:].min() > -2 * r.tolerance, f"step {k}"
+
+
+def test_from_the_fingertips_nearest_points_synchronised_gains_the_synthesis_time():
+    """Section VII's comparison: ONE synthesis from the points of the exact ellipse 3 x 2
+    (turned 0.3) nearest the default robot's fingertips, both schemes on it. The
+    sequential arm waits ``T_syn``, then reaches the final grasp; the synchronised arm
+    pursues the moving contacts from ``t = 0``: it gains ``T_syn`` up to the difference of
+    the two reaching motions. With the damped law each fingertip error decays as
+    ``exp(-lambda t)`` (eq. (24)-(27)), so a reach from distance ``d`` to the tolerance takes
+    ``ln(d / tol) / lambda``: the synchronised arm, starting at ``d_start`` from the start
+    contacts, and the sequential one, at ``d_final`` from the final grasp, differ by
+    ``ln(d_final / d_start) / lambda``, within one time constant ``1 / lambda`` while the
+    ratio is below ``e`` (a premise, checked). Both runs are clear of the exact ellipse at
+    every tick (links > 0, fingertips, which touch, > -tolerance)."""
+    tracking = pytest.importorskip("fcgrasp.tracking")
+    a, b, theta = 3.0, 2.0, 0.3
+    c = ellipse(a, b, angle=theta)
+    robot = default_robot(c)
+    tips = robot.fingertips()
+    s = tracking.nearest_arc_length(c, tips)
+    # the nearest points against brute force on the exact ellipse
+    u = np.linspace(0.0, 2.0 * np.pi, 200000, endpoint=False)
+    rot = np.array([[math.cos(theta), math.sin(theta)], [-math.sin(theta), math.cos(theta)]])
+    curve = np.c_[a * np.cos(u), b * np.sin(u)] @ rot           # world = R(theta) x
+    brute = np.sqrt(((tips[:, None] - curve[None]) ** 2).sum(-1)).min(axis=1)
+    np.testing.assert_allclose(np.linalg.norm(c.point(s) - tips, axis=1), brute, atol=1e-6)
+    start = tuple(float(v) for v in s / c.length)
+    r = reach(c, mu=MU, robot=robot, start=start)
+    assert r.status == "reached", r.reason
+    # one synthesis, from that start, both schemes on it
+    g = r.grasp
+    assert r.sequential_grasp is g and r.rejected == () and g.force_closure
+    np.testing.assert_allclose(np.mod(np.asarray(g.trajectory)[0], c.length), s, atol=1e-9)
+    t_syn = g.iterations * r.dt
+    sync, seq = r.synchronised, r.sequential
+    assert sync.synthesis_time_s == seq.synthesis_time_s == pytest.approx(t_syn)
+    margin = 1.0 / r.law.lam(robot.scale)
+    assert t_syn > 2.0 * margin, "the test's premise: a synthesis longer than the margin"
+    p0, pf = c.point(np.asarray(g.trajectory)[0]), g.points
+    d_start, d_final = (min(np.linalg.norm(tips - p), np.linalg.norm(tips - p[::-1]))
+                        for p in (p0, pf))
+    assert 1.0 <= d_final / d_start < math.e, "the margin's premise"
+    gain = r.sequential_time_to_grasp_s - r.time_to_grasp_s
+    assert r.time_to_grasp_s < r.sequential_time_to_grasp_s
+    assert abs(gain - t_syn) <= margin, (gain, t_syn)
+    # collision-free, both runs, every tick, in the ellipse's own frame
+    def to_frame(x):
+        return np.asarray(x) @ rot.T
+
+    for run in (sync, seq):
+        for k in range(run.q.shape[0]):
+            cl = _exact_clearance(robot, run.q[k], a, b, (0.0, 0.0), to_frame=to_frame)
+            assert cl[:-2].min() > 0.0, f"{run.scheme} step {k}"
+            assert cl[-2:].min() > -r.tolerance, f"{run.scheme} step {k}"
