@@ -188,6 +188,11 @@ def test_a_hand_too_small_for_every_grasp_is_unreachable():
     assert small.contact_opening < 2 * B
     r = reach(ellipse(A, B), mu=MU, robot=small, sequential=False, max_time=2.0)
     assert r.status == "unreachable" and "widest opening" in r.reason, r.reason
+    # from a start of the caller's: the verdict is that start's own synthesis, not a search's
+    start = (0.05, 0.62)
+    r = reach(ellipse(A, B), mu=MU, robot=small, sequential=False, max_time=2.0, start=start)
+    assert r.status == "unreachable" and "widest opening" in r.reason, r.reason
+    assert np.allclose(r.grasp.start / r.grasp.contour.length, start), r.grasp.start
 
 
 def test_bad_robot_files():

@@ -160,10 +160,10 @@ def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
         if g.force_closure:
             grasps.append(g)
     failure = None
-    if not grasps:
+    if not grasps:  # the gripper's verdict, from the caller's start if one was given
         failure = grasp_for_gripper(contour, mu=mu, gripper=gripper, rank="quality", law=law,
                                     constraints=[c for c in cons if not isinstance(c, MaxOpening)],
-                                    **common)
+                                    starts=None if start is None else fractions, **common)
     return Candidates(grasps=tuple(grasps), rejected=tuple(rejected), gripper=gripper, cap=cap,
                       failure=failure)
 

@@ -21,9 +21,12 @@ Two schemes, both counting the synthesis time:
 
 Among the candidate grasps of a static reach (:func:`~fcgrasp.manipulator.grasps.candidates`)
 each scheme goes for the one it reaches first: the baseline is not handed the
-synchronised scheme's choice. The synchronised arm can gain at most the synthesis time
-of its grasp; on a grasp whose start already is one at the target quality (no
-iteration: ``T_syn = 0``) the two schemes are the same loop, tick for tick.
+synchronised scheme's choice. The synchronised arm gains about the synthesis time
+of its grasp (a little more or less: it first heads for the start contacts, which may be
+nearer its fingertips than the final grasp; ``benchmarks/bench_reach.py --paper``
+measures the gain within two ticks of ``T_syn``); on a grasp whose start already is one
+at the target quality (no iteration: ``T_syn = 0``) the two schemes are the same loop,
+tick for tick.
 
 For a static object the synthesis is computed first by
 :func:`fcgrasp.synthesize` and played back one iteration per tick. The

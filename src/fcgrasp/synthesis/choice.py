@@ -406,8 +406,9 @@ def grasp_for_gripper(contour, *, mu: float, gripper: Gripper, rank: str = "lift
         why = (f"no force-closure grasp holds within the gripper's contact opening "
                f"{gripper.contact_opening:.4g} (max_opening - 2 clearance)"
                if gripper.contact_opening is not None else "no force-closure grasp")
-    free = synthesize(contour, constraints=build_constraints(constraints=constraints,
-                                                             **constraint_options), **common)
+    # the best grasp without the gripper, from the caller's starts when given
+    free = synthesize(contour, starts=starts, constraints=build_constraints(
+        constraints=constraints, **constraint_options), **common)
     f = contour.evaluate(free.s)
     fits, intrusion, length = finger_fit(gripper, contact_samples(contour, tol), f.points[None],
                                          f.normals[None], tol=tol, alpha=problem.alpha)
