@@ -31,8 +31,11 @@ def test_a_pad_does_not_bridge_a_notch_narrower_than_itself(notch, fits):
     assert bool(ok[0, 0]) is fits and ok[0, 1]
     # the rims 5 deep, 3 from the contact: a face tilted by atan(5 / 3), outside the cone
     cone = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0, tol=0.1,
-                   alpha=ALPHA)[0]
-    assert bool(cone[0, 0]) is fits
+                   alpha=ALPHA, detail=True)
+    assert bool(cone[0][0, 0]) is fits
+    # nor is it a V-contact: the pad would rest on the notch's flat lips (normals along the
+    # chord), both level, not on a wall turned away from the contact
+    assert cone[3][0, 0] == ("flat" if fits else "proud")
     # narrow: the rims stand the notch's depth proud of the contact; wide: nothing does
     assert proud[0, 0] == pytest.approx(5.0 if not fits else 0.0, abs=0.06)
     # the pads bear on their whole width where they fit (a flat face)
@@ -232,14 +235,101 @@ def test_the_compiled_pad_fit_is_the_reference_one(alpha):
     t = np.linspace(0, 2 * np.pi, 700, endpoint=False)
     wavy = np.column_stack([(30 + 4 * np.sin(5 * t)) * np.cos(t), (20 + 3 * np.cos(7 * t))
                             * np.sin(t)])
-    for outline in (_notched_square(6.0), _notched_square(14.0), wavy):
+    v = 0
+    # a flower's lobes have concave walls between them that pads meet by their edges
+    flower = np.column_stack([(20 + 4 * np.cos(6 * t)) * np.cos(t),
+                              (20 + 4 * np.cos(6 * t)) * np.sin(t)])
+    for outline in (_notched_square(6.0), _notched_square(14.0), wavy, flower):
         samples = boundary_samples(outline, 0.2)
         pairs = samples[rng.integers(0, len(samples), size=(300, 2))]
+        if outline is flower:   # from the valleys' bottoms, across the flower
+            valleys = np.arange(6) * (2 * np.pi / 6) + np.pi / 6
+            bottom = 16 * np.column_stack([np.cos(valleys), np.sin(valleys)])
+            pairs = np.concatenate([pairs, np.stack([bottom, -bottom], axis=1)])
         for jaw, clearance, depth in ((10.0, 2.0, 10.0), (3.0, 0.0, 1.0)):
             got = pad_fit(samples, pairs, jaw=jaw, clearance=clearance, jaw_depth=depth,
                           tol=0.3, alpha=alpha)
             ref = reference_pad_fit(samples, pairs, jaw=jaw, clearance=clearance,
                                     jaw_depth=depth, tol=0.3, alpha=alpha)
             np.testing.assert_array_equal(got[0], ref[0])
+            if alpha is not None:
+                v += int((pad_fit(samples, pairs, jaw=jaw, clearance=clearance,
+                                  jaw_depth=depth, tol=0.3, alpha=alpha,
+                                  detail=True)[3] == "v").sum())
             np.testing.assert_allclose(got[1], ref[1], atol=1e-12)
             np.testing.assert_allclose(got[2], ref[2], atol=1e-12)
+    assert (v > 0) is (alpha is not None)   # the V-contacts are among them
+
+
+def _ring_wall(radius):
+    return boundary_samples(_circle(radius), 1e-3)
+
+
+@pytest.mark.parametrize("radius", [1.1, 1.16, 1.175, 1.25, 1.6, 4.0])
+def test_a_pad_meets_a_concave_wall_by_its_edges(radius):
+    # a rim contact on the wall of a round hole, closing outward (into the material):
+    # the pad (2 wide) lands by its edges sag = R - sqrt(R^2 - 1) short of the contact,
+    # a V-contact that holds whatever the wall's turn there (asin(1 / R), up to 65 degrees
+    # here); its jaw (clearance 0.2 + depth 1) then fits iff 1.2 <= 2 sqrt(R^2 - 1)
+    pair = np.array([[[radius, 0.0], [radius + 1.0, 0.0]]])
+    fits, prot, length, how = pad_fit(_ring_wall(radius), pair, jaw=2.0, clearance=0.2,
+                                      jaw_depth=1.0, tol=1e-4, alpha=ALPHA, detail=True)
+    xf = math.sqrt(radius ** 2 - 1.0)
+    sag = radius - xf
+    if sag <= 1e-4:
+        assert how[0, 0] == "flat"
+        return
+    assert bool(fits[0, 0]) is (1.2 <= 2 * xf)
+    assert how[0, 0] == ("v" if 1.2 <= 2 * xf else "blocked")
+    # the strip's outermost sample lies up to one spacing inside its edge
+    assert prot[0, 0] == pytest.approx(sag, abs=2e-3)
+    if fits[0, 0]:
+        assert length[0, 0] == pytest.approx(2.0, abs=1e-2)   # its two edges bear the load
+    # without the friction angle (the strict test) a pad standing off its contact never fits
+    assert not pad_fit(_ring_wall(radius), pair, jaw=2.0, clearance=0.2, jaw_depth=1.0,
+                       tol=1e-4)[0][0, 0]
+
+
+def test_an_off_centre_pad_on_a_concave_wall_meets_one_side_first():
+    # the chord 17 degrees off the radius: the pad (1 wide) meets the wall by one edge,
+    # 0.30 proud of the contact, while the other stands behind it; the secant from the
+    # contact to that edge is tilted by 31 degrees, beyond the cone: not a contact
+    r = 1.25
+    p = r * np.array([math.cos(0.3), math.sin(0.3)])
+    pair = np.array([[p, p + np.array([1.0, 0.0])]])
+    fits, prot, _, how = pad_fit(_ring_wall(r), pair, jaw=1.0, clearance=0.2, jaw_depth=1.0,
+                                 tol=1e-4, alpha=ALPHA, detail=True)
+    y = p[1] + 0.5
+    proud = p[0] - math.sqrt(r ** 2 - y ** 2)
+    assert prot[0, 0] == pytest.approx(proud, abs=2e-3) and math.atan2(proud, 0.5) > ALPHA
+    assert not fits[0, 0] and how[0, 0] == "proud"
+
+
+def test_the_compiled_two_point_push_is_the_linear_programme():
+    # the kernel's interval against scipy's LP (tests/reference_pads.py) on random V's
+    from reference_pads import push_margin
+
+    from fcgrasp._kernels.pads import two_point_push
+
+    rng = np.random.default_rng(7)
+    agree = 0
+    for _ in range(400):
+        ql = np.array([rng.uniform(-1, 0), rng.uniform(-1.5, -0.1)])
+        qr = np.array([rng.uniform(-1, 0), rng.uniform(0.1, 1.5)])
+        tl, tr = rng.uniform(-1.2, 1.2, size=2)
+        nl, nr = (np.array([math.cos(t), math.sin(t)]) for t in (tl, tr))
+        margin = push_margin(ql, nl, qr, nr, ALPHA)
+        if abs(margin) < 1e-7:
+            continue   # on the boundary: either answer
+        assert (two_point_push(ql, nl, qr, nr, ALPHA) > 0) == (margin > 0)
+        agree += margin > 0
+    assert 40 < agree < 360   # both answers are exercised
+    # a symmetric V holds by its normal forces alone (so within any cone, here 3 degrees),
+    # whatever the turn; two walls turned the same way do not push along the chord
+    q = (np.array([-0.5, -1.0]), np.array([-0.5, 1.0]))
+    for turn in (0.1, 0.9, 1.4):
+        n = (np.array([math.cos(turn), -math.sin(turn)]), np.array([math.cos(turn),
+                                                                     math.sin(turn)]))
+        assert two_point_push(q[0], n[0], q[1], n[1], math.radians(3.0)) > 0
+    same = np.array([math.cos(1.0), math.sin(1.0)])
+    assert two_point_push(q[0], same, q[1], same, ALPHA) <= 0

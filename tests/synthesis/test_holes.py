@@ -135,12 +135,12 @@ def test_a_thick_c_is_one_outline_grasped_outside():
     assert inside_polygon([[2.5, -0.0 + 0.0]], c_pts).tolist() == [False]  # the gap is open
 
 
-def _wall_tilt(radius, jaw):
-    """Independent: a flat pad of width ``jaw`` touching a concave circular wall of this
-    radius from inside meets it at its edges, ``r - sqrt(r^2 - (w/2)^2)`` proud, a face
-    tilted against the pad by atan(proud / (w/2))."""
-    proud = radius - math.sqrt(radius ** 2 - (0.5 * jaw) ** 2)
-    return math.atan2(proud, 0.5 * jaw)
+def _jaw_enters(radius, jaw, clearance, depth):
+    """Independent: a flat pad of width ``jaw`` closing onto the wall of a round hole meets
+    it by its edges at ``x_f = sqrt(r^2 - (w/2)^2)`` from the centre (a V-contact, which
+    holds whatever the wall's turn there), and the jaw reaches ``clearance + depth`` behind
+    it: its far corners stay in the hole iff ``clearance + depth <= 2 x_f``."""
+    return clearance + depth <= 2.0 * math.sqrt(radius ** 2 - (0.5 * jaw) ** 2)
 
 
 @pytest.mark.parametrize("jaw, kind", [(0.5, "rim"), (3.0, "external")])
@@ -151,12 +151,12 @@ def test_a_rim_grasp_needs_the_inner_jaw_to_fit_the_hole(jaw, kind):
 
     sh = Shape(ellipse(3.0, 3.0), (ellipse(2.0, 2.0),))
     gripper = Gripper.parallel_jaw(max_opening=10.0, jaw=jaw, clearance=0.2)
-    # the jaw inside the hole (radius 2) meets its wall within the friction angle or not
-    assert (_wall_tilt(2.0, jaw) <= ALPHA) == (kind == "rim")
+    # the jaw (as deep as it is wide) enters the hole (radius 2) or meets its far wall
+    assert _jaw_enters(2.0, jaw, 0.2, jaw) == (kind == "rim")
     rim = synthesize_shape(sh, mu=MU, kinds=["rim"], gripper=gripper)
     assert rim.force_closure == (kind == "rim")
     if kind != "rim":
-        assert rim.status == "violated" and "contact 2 (curve 1)" in rim.reason
+        assert rim.status == "violated" and "contact 2 (curve 1: the jaw" in rim.reason
     outside = grasp_for_gripper(sh.outer, mu=MU, gripper=gripper)
     g = with_holes(outside, sh.holes, gripper=gripper)
     assert getattr(g, "kind", "external") == kind

@@ -7,11 +7,26 @@ outline, or the exact contour), ``tol`` the distance below which two surfaces
 count as touching (the input's contact tolerance).
 
 * **Pad fit** (parallel jaw): the pad is a segment ``jaw`` wide across ``c``.
-  Before closing it stands ``clearance`` outside the contact and the jaw's
-  body extends ``jaw_depth`` behind it: nothing of the object may lie in that
-  strip beyond the contact (by more than ``tol``), or the jaw lands on it or
-  closes on it first -- a pad does not bridge a notch, and does not reach
-  between two parts of the object closer than its own body.
+  Before closing it stands ``clearance`` outside where it lands and the jaw's
+  body extends ``jaw_depth`` behind it: nothing else of the object may lie in
+  that strip (by more than ``tol``), or the jaw lands on it or closes on it
+  first -- a pad does not bridge a notch, and does not reach between two parts
+  of the object closer than its own body. It lands on the contact itself
+  (nothing stands proud of it), on its own face tilted by less than the
+  friction angle beside it, or -- on a concave wall, the inside of a hole --
+  by its two edges either side of it (a **V-contact**): a flat pad ``W`` wide
+  against a wall of radius ``R`` stands ``R - sqrt(R^2 - W^2/4)`` short of the
+  contact, touching at its edges, where the wall's normals are turned
+  ``+-asin(W / 2R)`` away from the chord. Each edge's force may lie anywhere in
+  its friction cone; the pad holds as the nominal contact does when the two
+  can push along the chord with no moment about it
+  (:func:`~fcgrasp._kernels.pads.two_point_push`): their normal forces alone
+  do on a symmetric V, whatever the wall's turn, and the V centres the pad.
+  The two edges must touch level with each other (within ``tol``), on the
+  contact's own face (within one pad width of it along the boundary), each on
+  a wall turned away from the contact by more than the outline resolves
+  (``sin > tol / (W / 2)``): the flat lips of a notch narrower than the pad
+  are not a V, and the pad does not bridge it.
 * **Fingertip fit**: the fingertip is a disk of radius ``r`` touching ``p``
   from outside (centre ``p - r n``, ``n`` the inward normal), swept in from
   ``clearance`` outside: no boundary point may lie inside the swept disk (by
@@ -47,8 +62,11 @@ import numpy as np
 
 from .model import PARALLEL_JAW
 
-__all__ = ["boundary_samples", "pad_fit", "fingertip_fit", "finger_fit", "squeeze_stable", "lift_force",
+__all__ = ["PAD_CONTACTS", "boundary_samples", "pad_fit", "fingertip_fit", "finger_fit", "squeeze_stable", "lift_force",
            "axis_distance"]
+
+#: How a pad meets its contact (:func:`pad_fit` with ``detail``), where it fits.
+PAD_CONTACTS = ("flat", "tilted", "v")
 
 #: At most this many boundary samples (a dense input is used as it is).
 MAX_SAMPLES = 20000
@@ -126,7 +144,7 @@ def _extent(across, patch, k, n):
 
 
 def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, tol: float,
-            alpha: float | None = None, internal: bool = False):
+            alpha: float | None = None, internal: bool = False, detail: bool = False):
     """Whether flat pads fit at contact pairs, and their contact lengths.
 
     A pad fits when nothing of the object stands proud of its contact inside
@@ -134,9 +152,11 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
     touches first is on the same face (within one pad width of the contact
     along the boundary) and the face from the contact to it is tilted against
     the pad by less than the friction angle: the pad then closes on it a
-    little beside the contact and the grasp holds there. The rims of a notch
-    deeper than ``tan(alpha)`` times its half-width, and another part of the
-    object, do not pass.
+    little beside the contact and the grasp holds there; or, with ``alpha``,
+    when it meets a concave wall by its two edges (a V-contact, module
+    docstring). In the last two the jaw's body reaches ``clearance + jaw_depth``
+    behind where the pad lands. The rims of a notch deeper than ``tan(alpha)``
+    times its half-width, and another part of the object, do not pass.
 
     Parameters
     ----------
@@ -153,6 +173,8 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
     internal : bool
         The fingers open outward against the walls of a hole (an internal grasp):
         each jaw's body lies on the side of the other contact.
+    detail : bool
+        Also return how each pad meets its contact.
 
     Returns
     -------
@@ -161,20 +183,30 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
         How far the object stands proud of the contact inside the jaw's strip
         (0 when nothing does).
     length : ndarray of shape (B, 2)
-        Contact length.
+        Contact length (of a V-contact: the extent across the pad of what it
+        touches, its two edges).
+    how : ndarray of str, shape (B, 2)
+        With ``detail``: :data:`PAD_CONTACTS`, ``"flat"``, ``"tilted"``, ``"v"``
+        (it fits), ``"proud"`` (its own face stands proud of it) or ``"blocked"``
+        (another part of the object is in the jaw's way).
     """
     from .._kernels.pads import pad_strips
 
     p, c = _frames(points, internal)
     samples = np.ascontiguousarray(samples, dtype=float)
     spacing = float(np.hypot(*np.diff(np.vstack([samples, samples[:1]]), axis=0).T).mean())
-    fits, protrusion, length = pad_strips(samples, np.ascontiguousarray(p),
-                                          np.ascontiguousarray(c), 0.5 * float(jaw),
-                                          float(clearance) + float(jaw_depth), float(tol),
-                                          -1.0 if alpha is None else float(alpha), spacing,
-                                          float(jaw))
+    fits, protrusion, length, how = pad_strips(samples, np.ascontiguousarray(p),
+                                               np.ascontiguousarray(c), 0.5 * float(jaw),
+                                               float(clearance) + float(jaw_depth), float(tol),
+                                               -1.0 if alpha is None else float(alpha),
+                                               spacing, float(jaw))
     shape = np.shape(points)[:-2] + (2,)
-    return fits.reshape(shape), protrusion.reshape(shape), length.reshape(shape)
+    out = (fits.reshape(shape), protrusion.reshape(shape), length.reshape(shape))
+    if not detail:
+        return out
+    # kernel codes FLAT 0, TILTED 1, V_CONTACT 2, PROUD -1, BLOCKED -2
+    names = np.array(PAD_CONTACTS + ("blocked", "proud"))
+    return out + (names[how].reshape(shape),)
 
 
 def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, tol: float,

@@ -50,6 +50,10 @@ RIM_SAMPLES = 64
 RIM_SEEDS = 16
 RIM_MAX_ITER = 500
 _STATUS = {0: "converged", 1: "stalled", 2: "max_iter", 3: "collapsed"}
+#: Why a pad does not fit (:func:`~fcgrasp.gripper.fit.pad_fit`'s ``how``), in a reason.
+_PAD_WHY = {"blocked": ": the jaw, pad to body with its clearance, meets another part of "
+                       "the curve",
+            "proud": ": its face stands proud of the pad beyond the friction angle"}
 
 
 @dataclass(frozen=True)
@@ -223,7 +227,12 @@ def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp, *,
     (:func:`~fcgrasp.gripper.fit.finger_fit` on
     :func:`~fcgrasp.synthesis.choice.contact_samples`): the outer contact's jaw
     lies outside the object, a hole contact's inside the hole, where only that
-    hole's wall can stand in its way. An internal grasp's fingers open outward
+    hole's wall can stand in its way. A flat pad meets the concave wall of a
+    hole by its two edges (a V-contact of :func:`~fcgrasp.gripper.fit.pad_fit`),
+    ``R - sqrt(R^2 - W^2/4)`` short of the contact, and its jaw, pad and
+    clearance (``W`` by ``clearance + jaw_depth``) must fit between there and the
+    far wall: in a round hole of radius ``R``,
+    ``R >= sqrt(((clearance + jaw_depth) / 2)^2 + (W / 2)^2)``. An internal grasp's fingers open outward
     (``internal=True``), and before they open, closed by their clearances,
     their bodies must not overlap: ``opening - 2 clearance >= 2 jaw_depth``
     (pads) or the fingertip disks' centres ``>= 2 radius`` apart.
@@ -243,26 +252,35 @@ def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp, *,
     reason : str
         What does not fit (empty when it fits).
     """
-    from ..gripper.fit import finger_fit
+    from ..gripper.fit import finger_fit, pad_fit
     from ..gripper.model import PARALLEL_JAW
     from .choice import contact_samples, contact_tolerance
 
     samples = {} if samples is None else samples
     internal = grasp.kind == "internal"
+    jaw = gripper.kind == PARALLEL_JAW
     fits = [False, False]
+    why = ["", ""]
     for k in set(grasp.curves):   # one fit per curve (an internal grasp has one)
         if k not in samples:
             tol = contact_tolerance(shape.curves[k])
             samples[k] = (contact_samples(shape.curves[k], tol), tol)
         pts, tol = samples[k]
-        ok, _, _ = finger_fit(gripper, pts, grasp.points[None], grasp.normals[None], tol=tol,
-                              alpha=grasp.alpha, internal=internal)
+        if jaw:
+            ok, _, _, how = pad_fit(pts, grasp.points[None], jaw=gripper.jaw,
+                                    clearance=gripper.clearance, jaw_depth=gripper.jaw_depth,
+                                    tol=tol, alpha=grasp.alpha, internal=internal, detail=True)
+        else:
+            ok, _, _ = finger_fit(gripper, pts, grasp.points[None], grasp.normals[None],
+                                  tol=tol, alpha=grasp.alpha, internal=internal)
         for i in range(2):
             if grasp.curves[i] == k:
                 fits[i] = bool(ok[0, i])
-    what = "pads" if gripper.kind == PARALLEL_JAW else "fingertips"
+                if jaw and not fits[i]:
+                    why[i] = _PAD_WHY.get(str(how[0, i]), "")
+    what = "pads" if jaw else "fingertips"
     if not all(fits):
-        where = " and ".join(f"contact {i + 1} (curve {grasp.curves[i]})"
+        where = " and ".join(f"contact {i + 1} (curve {grasp.curves[i]}{why[i]})"
                              for i in range(2) if not fits[i])
         return False, f"the gripper's {what} do not fit at {where}"
     if internal:
