@@ -121,7 +121,12 @@ def _v_contact(samples, p, c, own, half_jaw, back, tol, alpha, spacing, face):
     px, py, cx, cy = p[0], p[1], c[0], c[1]
     s_l, s_r = -np.inf, -np.inf
     jl, jr = -1, -1
-    for j in range(m):
+    # the contact's own face: the samples within ``face`` of it along the boundary
+    w = int(face / max(spacing, 1e-300)) + 1
+    span = m if 2 * w + 1 >= m else 2 * w + 1
+    start = 0 if span == m else own - w
+    for i in range(span):
+        j = (start + i) % m
         rx, ry = samples[j, 0] - px, samples[j, 1] - py
         across = ry * cx - rx * cy
         if abs(across) > half_jaw or across == 0.0:
