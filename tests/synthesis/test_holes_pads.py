@@ -49,12 +49,13 @@ def _force_closure(points, normals, alpha=ALPHA):
     return bool(np.min(-hull.equations[:, 3]) > 1e-9)
 
 
-def _pad_edges(p2, radius):
-    """Where a flat pad closing radially onto the point ``p2`` of a round hole of this radius
-    touches the wall: at its two edges, with the wall's normals into the material."""
+def _pad_edges(p2, radius, jaw=JAW):
+    """Where a flat pad ``jaw`` wide closing radially onto the point ``p2`` of a round hole
+    of this radius touches the wall: at its two edges, with the wall's normals into the
+    material."""
     u = p2 / np.linalg.norm(p2)
     v = np.array([-u[1], u[0]])
-    h = 0.5 * JAW
+    h = 0.5 * jaw
     xf = math.sqrt(radius ** 2 - h ** 2)
     q = np.array([xf * u + h * v, xf * u - h * v])
     return q, q / radius
@@ -111,3 +112,31 @@ def test_a_rim_grasp_needs_the_jaw_to_enter_the_hole(radius, fits):
         q, nq = _pad_edges(g.points[1], radius)
         n1 = -g.points[0] / np.linalg.norm(g.points[0])
         assert _force_closure(np.vstack([g.points[0], q]), np.vstack([n1, nq]))
+
+
+@pytest.mark.parametrize("depth, fits", [(0.6, True), (0.8, False)])
+def test_internal_pads_land_by_their_edges_and_must_fit_side_by_side(depth, fits):
+    # pads 1.2 wide opening outward across a round hole of radius 1: each meets the wall by
+    # its edges (turned asin(0.6) = 37 degrees, outside the cone) 0.2 short of its contact,
+    # so closed by their clearances (0.05) the two jaws have 2 x_f - 2 C - 2 T of room,
+    # x_f = sqrt(1 - 0.36) = 0.8: 0.3 with T = 0.6, -0.1 with T = 0.8 (the diameter alone,
+    # 2 - 2 C - 2 T, would leave 0.3 even then)
+    xf = math.sqrt(1.0 - 0.36)
+    assert (2 * xf - 0.1 - 2 * depth >= 0) == fits and 2.0 - 0.1 - 2 * depth > 0
+    assert math.asin(0.6) > ALPHA
+    sh = Shape(ellipse(3.0, 3.0), (ellipse(1.0, 1.0),))
+    gripper = Gripper.parallel_jaw(max_opening=10.0, jaw=1.2, clearance=0.05, jaw_depth=depth)
+    g = synthesize_shape(sh, mu=MU, kinds=["internal"], gripper=gripper)
+    assert g.kind == "internal" and g.force_closure == fits, g.reason
+    assert g.opening == pytest.approx(2.0, abs=1e-6)
+    if not fits:
+        assert g.status == "violated" and "side by side" in g.reason
+    else:
+        # as executed: the two pads' four edges on the circle, each pushing out of the hole
+        # (into the material) within its cone -- force closure on the exact circle
+        pts, nrm = [], []
+        for p in g.points:
+            q, nq = _pad_edges(p, 1.0, jaw=1.2)
+            pts.append(q)
+            nrm.append(nq)
+        assert _force_closure(np.vstack(pts), np.vstack(nrm))

@@ -206,6 +206,8 @@ def pad_strips(samples, p, c, half_jaw, back, tol, alpha, spacing, face):
     -------
     fits : ndarray of bool, shape (n,)
     protrusion : ndarray of shape (n,)
+        What stands proud of the contact within the jaw's reach; of a V-contact,
+        how far short of the contact the pad lands.
     length : ndarray of shape (n,)
     how : ndarray of int, shape (n,)
         ``FLAT``, ``TILTED``, ``V_CONTACT``, ``PROUD`` or ``BLOCKED``.
@@ -257,8 +259,10 @@ def pad_strips(samples, p, c, half_jaw, back, tol, alpha, spacing, face):
         if not ok and alpha >= 0.0:
             # level on both sides of the contact: a V; else it meets one side first
             if left > 0.0 and right > 0.0:
-                kind, _, extent = _v_contact(samples, p[k], c[k], own, half_jaw, back, tol,
-                                             alpha, spacing, face)
+                kind, landing, extent = _v_contact(samples, p[k], c[k], own, half_jaw, back,
+                                                   tol, alpha, spacing, face)
+                if kind == V_CONTACT:
+                    best = landing      # where the pad lands, short of the contact
             ok = kind == V_CONTACT
             if not ok:
                 extent = hi - lo

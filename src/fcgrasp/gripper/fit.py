@@ -181,7 +181,8 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
     fits : ndarray of bool, shape (B, 2)
     protrusion : ndarray of shape (B, 2)
         How far the object stands proud of the contact inside the jaw's strip
-        (0 when nothing does).
+        (0 when nothing does); where the pad fits, how far short of the contact
+        it lands.
     length : ndarray of shape (B, 2)
         Contact length (of a V-contact: the extent across the pad of what it
         touches, its two edges).

@@ -235,7 +235,8 @@ def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp, *,
     ``R >= sqrt(((clearance + jaw_depth) / 2)^2 + (W / 2)^2)``. An internal grasp's fingers open outward
     (``internal=True``), and before they open, closed by their clearances,
     their bodies must not overlap: ``opening - 2 clearance >= 2 jaw_depth``
-    (pads) or the fingertip disks' centres ``>= 2 radius`` apart.
+    (pads; less how far short of its contact each pad lands) or the fingertip
+    disks' centres ``>= 2 radius`` apart.
 
     Parameters
     ----------
@@ -261,13 +262,14 @@ def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp, *,
     jaw = gripper.kind == PARALLEL_JAW
     fits = [False, False]
     why = ["", ""]
+    short = [0.0, 0.0]   # how far short of its contact each pad lands
     for k in set(grasp.curves):   # one fit per curve (an internal grasp has one)
         if k not in samples:
             tol = contact_tolerance(shape.curves[k])
             samples[k] = (contact_samples(shape.curves[k], tol), tol)
         pts, tol = samples[k]
         if jaw:
-            ok, _, _, how = pad_fit(pts, grasp.points[None], jaw=gripper.jaw,
+            ok, prot, _, how = pad_fit(pts, grasp.points[None], jaw=gripper.jaw,
                                     clearance=gripper.clearance, jaw_depth=gripper.jaw_depth,
                                     tol=tol, alpha=grasp.alpha, internal=internal, detail=True)
         else:
@@ -278,6 +280,8 @@ def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp, *,
                 fits[i] = bool(ok[0, i])
                 if jaw and not fits[i]:
                     why[i] = _PAD_WHY.get(str(how[0, i]), "")
+                elif jaw and how[0, i] != "flat":
+                    short[i] = float(prot[0, i])
     what = "pads" if jaw else "fingertips"
     if not all(fits):
         where = " and ".join(f"contact {i + 1} (curve {grasp.curves[i]}{why[i]})"
@@ -285,8 +289,8 @@ def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp, *,
         return False, f"the gripper's {what} do not fit at {where}"
     if internal:
         closed = grasp.opening - 2.0 * gripper.clearance
-        if gripper.kind == PARALLEL_JAW:
-            room = closed - 2.0 * gripper.jaw_depth
+        if jaw:   # the pads land where they touch: on a hole's wall, by their edges
+            room = closed - 2.0 * gripper.jaw_depth - short[0] - short[1]
         else:
             centres = grasp.points - gripper.finger_radius * grasp.normals
             room = (float(np.linalg.norm(centres[1] - centres[0])) - 2.0 * gripper.clearance
