@@ -358,7 +358,9 @@ def test_cold_kernels_a_notice_and_the_grasp_time_apart(capsys, monkeypatch, blo
     import fcgrasp.cli.compiling as compiling
 
     monkeypatch.setattr(compiling, "cold_kernels", lambda command: ("law",))
-    calls = _timed_synthesize(monkeypatch, 0.4)
+    # a 1 s "compilation", split at its half: the real grasp's own time varies by tens of ms
+    # on a busy machine, and a compile time not split out would be 0 (the grasp's, >= 1 s)
+    calls = _timed_synthesize(monkeypatch, 1.0)
     out = tmp_path / "g.json"
     args = [command, blob_csv] if command == "synth" else [command, "--plot", tmp_path / "d.png"]
     code, stdout, err = call_cli(capsys, *args, "--json", out)
@@ -367,10 +369,10 @@ def test_cold_kernels_a_notice_and_the_grasp_time_apart(capsys, monkeypatch, blo
     notice, = err.strip().splitlines()
     assert notice.startswith("fcgrasp: compiling the kernels")
     doc = json.loads(out.read_text())
-    assert doc["compile_ms"] >= 350 and doc["elapsed_ms"] < 350
+    assert doc["compile_ms"] >= 500 and doc["elapsed_ms"] < 500
     calls.clear()  # the summary, with the first synthesis slow again
     code, stdout, err = call_cli(capsys, *args)
-    assert "time = 400" not in stdout and "s compiling the kernels, once)" in stdout
+    assert "time = 1000" not in stdout and "s compiling the kernels, once)" in stdout
 
 
 def test_more_fingers_say_when_their_kernels_compile(capsys, monkeypatch, blob_csv):
