@@ -107,3 +107,95 @@ def test_longest_contour_is_scikit_images_point_for_point():
     for k, mask in enumerate(masks):
         np.testing.assert_array_equal(longest_contour(mask), _skimage_longest(mask),
                                       err_msg=f"mask {k}")
+
+
+def test_label_is_scipys_label():
+    from fcgrasp.images.morphology import label
+
+    rng = np.random.default_rng(11)
+    for trial in range(400):
+        rows, cols = rng.integers(1, 60, size=2)
+        mask = rng.random((rows, cols)) < rng.uniform(0.0, 1.0)
+        if trial % 5 == 0:  # a strided view: the copy is the caller's business, not the answer's
+            mask = np.repeat(mask, 2, axis=1)[:, ::2]
+        labels, n = label(mask)
+        ref, m = ndimage.label(mask)
+        assert labels.dtype == np.int32 and n == m, trial
+        np.testing.assert_array_equal(labels, ref, err_msg=f"trial {trial}")
+
+
+@pytest.mark.parametrize("kind", ["empty", "full", "checkerboard", "stripes", "spiral"])
+def test_label_special_masks(kind):
+    from fcgrasp.images.morphology import label
+
+    yy, xx = np.mgrid[:31, :37]
+    mask = {"empty": np.zeros((31, 37), bool), "full": np.ones((31, 37), bool),
+            "checkerboard": (yy + xx) % 2 == 0,  # every pixel its own component
+            "stripes": xx % 2 == 0,
+            "spiral": (np.maximum(abs(yy - 15), abs(xx - 18)) % 4 == 0)
+            | ((xx == 18) & (yy < 15))}[kind]
+    labels, n = label(mask)
+    ref, m = ndimage.label(mask)
+    assert n == m
+    np.testing.assert_array_equal(labels, ref)
+
+
+def test_hull_area_of_a_region_by_qhull_on_its_pixel_corners():
+    rng = np.random.default_rng(12)
+    for trial in range(100):
+        rows, cols = rng.integers(1, 40, size=2)
+        region = rng.random((rows, cols)) < rng.uniform(0.02, 1.0)
+        if not region.any():
+            continue
+        yy, xx = np.nonzero(region)
+        corners = np.concatenate([np.column_stack([xx + dx, yy + dy])
+                                  for dx in (0, 1) for dy in (0, 1)])
+        assert _hull_area(region) == pytest.approx(ConvexHull(corners).volume, abs=1e-9), trial
+
+
+def test_watershed4_is_scikit_images_flooding_ties_and_all():
+    """Few levels (many ties, whose winners depend on the heap's layout), several labels."""
+    from skimage.segmentation import watershed
+
+    from fcgrasp._kernels.masks import watershed4
+
+    rng = np.random.default_rng(13)
+    for trial in range(1500):
+        rows, cols = rng.integers(1, 45, size=2)
+        levels = rng.integers(0, rng.integers(1, 9), size=(rows, cols)).astype(np.int64)
+        markers = np.zeros((rows, cols), dtype=np.int32)
+        seeds = rng.random((rows, cols)) < rng.uniform(0.0, 0.7)
+        markers[seeds] = rng.integers(1, 4, size=int(seeds.sum()))
+        ref = watershed(np.sqrt(levels.astype(float)), markers)
+        np.testing.assert_array_equal(watershed4(levels, markers), ref, err_msg=f"trial {trial}")
+
+
+def test_watershed4_floods_never_fall():
+    """The level of a flood never falls along its path: two seeds on a valley share it."""
+    from fcgrasp._kernels.masks import watershed4
+
+    levels = np.array([[1, 0, 0, 0, 0, 1]], dtype=np.int64)
+    markers = np.array([[1, 0, 0, 0, 0, 2]], dtype=np.int32)
+    np.testing.assert_array_equal(watershed4(levels, markers), [[1, 1, 1, 2, 2, 2]])
+    levels[0, 0] = 5  # the lower seed floods the valley first
+    np.testing.assert_array_equal(watershed4(levels, markers), [[1, 2, 2, 2, 2, 2]])
+
+
+@pytest.mark.parametrize("dtype", [np.uint8, np.float64])
+def test_refine_watershed_is_scikit_images_on_photo_gradients(dtype):
+    from skimage.segmentation import watershed
+
+    from fcgrasp.images.refine import _squared_gradient, _watershed
+
+    rng = np.random.default_rng(14)
+    for trial in range(40):
+        rows, cols = rng.integers(8, 90, size=2)
+        rgb = ndimage.uniform_filter(rng.integers(0, 256, size=(rows, cols, 3)).astype(float),
+                                     size=(3, 3, 1))
+        rgb = np.round(rgb).astype(dtype)
+        squared = _squared_gradient(rgb)
+        markers = np.zeros((rows, cols), dtype=np.int32)
+        markers[rng.random((rows, cols)) < 0.4] = 2
+        markers[rows // 4:rows // 2, cols // 4:cols // 2] = 1
+        ref = watershed(np.sqrt(squared.astype(np.float64)), markers)
+        np.testing.assert_array_equal(_watershed(squared, markers), ref, err_msg=f"{trial}")

@@ -40,14 +40,17 @@ def test_shadow_like_is_the_test_over_the_channels_as_an_array():
 
 
 def test_the_gradient_of_8_bit_channels_is_the_float64_one():
-    """Summed in float32 where every number is an exact integer: the same bits."""
-    from fcgrasp.images.refine import _gradient
+    """Summed in float32 where every number is an exact integer: the same bits, integers
+    below 2^23 (the compiled watershed's levels)."""
+    from fcgrasp._kernels.masks import AGE_BITS
+    from fcgrasp.images.refine import _squared_gradient
 
     rng = np.random.default_rng(8)
     for shape in [(40, 60, 3), (33, 21, 1), (9, 9, 2)]:
         img = rng.integers(0, 256, shape).astype(np.uint8)
         img[:4] = 255
         img[4:8, ::2] = 0  # the largest responses: 0 beside 255
-        fast = _gradient(img)
-        assert fast.dtype == np.float64
-        np.testing.assert_array_equal(fast, _gradient(img.astype(float)))
+        fast = _squared_gradient(img)
+        assert fast.dtype == np.float32
+        np.testing.assert_array_equal(fast.astype(float), _squared_gradient(img.astype(float)))
+        assert np.all(fast == np.round(fast)) and fast.max() < 2.0 ** (63 - AGE_BITS)

@@ -1,11 +1,14 @@
-"""Pixel masks, compiled: the exact Euclidean distance transform and a convex hull's area.
+"""Pixel masks, compiled: the exact Euclidean distance transform, a convex hull's area, the
+connected components and the longest outline.
 
-Used by :mod:`fcgrasp.images.objects` (strand pruning, the compactness of a candidate).
-Both are exact in integers: the squared distances are those of
+Used by :mod:`fcgrasp.images` (strand pruning, the compactness of a candidate, every
+labelling of a mask: :func:`fcgrasp.images.morphology.label`, the outline). The first two
+are exact in integers: the squared distances are those of
 :func:`scipy.ndimage.distance_transform_edt` squared (whose square roots they give bit
 for bit, ``sqrt`` being correctly rounded), and the hull's doubled area is the integer
-the shoelace formula gives on integer vertices. Both release the GIL (the frames of a
-video are segmented in two threads). Conventions: ``docs/conventions.md``.
+the shoelace formula gives on integer vertices; the components are SciPy's labels, the
+same integers (:func:`label4`). They release the GIL (the frames of a video are segmented
+in two threads). Conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations
@@ -13,7 +16,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["squared_distance", "hull_area2", "longest_contour"]
+__all__ = ["squared_distance", "hull_area2", "label4", "watershed4", "longest_contour",
+           "AGE_BITS"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -131,6 +135,172 @@ _SEGMENTS = np.array([[-1, -1, -1, -1], [0, 1, -1, -1], [2, 0, -1, -1], [2, 1, -
                       [3, 2, -1, -1], [0, 1, 3, 2], [3, 0, -1, -1], [3, 1, -1, -1],
                       [1, 2, -1, -1], [0, 2, -1, -1], [1, 0, -1, -1], [-1, -1, -1, -1]],
                      dtype=np.int64)
+
+
+@numba.njit(cache=True, nogil=True)
+def _root(parent, k):
+    while parent[k] != k:
+        parent[k] = parent[parent[k]]
+        k = parent[k]
+    return k
+
+
+@numba.njit(cache=True, nogil=True)
+def label4(mask):
+    """The 4-connected components of ``mask``, numbered 1, 2, ... in raster order.
+
+    The labels of :func:`scipy.ndimage.label` with its default structure: a component's
+    number is its rank in the order of its first pixel in a row-major scan (tested
+    against SciPy on random masks).
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (rows, cols)
+
+    Returns
+    -------
+    labels : ndarray of int32, shape (rows, cols)
+        0 off the mask.
+    n : int
+        Number of components.
+    """
+    rows, cols = mask.shape
+    out = np.zeros((rows, cols), dtype=np.int32)
+    parent = np.empty(rows * cols // 2 + 2, dtype=np.int32)  # at most ceil(rows cols / 2)
+    n = 0
+    for y in range(rows):
+        for x in range(cols):
+            if not mask[y, x]:
+                continue
+            up = out[y - 1, x] if y > 0 else 0
+            left = out[y, x - 1] if x > 0 else 0
+            if up == 0 and left == 0:
+                n += 1
+                parent[n] = n
+                out[y, x] = n
+            elif up == 0 or left == 0 or up == left:
+                out[y, x] = up if left == 0 else left
+            else:
+                a = _root(parent, up)
+                b = _root(parent, left)
+                if a < b:
+                    parent[b] = a
+                elif b < a:
+                    parent[a] = b
+                out[y, x] = left
+    # provisional labels are numbered in raster order of their first pixel, and a root is
+    # the smallest of its set: numbering the roots in increasing order numbers the
+    # components in the order of their first pixels
+    final = np.zeros(n + 1, dtype=np.int32)
+    count = 0
+    for k in range(1, n + 1):
+        r = _root(parent, k)
+        if r == k:
+            count += 1
+            final[k] = count
+        else:
+            final[k] = final[r]
+    for y in range(rows):
+        for x in range(cols):
+            if out[y, x]:
+                out[y, x] = final[out[y, x]]
+    return out, count
+
+
+#: :func:`watershed4`'s heap keys: the level above this many bits, the age below.
+AGE_BITS = 40
+
+
+@numba.njit(cache=True, nogil=True)
+def watershed4(levels, markers):
+    """The seeded watershed of integer ``levels`` from ``markers``, 4-connected.
+
+    ``skimage.segmentation.watershed(f(levels), markers)`` (its defaults, scikit-image
+    0.26) for any strictly increasing ``f`` (such as ``sqrt``: a gradient magnitude given
+    by its integer square), the same labels: scikit-image's flooding step by step. Its
+    binary heap is ordered by ``(value, age)``; every marker is pushed with age 0 in
+    raster order, then each popped item labels its unlabelled neighbours (up, left,
+    right, down: scikit-image's neighbour order) with its own label and pushes them, one
+    age each, at their own value or the popped item's if that is higher (a flood never
+    falls). The same pushes and pops, sifted by the same rules, give the same order to
+    items of equal value -- whose winner depends on the heap's layout, so a shortcut that
+    left out the markers with nothing to flood would change it. Here an item is one
+    integer, ``level << AGE_BITS | age``, whose order is ``(f(level), age)``'s.
+
+    Parameters
+    ----------
+    levels : ndarray of int64, shape (rows, cols)
+        In ``[0, 2^(63 - AGE_BITS))``.
+    markers : ndarray of int32, shape (rows, cols)
+        Nonzero at the seeds.
+
+    Returns
+    -------
+    ndarray of int32, shape (rows, cols)
+        Every pixel connected to a seed labelled.
+    """
+    rows, cols = levels.shape
+    out = markers.copy()
+    key = np.empty(rows * cols, dtype=np.int64)  # each pixel is pushed once at most
+    at = np.empty(rows * cols, dtype=np.int64)
+    items = 0
+    for y in range(rows):
+        for x in range(cols):
+            if out[y, x]:
+                items = _push(key, at, items, levels[y, x] << AGE_BITS, y * cols + x)
+    age = 1
+    while items > 0:
+        top = key[0] >> AGE_BITS
+        k = at[0]
+        items -= 1
+        if items > 0:  # scikit-image's heappop: the last item to the root, sifted down
+            key[0] = key[items]
+            at[0] = at[items]
+            i = 0
+            while True:
+                left = 2 * i + 1
+                if left >= items:
+                    break
+                smallest = left if key[left] < key[i] else i
+                right = left + 1
+                if right < items and key[right] < key[smallest]:
+                    smallest = right
+                if smallest == i:
+                    break
+                key[i], key[smallest] = key[smallest], key[i]
+                at[i], at[smallest] = at[smallest], at[i]
+                i = smallest
+        y = k // cols
+        x = k - y * cols
+        lab = out[y, x]
+        for d in range(4):
+            ny, nx = (y - 1, x) if d == 0 else (y, x - 1) if d == 1 else (
+                (y, x + 1) if d == 2 else (y + 1, x))
+            if ny < 0 or ny >= rows or nx < 0 or nx >= cols or out[ny, nx]:
+                continue
+            age += 1
+            out[ny, nx] = lab
+            items = _push(key, at, items, (max(levels[ny, nx], top) << AGE_BITS) | age,
+                          ny * cols + nx)
+    return out
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _push(key, at, items, k, index):
+    """scikit-image's heappush: the item at the end, sifted up while strictly smaller."""
+    child = items
+    key[child] = k
+    at[child] = index
+    while child > 0:
+        parent = (child + 1) // 2 - 1
+        if key[child] < key[parent]:
+            key[parent], key[child] = key[child], key[parent]
+            at[parent], at[child] = at[child], at[parent]
+            child = parent
+        else:
+            break
+    return items + 1
+
 
 
 @numba.njit(cache=True, inline="always")

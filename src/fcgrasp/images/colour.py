@@ -11,8 +11,8 @@ paper, so that thin and pale objects show. Used by
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
+from .morphology import label
 from .silhouette import _fill_holes, _otsu
 
 __all__ = ["colour_cue"]
@@ -21,7 +21,7 @@ __all__ = ["colour_cue"]
 def _paper_region(image_rgb: np.ndarray, objectness: np.ndarray, thr: float):
     """The largest background region (paper), holes filled; None if it is small."""
     paper = objectness <= thr
-    labels, n = ndimage.label(paper)
+    labels, n = label(paper)
     if n == 0:
         return None
     sizes = np.bincount(labels.ravel())[1:]

@@ -38,6 +38,7 @@ import numpy as np
 from scipy import ndimage
 
 from .._kernels.masks import hull_area2, squared_distance
+from .morphology import label
 
 __all__ = ["Candidate", "candidates", "objectness", "choose", "prune_strands", "STRAND_FRACTION"]
 
@@ -121,8 +122,11 @@ def _hull_area(region: np.ndarray) -> float:
     last = region.shape[1] - 1 - np.argmax(region[rows, ::-1], axis=1)
     pts = np.concatenate([np.column_stack([first, rows]), np.column_stack([first, rows + 1]),
                           np.column_stack([last + 1, rows]), np.column_stack([last + 1, rows + 1])])
-    pts = np.unique(pts.astype(np.int64), axis=0)  # sorted by x, then y
-    return 0.5 * float(hull_area2(pts))
+    # the distinct corners sorted by x, then y (np.unique(..., axis=0)'s order), by one sort
+    # of the integer keys x * (rows + 1) + y, 0 <= y <= rows
+    span = region.shape[0] + 1
+    keys = np.unique(pts[:, 0].astype(np.int64) * span + pts[:, 1])
+    return 0.5 * float(hull_area2(np.column_stack([keys // span, keys % span])))
 
 
 def objectness(region: np.ndarray, box, shape, *, above=None, largest: float | None = None) -> dict:
@@ -183,7 +187,7 @@ def candidates(mask: np.ndarray, *, image=None, above=None, min_size: int = 16):
     found : tuple of Candidate
         Best first; empty if nothing is large enough.
     """
-    labels, n = ndimage.label(mask)
+    labels, n = label(mask)
     if n == 0:
         return labels, ()
     sizes = np.bincount(labels.ravel(), minlength=n + 1)
@@ -290,13 +294,13 @@ def _prune(region: np.ndarray) -> np.ndarray:
     pad = k + 2
     eroded = np.pad(inside > kk, pad - 1)
     opened = (squared_distance(~eroded) <= kk)[pad:-pad, pad:-pad]
-    lab, n = ndimage.label(opened)
+    lab, n = label(opened)
     if n == 0:
         return region
     sizes = np.bincount(lab.ravel())[1:]
     core = lab == (int(np.argmax(sizes)) + 1)
     grown = (squared_distance(~core) <= kk) & region
-    lab, n = ndimage.label(grown)
+    lab, n = label(grown)
     if n > 1:  # the grown core hangs together; bits of strand beside it do not
         sizes = np.bincount(lab[core])
         grown = lab == int(np.argmax(sizes))

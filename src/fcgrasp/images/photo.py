@@ -40,7 +40,7 @@ from scipy import ndimage
 from ..checks import boolean, in_range, integer, non_negative, points, positive
 from ..io.images import decode_image
 from .colour import colour_cue
-from .morphology import dilate, opening
+from .morphology import dilate, label, opening
 from .section import GRASP_HEIGHT, grasp_section
 from .silhouette import _fill_holes, _reaching_border, segment, to_gray
 
@@ -337,7 +337,7 @@ def _walls(above: np.ndarray, height: np.ndarray, step: float) -> np.ndarray:
     walls = above & ~_off_border(above & ~low) & ~low
     # the cut pixels that hang together with a wall go with it (a face rising by more
     # than `step` per pixel is cut all along); the object's near side was never cut
-    labels, n = ndimage.label(walls | low)
+    labels, n = label(walls | low)
     if n == 0:
         return walls
     of_wall = np.zeros(n + 1, dtype=bool)
@@ -348,7 +348,7 @@ def _walls(above: np.ndarray, height: np.ndarray, step: float) -> np.ndarray:
 
 def _off_border(mask: np.ndarray) -> np.ndarray:
     """``mask`` without its components that touch the border (walls, the world around)."""
-    labels, n = ndimage.label(mask)
+    labels, n = label(mask)
     if n == 0:
         return mask
     return ~_reaching_border(labels, n, background=True)[labels]
@@ -402,7 +402,7 @@ def _depth_cue(depth, rs, cs, height_threshold):
 
 def _grown(weak, strong):
     """The components of ``weak`` that hold a ``strong`` pixel (hysteresis)."""
-    lab, n = ndimage.label(weak)
+    lab, n = label(weak)
     if n == 0:
         return weak
     hit = np.zeros(n + 1, dtype=bool)
@@ -560,7 +560,7 @@ def segment_photo(image, *, depth=None, roi=None, height_threshold: float = HEIG
     else:
         obj = refine(sub_img, labels, chosen.label, background=background,
                      above=above)
-        lab, n = ndimage.label(obj)
+        lab, n = label(obj)
         if n > 1:
             obj = lab == int(np.argmax(np.bincount(lab.ravel())[1:])) + 1
         if obj.sum() < min_size:

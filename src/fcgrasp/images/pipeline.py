@@ -18,6 +18,7 @@ from ..geometry.fourier import DEFAULT_NODES, evaluate_u
 from ..geometry.polygon import clean_polygon
 from ..io.images import read_color_image
 from .photo import COLOUR_THRESHOLD, HEIGHT_THRESHOLD, Segmentation, read_depth, segment_photo
+from .morphology import label
 from .section import GRASP_HEIGHT
 from .silhouette import PIXEL_TOLERANCE, outline_from_mask
 
@@ -241,7 +242,7 @@ def hole_contours(traced: ImageContour, *, min_width: float = 0.0) -> tuple:
     if traced.unfilled is None:
         return ()
     holes = traced.mask & ~traced.unfilled
-    labels, n = ndimage.label(holes)
+    labels, n = label(holes)
     out = []
     for k in range(1, n + 1):
         region = labels == k

@@ -15,7 +15,8 @@ the one the image draws:
 * the rest (the anti-aliased edge, a soft shadow, a faint rim) goes to whichever
   seed floods it first over the colour gradient magnitude:
   :func:`skimage.segmentation.watershed` (a minimum-spanning-forest cut on the
-  pixel graph, Meyer's flooding). A soft shadow's edge is weak and the object's
+  pixel graph, Meyer's flooding; on 8-bit photos its compiled replica, the same
+  labels: :func:`_watershed`). A soft shadow's edge is weak and the object's
   is sharp, so the shadow is flooded from the paper.
 
 A pixel is *shadow-like* (Finlayson et al.'s shadow model for one light: a shadow
@@ -31,6 +32,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from .._kernels.masks import AGE_BITS, watershed4
 from .morphology import dilate, erode
 
 __all__ = ["refine", "shadow_like", "SHADOW_FLOOR", "BAND"]
@@ -44,19 +46,35 @@ BAND = 2
 SHADOW_FLOOR = 0.5
 
 
-def _gradient(rgb: np.ndarray) -> np.ndarray:
-    """Colour gradient magnitude: the Sobel gradient's norm over the channels (float64).
+def _squared_gradient(rgb: np.ndarray) -> np.ndarray:
+    """The colour gradient magnitude's square: the Sobel gradient's over the channels.
 
     Three 8-bit channels are summed in float32, where every number is an exact integer
     (a Sobel response is at most 4 x 255, six squares stay below 2^24): the same numbers
-    as in float64, for half the memory traffic.
+    as in float64, for half the memory traffic. Other images: float64.
     """
     dt = np.float32 if rgb.dtype == np.uint8 and rgb.shape[2] <= 3 else np.float64
     g = np.zeros(rgb.shape[:2], dtype=dt)
     for c in range(rgb.shape[2]):
         ch = rgb[..., c].astype(dt)
         g += ndimage.sobel(ch, axis=0) ** 2 + ndimage.sobel(ch, axis=1) ** 2
-    return np.sqrt(g.astype(np.float64))
+    return g
+
+
+def _watershed(squared: np.ndarray, markers: np.ndarray) -> np.ndarray:
+    """``skimage.segmentation.watershed(sqrt(squared), markers)``, the same labels.
+
+    An 8-bit photo's squared gradient is an integer below 2^23: the compiled replica of
+    scikit-image's flooding (:func:`fcgrasp._kernels.masks.watershed4`) floods it by those
+    integers, whose order and ties are their square roots' (distinct integers below 2^24
+    have distinct square roots in float64), without the GIL and with one integer
+    comparison per step. Other images go to scikit-image itself.
+    """
+    if squared.dtype == np.float32 and float(squared.max()) < 2.0 ** (63 - AGE_BITS):
+        return watershed4(squared.astype(np.int64), markers)
+    from skimage.segmentation import watershed
+
+    return watershed(np.sqrt(squared.astype(np.float64)), markers)
 
 
 def shadow_like(rgb: np.ndarray, paper: np.ndarray, *, where=None) -> np.ndarray:
@@ -110,8 +128,6 @@ def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.
     ndarray of bool, shape (rows, cols)
         The object; the candidate itself where the seeds leave nothing to decide.
     """
-    from skimage.segmentation import watershed
-
     region = labels == label
     rows, cols = region.shape
     ys, xs = np.nonzero(region)
@@ -141,7 +157,7 @@ def refine(image: np.ndarray, labels: np.ndarray, label: int, *, background: np.
     markers = np.zeros(reg.shape, dtype=np.int32)
     markers[bg & ~seeds] = 2
     markers[seeds] = 1
-    cut = watershed(_gradient(raw), markers) == 1
+    cut = _watershed(_squared_gradient(raw), markers) == 1
     out = np.zeros_like(region)
     out[win] = cut
     return out

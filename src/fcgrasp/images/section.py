@@ -6,8 +6,8 @@ Used by :func:`fcgrasp.images.photo.segment_photo`. Conventions: ``docs/conventi
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
+from .morphology import label
 from .silhouette import _fill_holes
 
 __all__ = ["grasp_section", "GRASP_HEIGHT", "TOP_PERCENTILE"]
@@ -58,7 +58,7 @@ def grasp_section(mask, unfilled, height, threshold: float, *, fraction: float =
     if fraction <= 0 or level <= threshold:
         return mask, unfilled, None
     cut = mask & ~(known & (height < level))
-    lab, n = ndimage.label(cut)
+    lab, n = label(cut)
     if n == 0:
         return mask, unfilled, None
     if n > 1:

@@ -14,6 +14,7 @@ from skimage.filters import threshold_otsu
 
 from .._kernels.masks import longest_contour
 from ..io.images import IMAGE_SUFFIXES, read_color_image
+from .morphology import label
 
 __all__ = ["Outline", "read_image", "to_gray", "segment", "outline_from_mask",
            "outline_from_array", "outline_from_image", "IMAGE_SUFFIXES"]
@@ -119,7 +120,7 @@ def _fill_holes(mask: np.ndarray) -> np.ndarray:
     The same as :func:`scipy.ndimage.binary_fill_holes` (4-connected holes), by
     one labelling instead of an iterated dilation.
     """
-    labels, n = ndimage.label(~mask)
+    labels, n = label(~mask)
     if n == 0:
         return mask.copy()
     return ~_reaching_border(labels, n, background=False)[labels]
@@ -219,7 +220,7 @@ def outline_from_mask(mask: np.ndarray, *, box=None) -> Outline:
         rows = np.nonzero(mask.any(axis=1))[0]
         cols = np.nonzero(mask.any(axis=0))[0]
         outer = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
-        labels, n = ndimage.label(mask[outer])
+        labels, n = label(mask[outer])
         sizes = np.bincount(labels.ravel())[1:]
         largest = int(np.argmax(sizes)) + 1
         n_objects = int(np.sum(sizes >= max(16, 0.01 * sizes.max())))
