@@ -1,6 +1,7 @@
 """The seeded watershed's pieces (``fcgrasp.images.refine``)."""
 
 import numpy as np
+from scipy import ndimage
 
 
 def test_shadow_like_where_gives_the_same_answer_on_those_pixels():
@@ -40,17 +41,21 @@ def test_shadow_like_is_the_test_over_the_channels_as_an_array():
 
 
 def test_the_gradient_of_8_bit_channels_is_the_float64_one():
-    """Summed in float32 where every number is an exact integer: the same bits, integers
+    """Computed in integers: SciPy's float64 Sobel responses, the same numbers, integers
     below 2^23 (the compiled watershed's levels)."""
     from fcgrasp._kernels.masks import AGE_BITS
     from fcgrasp.images.refine import _squared_gradient
 
     rng = np.random.default_rng(8)
-    for shape in [(40, 60, 3), (33, 21, 1), (9, 9, 2)]:
+    for shape in [(40, 60, 3), (33, 21, 1), (9, 9, 2), (1, 7, 3), (5, 1, 3), (1, 1, 3)]:
         img = rng.integers(0, 256, shape).astype(np.uint8)
         img[:4] = 255
         img[4:8, ::2] = 0  # the largest responses: 0 beside 255
         fast = _squared_gradient(img)
-        assert fast.dtype == np.float32
+        assert fast.dtype == np.int64
+        ref = sum(ndimage.sobel(img[..., c].astype(float), axis=0) ** 2
+                  + ndimage.sobel(img[..., c].astype(float), axis=1) ** 2
+                  for c in range(shape[2]))
+        np.testing.assert_array_equal(fast.astype(float), ref)
         np.testing.assert_array_equal(fast.astype(float), _squared_gradient(img.astype(float)))
-        assert np.all(fast == np.round(fast)) and fast.max() < 2.0 ** (63 - AGE_BITS)
+        assert fast.max() < 2 ** (63 - AGE_BITS)

@@ -16,8 +16,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["squared_distance", "hull_area2", "label4", "watershed4", "longest_contour",
-           "AGE_BITS"]
+__all__ = ["squared_distance", "hull_area2", "label4", "squared_sobel", "watershed4",
+           "longest_contour", "AGE_BITS"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -205,6 +205,45 @@ def label4(mask):
             if out[y, x]:
                 out[y, x] = final[out[y, x]]
     return out, count
+
+
+@numba.njit(cache=True, nogil=True)
+def squared_sobel(image):
+    """The Sobel gradient's squared norm over the channels of an 8-bit image, in integers.
+
+    ``sum_c sobel(image[..., c], axis=0)^2 + sobel(image[..., c], axis=1)^2`` with
+    :func:`scipy.ndimage.sobel` (its ``reflect`` border: the edge pixel repeated), every
+    response an integer (at most 4 x 255), so the same numbers as SciPy's in floating point.
+
+    Parameters
+    ----------
+    image : ndarray of uint8, shape (rows, cols, channels)
+
+    Returns
+    -------
+    ndarray of int64, shape (rows, cols)
+    """
+    rows, cols, channels = image.shape
+    out = np.zeros((rows, cols), dtype=np.int64)
+    for y in range(rows):
+        ya = max(y - 1, 0)
+        yb = min(y + 1, rows - 1)
+        for x in range(cols):
+            xa = max(x - 1, 0)
+            xb = min(x + 1, cols - 1)
+            total = 0
+            for c in range(channels):
+                # along the rows: the difference of the rows below and above, smoothed
+                # (1, 2, 1) across the columns; along the columns the same, transposed
+                gy = ((np.int64(image[yb, xa, c]) - np.int64(image[ya, xa, c]))
+                      + 2 * (np.int64(image[yb, x, c]) - np.int64(image[ya, x, c]))
+                      + (np.int64(image[yb, xb, c]) - np.int64(image[ya, xb, c])))
+                gx = ((np.int64(image[ya, xb, c]) - np.int64(image[ya, xa, c]))
+                      + 2 * (np.int64(image[y, xb, c]) - np.int64(image[y, xa, c]))
+                      + (np.int64(image[yb, xb, c]) - np.int64(image[yb, xa, c])))
+                total += gy * gy + gx * gx
+            out[y, x] = total
+    return out
 
 
 #: :func:`watershed4`'s heap keys: the level above this many bits, the age below.

@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from .._kernels.masks import AGE_BITS, watershed4
+from .._kernels.masks import AGE_BITS, squared_sobel, watershed4
 from .morphology import dilate, erode
 
 __all__ = ["refine", "shadow_like", "SHADOW_FLOOR", "BAND"]
@@ -49,14 +49,15 @@ SHADOW_FLOOR = 0.5
 def _squared_gradient(rgb: np.ndarray) -> np.ndarray:
     """The colour gradient magnitude's square: the Sobel gradient's over the channels.
 
-    Three 8-bit channels are summed in float32, where every number is an exact integer
-    (a Sobel response is at most 4 x 255, six squares stay below 2^24): the same numbers
-    as in float64, for half the memory traffic. Other images: float64.
+    An 8-bit image's is an integer (int64, below 6 (4 x 255)^2 < 2^23), computed in
+    integers (:func:`fcgrasp._kernels.masks.squared_sobel`: SciPy's Sobel responses, the
+    same numbers); other images' in float64.
     """
-    dt = np.float32 if rgb.dtype == np.uint8 and rgb.shape[2] <= 3 else np.float64
-    g = np.zeros(rgb.shape[:2], dtype=dt)
+    if rgb.dtype == np.uint8 and rgb.shape[2] <= 3:
+        return squared_sobel(np.ascontiguousarray(rgb))
+    g = np.zeros(rgb.shape[:2])
     for c in range(rgb.shape[2]):
-        ch = rgb[..., c].astype(dt)
+        ch = rgb[..., c].astype(np.float64)
         g += ndimage.sobel(ch, axis=0) ** 2 + ndimage.sobel(ch, axis=1) ** 2
     return g
 
@@ -70,8 +71,8 @@ def _watershed(squared: np.ndarray, markers: np.ndarray) -> np.ndarray:
     have distinct square roots in float64), without the GIL and with one integer
     comparison per step. Other images go to scikit-image itself.
     """
-    if squared.dtype == np.float32 and float(squared.max()) < 2.0 ** (63 - AGE_BITS):
-        return watershed4(squared.astype(np.int64), markers)
+    if squared.dtype == np.int64 and int(squared.max()) < 2 ** (63 - AGE_BITS):
+        return watershed4(squared, markers)
     from skimage.segmentation import watershed
 
     return watershed(np.sqrt(squared.astype(np.float64)), markers)
