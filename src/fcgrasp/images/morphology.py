@@ -10,6 +10,7 @@ bits (``tests/images/test_morphology.py`` checks them against SciPy). :func:`lab
 the components connected by the same cross, as :func:`scipy.ndimage.label` numbers them
 (compiled, without the GIL: :func:`fcgrasp._kernels.masks.label4`), 5-10 times faster on
 the small masks of a searched region, where SciPy's call costs more than its work.
+Conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations

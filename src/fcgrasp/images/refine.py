@@ -24,7 +24,7 @@ scales the paper's colour by one factor in every channel) when its colour is
 the local paper's times ``k`` with ``SHADOW_FLOOR <= k < 1``, each channel's ratio
 within three noise levels of ``k``. A region that is shadow-like throughout
 keeps its seeds: a shadow is cast by an object beside it, and a grey object
-alone is an object.
+alone is an object. Conventions: ``docs/conventions.md``.
 """
 
 from __future__ import annotations
