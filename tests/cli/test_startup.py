@@ -627,3 +627,27 @@ def test_the_layer_digest_changes_with_any_kernel_source_of_the_layer(tmp_path):
 
     stamp = law.run_batch._cache._impl._locator.get_source_stamp()
     assert stamp[1] == layer_digest(LAYER_FOLDER)
+
+
+_WARM_PROBE = textwrap.dedent("""
+    import json, sys
+    import fcgrasp.gripper
+    from fcgrasp.cli.compiling import warm_up_image
+
+    gripper = fcgrasp.gripper.Gripper.parallel_jaw(max_opening=100.0, jaw=20.0, clearance=8.0)
+    warm_up_image(mu=0.364, gripper=gripper, holes=True)
+    print(json.dumps(sorted(
+        name.rpartition(".")[2] for name, mod in list(sys.modules.items())
+        if name.startswith("fcgrasp._kernels.")
+        and any(getattr(v, "overloads", None) for v in vars(mod).values() if hasattr(v, "py_func")))))
+""")
+
+
+def test_the_image_warm_up_runs_every_kernel_of_eval():
+    """eval (and track on frames) compile before the first image: the drawn ring reaches the
+    segmentation's, the gripper's and the rim's kernels, every module eval's notice checks."""
+    r = subprocess.run([sys.executable, "-c", _WARM_PROBE], capture_output=True, text=True,
+                       env=dict(os.environ, MPLBACKEND="Agg"), timeout=600)
+    assert r.returncode == 0, r.stderr
+    ran = set(json.loads(r.stdout))
+    assert set(_existing("eval")) <= ran, set(_existing("eval")) - ran

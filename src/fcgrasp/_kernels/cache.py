@@ -43,7 +43,9 @@ KERNELS = {
               "masks"),  # masks: the segmentation of the frames
 }
 KERNELS.update(demo=KERNELS["synth"], synth_image=KERNELS["synth"] + ("masks",),  # an image's
-               eval=KERNELS["synth"] + ("pads", "masks"),  # gripper, photos
+               # eval: no epsilon (multi) in its report; the gripper, photos, holes
+               eval=("brute", "curve", "grasp", "outline", "polygon", "pads", "masks",
+                     "twocurves"),
                reach=KERNELS["track"],
                fingers=KERNELS["synth"] + ("tuples", "polish"))  # synth --fingers N > 2
 KERNELS["fingers_image"] = KERNELS["fingers"] + ("masks",)

@@ -81,24 +81,15 @@ def _staged(folder):
         raise
 
 
-def _warm_up(args) -> float:
-    """Compile the kernels on a small ellipse, so that no image's time holds the compilation;
-    returns milliseconds."""
+def _warm_up(args, gripper) -> float:
+    """Compile the kernels on a drawn photo of a ring (:func:`~fcgrasp.cli.compiling.
+    warm_up_image`), so that no image's time holds the compilation; returns milliseconds."""
     import time
 
-    from ..geometry.contour import Contour
-    from ..geometry.shapes import ellipse
-    from ..gripper import Gripper
-    from ..synthesis import synthesize
-    from ..synthesis.choice import grasp_for_gripper
+    from .compiling import warm_up_image
 
     t0 = time.perf_counter()
-    contour = Contour.from_points(ellipse(3.0, 2.0).sample(64))
-    if args.dataset == "cornell":
-        grasp_for_gripper(contour, mu=args.mu, gripper=Gripper.parallel_jaw(
-            max_opening=5.0, jaw=0.5, clearance=0.2))
-    else:
-        synthesize(contour, mu=args.mu)
+    warm_up_image(mu=args.mu, gripper=gripper, holes=True)
     return 1e3 * (time.perf_counter() - t0)
 
 
@@ -148,7 +139,8 @@ def run(args) -> int:
     check_outputs([("--json", args.json, {})], inputs=_folder_files(args.folder))
     check_folder_output(args.figures, "--figures", inputs=[args.folder])
     client, runner = _engine(args)
-    compile_ms = _warm_up(args) if runner is None and compile_notice("eval") else 0.0
+    compile_ms = _warm_up(args, gripper) if runner is None and compile_notice("eval") \
+        else 0.0
     with contextlib.ExitStack() as stack, _staged(args.figures) as figures:
         if client is not None:
             stack.callback(client.close)

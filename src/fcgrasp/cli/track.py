@@ -169,12 +169,15 @@ def _input_files(source: str) -> list:
     return glob.glob(source)
 
 
-def _warm_up(args) -> float:
-    """Compile the kernels on a small deforming ellipse before the first frame, so that no
-    frame's time holds the compilation; returns milliseconds."""
+def _warm_up(args, gripper) -> float:
+    """Compile the kernels on a drawn photo of a ring (the frames' segmentation,
+    :func:`~fcgrasp.cli.compiling.warm_up_image`) and a small deforming ellipse before the
+    first frame, so that no frame's time holds the compilation; returns milliseconds."""
     from ..tracking import fig7_motion, track
+    from .compiling import warm_up_image
 
     t0 = time.perf_counter()
+    warm_up_image(mu=args.mu, gripper=gripper, holes=args.holes)
     motion = fig7_motion()
     track(motion, times=motion.times(3), mu=args.mu, law=args.law, fingers=args.fingers)
     if args.holes:  # and the kernels of a grasp across a rim
@@ -240,7 +243,7 @@ def run(args) -> int:
         source = open_frames(args.input)
     except ValueError as exc:
         raise _input_error(exc) from None
-    compile_ms = _warm_up(args) if compile_notice("track") or _rim_cold(args) else 0.0
+    compile_ms = _warm_up(args, gripper) if compile_notice("track") or _rim_cold(args) else 0.0
     return _track(args, source, options, compile_ms)
 
 
