@@ -44,6 +44,24 @@ def test_a_pad_does_not_bridge_a_notch_narrower_than_itself(notch, fits):
         assert length[0, 0] == pytest.approx(10.0, abs=0.06)
 
 
+@pytest.mark.parametrize("rise", [0.2, 0.5, 1.0])
+@pytest.mark.parametrize("spacing", [0.05, 0.2])
+def test_a_pad_does_not_bridge_a_notch_on_ridged_lips(rise, spacing):
+    # the notch (6 wide, 5 deep) of the square above, its lips raised into ridges `rise`
+    # proud of the face (each face rising to it over 2): the pad (10 wide) meets the two
+    # ridges' crests first, inside its strip, level -- convex corners, where a flat pad's
+    # normal is its own, not a concave wall met by the pad's edges: not a V, no fit
+    h0, h1 = 17.0, 23.0
+    outline = np.array([[0, 0], [40, 0], [40, 40], [0, 40], [0, h1 + 2], [-rise, h1],
+                        [5, h1], [5, h0], [-rise, h0], [0, h0 - 2]], dtype=float)
+    pair = np.array([[[5.0, 20.0], [40.0, 20.0]]])
+    fits, proud, _, how = pad_fit(boundary_samples(outline, spacing), pair, jaw=10.0,
+                                  clearance=2.0, jaw_depth=10.0, tol=0.1, alpha=ALPHA,
+                                  detail=True)
+    assert proud[0, 0] == pytest.approx(5.0 + rise, abs=1e-9)
+    assert not fits[0, 0] and how[0, 0] != "v"
+
+
 def test_a_pad_meets_another_part_of_the_object_behind_its_contact():
     # a U: grasping the right arm across its width puts the left jaw between the arms
     u = np.array([[0, 0], [30, 0], [30, 40], [22, 40], [22, 8], [8, 8], [8, 40], [0, 40]],
