@@ -66,6 +66,10 @@ def reference_v_contact(samples, p, c, *, jaw, back, tol, alpha):
     s = max(s_l, s_r)
     if s <= tol or min(s_l, s_r) < s - tol:
         return False, 0.0
+    # met by the pad's edges: a neighbour of each side's most proud sample leaves the strip
+    for j in sides:
+        if not np.any(np.abs(across[[(j - 1) % m, (j + 1) % m]]) > h):
+            return False, 0.0
     body = strip & (along >= -(s + back)) & (along <= -s + tol)
     if np.any(body & (~face | (along < -s - tol))):
         return False, 0.0

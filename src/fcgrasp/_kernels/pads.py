@@ -105,6 +105,17 @@ def _normal(samples, j, c, reach):
 
 
 @numba.njit(cache=True)
+def _leaves_strip(samples, j, p, c, half_jaw):
+    """Whether a neighbour of sample ``j`` lies outside the strip ``|across| <= half_jaw``."""
+    m = samples.shape[0]
+    for i in ((j - 1) % m, (j + 1) % m):
+        across = (samples[i, 1] - p[1]) * c[0] - (samples[i, 0] - p[0]) * c[1]
+        if abs(across) > half_jaw:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
 def _v_contact(samples, p, c, own, half_jaw, back, tol, alpha, spacing, face):
     """A pad meeting a concave wall by its two edges (:func:`pad_strips`, case ``V_CONTACT``).
 
@@ -144,6 +155,11 @@ def _v_contact(samples, p, c, own, half_jaw, back, tol, alpha, spacing, face):
     # both edges touch (the wall stands proud of the contact on both sides, level with
     # each other), else the pad meets one side first: not a V
     if jl < 0 or jr < 0 or s <= tol or min(s_l, s_r) < s - tol:
+        return PROUD, 0.0, 0.0
+    # by the pad's edges: what it meets on each side is where the wall leaves its strip (a
+    # crest inside the strip, the ridged lip of a notch, is a convex corner: not a V)
+    if not (_leaves_strip(samples, jl, p, c, half_jaw)
+            and _leaves_strip(samples, jr, p, c, half_jaw)):
         return PROUD, 0.0, 0.0
     # the jaw's body, from where the pad lands: no other part of the object in it
     lo, hi = 0.0, 0.0
