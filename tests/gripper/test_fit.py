@@ -62,6 +62,26 @@ def test_a_pad_does_not_bridge_a_notch_on_ridged_lips(rise, spacing):
     assert not fits[0, 0] and how[0, 0] != "v"
 
 
+@pytest.mark.parametrize("spacing", [0.2, 0.5])
+def test_a_pad_on_flat_tops_beside_a_dent_is_the_same_verdict_either_way_round(spacing):
+    # a dent 5 deep whose walls rise from the contact to flat tops (the left one 6.5 to
+    # 10.1 across, then a drop; the right one 8.5 to 10, then the wall rising on): a pad
+    # 20 wide lands on both tops level, its left edge on a flat face, so not a V (as
+    # Cornell's pcd0133's pixel outline); the verdict is the outline's, not the order of
+    # its samples (it was "v" one way round and "proud" the other)
+    face = [(-7.0, 14.0), (-5.0, 10.0), (-5.0, 8.5), (0.0, 0.0), (-5.0, -6.5), (-5.0, -10.1),
+            (3.0, -10.1), (3.0, -14.0), (30.0, -14.0), (30.0, 14.0)]
+    samples = boundary_samples(np.array(face), spacing)
+    pair = np.array([[[0.0, 0.0], [30.0, 0.0]]])
+    got = []
+    for order in (samples, samples[::-1].copy(), np.roll(samples, 37, axis=0)):
+        fits, proud, _, how = pad_fit(order, pair, jaw=20.0, clearance=8.0, jaw_depth=20.0,
+                                      tol=0.955, alpha=ALPHA, detail=True)
+        assert proud[0, 0] == pytest.approx(5.0, abs=1e-9)
+        got.append((bool(fits[0, 0]), str(how[0, 0])))
+    assert got == [(False, "proud")] * 3
+
+
 def test_a_pad_meets_another_part_of_the_object_behind_its_contact():
     # a U: grasping the right arm across its width puts the left jaw between the arms
     u = np.array([[0, 0], [30, 0], [30, 40], [22, 40], [22, 8], [8, 8], [8, 40], [0, 40]],
