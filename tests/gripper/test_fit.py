@@ -82,6 +82,25 @@ def test_a_pad_on_flat_tops_beside_a_dent_is_the_same_verdict_either_way_round(s
     assert got == [(False, "proud")] * 3
 
 
+@pytest.mark.parametrize("spacing", [0.1, 0.5])
+def test_a_v_contact_on_a_level_top_at_the_pad_s_edge_either_way_round(spacing):
+    # the left wall rises through the strip's edge (a V's side); the right one rises to a
+    # flat top 8.5 to 10 across, level with the left at the pad's edges, then on beyond the
+    # strip: the pad's right edge meets the top's outer end, where the wall turns up (a V);
+    # the top's samples are all level, and which one the pad meets first is the outline's,
+    # not the order of its samples (it was the inner end one way round: "proud")
+    face = [(-9.0, 14.0), (-5.0, 10.0), (-5.0, 8.5), (0.0, 0.0), (-6.0, -12.0), (-6.0, -14.0),
+            (30.0, -14.0), (30.0, 14.0)]
+    samples = boundary_samples(np.array(face), spacing)
+    pair = np.array([[[0.0, 0.0], [30.0, 0.0]]])
+    got = []
+    for order in (samples, samples[::-1].copy(), np.roll(samples, 37, axis=0)):
+        fits, _, _, how = pad_fit(order, pair, jaw=20.0, clearance=8.0, jaw_depth=20.0,
+                                  tol=0.3, alpha=ALPHA, detail=True)
+        got.append((bool(fits[0, 0]), str(how[0, 0])))
+    assert got == [(True, "v")] * 3
+
+
 def test_a_pad_meets_another_part_of_the_object_behind_its_contact():
     # a U: grasping the right arm across its width puts the left jaw between the arms
     u = np.array([[0, 0], [30, 0], [30, 40], [22, 40], [22, 8], [8, 8], [8, 40], [0, 40]],
