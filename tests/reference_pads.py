@@ -61,7 +61,8 @@ def reference_v_contact(samples, p, c, *, jaw, back, tol, alpha):
         idx = np.nonzero(strip & face & side)[0]
         if idx.size == 0:
             return False, 0.0
-        sides.append(idx[np.argmax(-along[idx])])
+        # the most proud; of a level top, its outermost sample
+        sides.append(idx[np.lexsort((np.abs(across[idx]), -along[idx]))[-1]])
     s_l, s_r = -along[sides[0]], -along[sides[1]]
     s = max(s_l, s_r)
     if s <= tol or min(s_l, s_r) < s - tol:

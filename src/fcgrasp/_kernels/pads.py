@@ -132,6 +132,7 @@ def _v_contact(samples, p, c, own, half_jaw, back, tol, alpha, spacing, face):
     px, py, cx, cy = p[0], p[1], c[0], c[1]
     s_l, s_r = -np.inf, -np.inf
     jl, jr = -1, -1
+    a_l, a_r = 0.0, 0.0
     # the contact's own face: the samples within ``face`` of it along the boundary
     w = int(face / max(spacing, 1e-300)) + 1
     span = m if 2 * w + 1 >= m else 2 * w + 1
@@ -147,10 +148,11 @@ def _v_contact(samples, p, c, own, half_jaw, back, tol, alpha, spacing, face):
         if steps * spacing > face:
             continue
         proud = -(rx * cx + ry * cy)
-        if across < 0.0 and proud > s_l:
-            s_l, jl = proud, j
-        elif across > 0.0 and proud > s_r:
-            s_r, jr = proud, j
+        # the most proud; of a level top, its outermost sample (whatever the samples' order)
+        if across < 0.0 and (proud > s_l or (proud == s_l and -across > a_l)):
+            s_l, jl, a_l = proud, j, -across
+        elif across > 0.0 and (proud > s_r or (proud == s_r and across > a_r)):
+            s_r, jr, a_r = proud, j, across
     s = max(s_l, s_r)
     # both edges touch (the wall stands proud of the contact on both sides, level with
     # each other), else the pad meets one side first: not a V
