@@ -53,8 +53,6 @@ from matplotlib.path import Path
 import fcgrasp
 from fcgrasp.manipulator import default_robot, reach
 from fcgrasp.manipulator.clearance import capsules
-from fcgrasp.manipulator.grasps import hand_gripper
-from fcgrasp.manipulator.simulation import DEFAULT_CLEARANCE, DEFAULT_LAW, DEFAULT_REACH_QUALITY
 from fcgrasp.shapes import ellipse, phone_outline, star, superellipse
 from fcgrasp.tracking import nearest_arc_length
 
@@ -194,16 +192,6 @@ def nearest_start(contour, robot):
     return tuple(float(v) for v in np.mod(s / contour.length, 1.0))
 
 
-def _start_failure(c, robot, start):
-    """Why the synthesis from ``start`` gave the hand no grasp: that synthesis as ``reach``
-    runs it (its law, target quality and the hand's contact opening), its status and reason.
-    (``reach``'s own reason is about the multi-start fallback it then aims at.)"""
-    cap = hand_gripper(robot, DEFAULT_CLEARANCE * c.scale).contact_opening
-    g = fcgrasp.synthesize(c, mu=MU, law=DEFAULT_LAW, start=start,
-                           target_quality=DEFAULT_REACH_QUALITY, max_opening=cap)
-    return f"the synthesis from this start: {g.status}, {g.reason}"
-
-
 def paper_table(items):
     """Section VII's comparison: one synthesis from the contour points nearest the default
     robot's fingertips, both schemes on it; one row per shape, then a summary."""
@@ -221,10 +209,10 @@ def paper_table(items):
         wall = time.perf_counter() - t0
         sync, seq = r.synchronised, r.sequential
         sim = sync.t[-1] + seq.t[-1]
-        if r.status == "unreachable":  # no grasp from this start: the runs reach() made
-            no_grasp += 1               # are of its fallback search's grasp, not shown
+        if r.status == "unreachable":  # no grasp from this start: reach's verdict is that
+            no_grasp += 1               # start's own synthesis (its runs aim at its pair)
             print(f"{name:24s} {r.status:11s} {'':35s}{start[0]:5.3f},{start[1]:5.3f}\n"
-                  f"  {name}: {_start_failure(c, robot, start)}", flush=True)
+                  f"  {name}: {r.reason}", flush=True)
             continue
         a, b = r.time_to_grasp_s, r.sequential_time_to_grasp_s
         ex = np.vstack([exact_clearances(r.robot, run.q, outline) for run in (sync, seq)])

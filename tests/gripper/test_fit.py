@@ -26,12 +26,12 @@ def _notched_square(notch_width, depth=5.0, size=40.0):
 def test_a_pad_does_not_bridge_a_notch_narrower_than_itself(notch, fits):
     samples = boundary_samples(_notched_square(notch), 0.05)
     pair = np.array([[[5.0, 20.0], [40.0, 20.0]]])  # the notch's bottom, the right side
-    ok, proud, length = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0,
+    ok, proud, length, _ = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0,
                                 tol=0.1)
     assert bool(ok[0, 0]) is fits and ok[0, 1]
     # the rims 5 deep, 3 from the contact: a face tilted by atan(5 / 3), outside the cone
     cone = pad_fit(samples, pair, jaw=10.0, clearance=2.0, jaw_depth=10.0, tol=0.1,
-                   alpha=ALPHA, detail=True)
+                   alpha=ALPHA)
     assert bool(cone[0][0, 0]) is fits
     # nor is it a V-contact: the pad would rest on the notch's flat lips (normals along the
     # chord), both level, not on a wall turned away from the contact
@@ -56,8 +56,7 @@ def test_a_pad_does_not_bridge_a_notch_on_ridged_lips(rise, spacing):
                         [5, h1], [5, h0], [-rise, h0], [0, h0 - 2]], dtype=float)
     pair = np.array([[[5.0, 20.0], [40.0, 20.0]]])
     fits, proud, _, how = pad_fit(boundary_samples(outline, spacing), pair, jaw=10.0,
-                                  clearance=2.0, jaw_depth=10.0, tol=0.1, alpha=ALPHA,
-                                  detail=True)
+                                  clearance=2.0, jaw_depth=10.0, tol=0.1, alpha=ALPHA)
     assert proud[0, 0] == pytest.approx(5.0 + rise, abs=1e-9)
     assert not fits[0, 0] and how[0, 0] != "v"
 
@@ -76,7 +75,7 @@ def test_a_pad_on_flat_tops_beside_a_dent_is_the_same_verdict_either_way_round(s
     got = []
     for order in (samples, samples[::-1].copy(), np.roll(samples, 37, axis=0)):
         fits, proud, _, how = pad_fit(order, pair, jaw=20.0, clearance=8.0, jaw_depth=20.0,
-                                      tol=0.955, alpha=ALPHA, detail=True)
+                                      tol=0.955, alpha=ALPHA)
         assert proud[0, 0] == pytest.approx(5.0, abs=1e-9)
         got.append((bool(fits[0, 0]), str(how[0, 0])))
     assert got == [(False, "proud")] * 3
@@ -96,7 +95,7 @@ def test_a_v_contact_on_a_level_top_at_the_pad_s_edge_either_way_round(spacing):
     got = []
     for order in (samples, samples[::-1].copy(), np.roll(samples, 37, axis=0)):
         fits, _, _, how = pad_fit(order, pair, jaw=20.0, clearance=8.0, jaw_depth=20.0,
-                                  tol=0.3, alpha=ALPHA, detail=True)
+                                  tol=0.3, alpha=ALPHA)
         got.append((bool(fits[0, 0]), str(how[0, 0])))
     assert got == [(True, "v")] * 3
 
@@ -244,7 +243,7 @@ def test_an_internal_pad_meets_the_concave_wall_of_a_round_hole_at_its_edges(jaw
     # round the flat pad and stands proud of it at the pad's edges by 1 - sqrt(1 - (w/2)^2)
     samples = boundary_samples(_circle(1.0), 1e-3)
     pair = np.array([[[-1.0, 0.0], [1.0, 0.0]]])
-    fits, prot, _ = pad_fit(samples, pair, jaw=jaw, clearance=0.1, jaw_depth=0.5, tol=1e-4,
+    fits, prot, _, _ = pad_fit(samples, pair, jaw=jaw, clearance=0.1, jaw_depth=0.5, tol=1e-4,
                             internal=True)
     h = 0.5 * jaw
     expected = 1.0 - np.sqrt(1.0 - h ** 2)
@@ -254,7 +253,7 @@ def test_an_internal_pad_meets_the_concave_wall_of_a_round_hole_at_its_edges(jaw
     assert np.all(prot <= expected + 1e-9) and np.all(prot >= expected - short)
     assert not fits.any()
     # from outside (a squeeze on the disk) nothing stands proud of a pad on a convex wall
-    fits, prot, _ = pad_fit(samples, pair, jaw=jaw, clearance=0.1, jaw_depth=0.5, tol=1e-4)
+    fits, prot, _, _ = pad_fit(samples, pair, jaw=jaw, clearance=0.1, jaw_depth=0.5, tol=1e-4)
     assert fits.all() and np.all(prot == 0.0)
 
 
@@ -262,7 +261,7 @@ def test_an_internal_jaw_deeper_than_the_hole_meets_its_far_wall():
     samples = boundary_samples(_circle(1.0), 1e-3)
     pair = np.array([[[-1.0, 0.0], [1.0, 0.0]]])
     # clearance + depth past the diameter: the far wall (2 away, less its curvature) is proud
-    _, prot, _ = pad_fit(samples, pair, jaw=0.2, clearance=0.5, jaw_depth=2.0, tol=1e-4,
+    _, prot, _, _ = pad_fit(samples, pair, jaw=0.2, clearance=0.5, jaw_depth=2.0, tol=1e-4,
                          internal=True)
     np.testing.assert_allclose(prot, 2.0, atol=2e-4)
 
@@ -311,8 +310,7 @@ def test_the_compiled_pad_fit_is_the_reference_one(alpha):
             np.testing.assert_array_equal(got[0], ref[0])
             if alpha is not None:
                 v += int((pad_fit(samples, pairs, jaw=jaw, clearance=clearance,
-                                  jaw_depth=depth, tol=0.3, alpha=alpha,
-                                  detail=True)[3] == "v").sum())
+                                  jaw_depth=depth, tol=0.3, alpha=alpha)[3] == "v").sum())
             np.testing.assert_allclose(got[1], ref[1], atol=1e-12)
             np.testing.assert_allclose(got[2], ref[2], atol=1e-12)
     assert (v > 0) is (alpha is not None)   # the V-contacts are among them
@@ -330,7 +328,7 @@ def test_a_pad_meets_a_concave_wall_by_its_edges(radius):
     # here); its jaw (clearance 0.2 + depth 1) then fits iff 1.2 <= 2 sqrt(R^2 - 1)
     pair = np.array([[[radius, 0.0], [radius + 1.0, 0.0]]])
     fits, prot, length, how = pad_fit(_ring_wall(radius), pair, jaw=2.0, clearance=0.2,
-                                      jaw_depth=1.0, tol=1e-4, alpha=ALPHA, detail=True)
+                                      jaw_depth=1.0, tol=1e-4, alpha=ALPHA)
     xf = math.sqrt(radius ** 2 - 1.0)
     sag = radius - xf
     if sag <= 1e-4:
@@ -355,7 +353,7 @@ def test_an_off_centre_pad_on_a_concave_wall_meets_one_side_first():
     p = r * np.array([math.cos(0.3), math.sin(0.3)])
     pair = np.array([[p, p + np.array([1.0, 0.0])]])
     fits, prot, _, how = pad_fit(_ring_wall(r), pair, jaw=1.0, clearance=0.2, jaw_depth=1.0,
-                                 tol=1e-4, alpha=ALPHA, detail=True)
+                                 tol=1e-4, alpha=ALPHA)
     y = p[1] + 0.5
     proud = p[0] - math.sqrt(r ** 2 - y ** 2)
     assert prot[0, 0] == pytest.approx(proud, abs=2e-3) and math.atan2(proud, 0.5) > ALPHA

@@ -4,11 +4,13 @@ import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+import fcgrasp
 from fcgrasp.manipulator import default_robot, reach, robot_from_dict
 from fcgrasp.manipulator.clearance import capsules
 from fcgrasp.shapes import ellipse
@@ -342,3 +344,30 @@ def test_from_the_fingertips_nearest_points_synchronised_gains_the_synthesis_tim
             cl = _exact_clearance(robot, run.q[k], a, b, (0.0, 0.0), to_frame=to_frame)
             assert cl[:-2].min() > 0.0, f"{run.scheme} step {k}"
             assert cl[-2:].min() > -r.tolerance, f"{run.scheme} step {k}"
+
+
+_PHONE = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "mpeg7" / \
+    "cellular_phone-1.gif"
+
+
+@pytest.mark.skipif(not _PHONE.is_file(), reason=f"shared silhouette not found at {_PHONE}")
+def test_a_start_whose_plain_run_fails_on_the_input_is_reached_by_its_refined_run():
+    """From the fingertips' nearest points of an MPEG-7 phone the plain run stops at a grasp
+    of the fit that fails on the traced outline, while the gripper's refined run from the
+    same start holds on it and the hand executes it: that grasp is reached (it was reported
+    unreachable with it in hand), force closure by the outline's own normals."""
+    from fcgrasp.images.pipeline import contour_from_image
+    from fcgrasp.synthesis.verify import check_on_input
+    from fcgrasp.tracking import nearest_arc_length
+
+    traced = contour_from_image(str(_PHONE))
+    c = traced.contour
+    robot = default_robot(c)
+    start = tuple(np.mod(nearest_arc_length(c, robot.fingertips()) / c.length, 1.0))
+    plain = fcgrasp.synthesize(c, mu=MU, start=start, law="tanh", target_quality=0.5)
+    assert plain.status == "fails_on_input"     # the premise: the plain run's grasp fails
+    r = reach(c, mu=MU, robot=robot, start=start, sequential=False)
+    assert r.status == "reached", r.reason
+    assert r.grasp.force_closure
+    alpha = math.atan(MU)
+    assert check_on_input(c, r.grasp.s[None], alpha=alpha).holds.all()

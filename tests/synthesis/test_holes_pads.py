@@ -80,7 +80,7 @@ def test_a_ring_is_grasped_across_its_rim_by_a_pad_on_the_concave_wall():
     t = np.linspace(0.0, 2.0 * math.pi, 4000, endpoint=False)
     hole = boundary_samples(radius * np.column_stack([np.cos(t), np.sin(t)]), 1e-3)
     fits, prot, length, how = pad_fit(hole, g.points[None], jaw=JAW, clearance=CLEARANCE,
-                                      jaw_depth=DEPTH, tol=1e-4, alpha=ALPHA, detail=True)
+                                      jaw_depth=DEPTH, tol=1e-4, alpha=ALPHA)
     assert how[0, 1] == "v" and fits[0, 1]
     assert prot[0, 1] == pytest.approx(sag, abs=1e-3)
     assert length[0, 1] == pytest.approx(JAW, abs=1e-2)

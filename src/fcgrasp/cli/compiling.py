@@ -12,7 +12,10 @@ import sys
 
 from .._kernels.cache import cold_kernels
 
-__all__ = ["compile_notice"]
+__all__ = ["compile_notice", "warm_up_image"]
+
+#: The widest gripper (pixels) :func:`warm_up_image` draws its ring for.
+WARM_UP_WIDTH = 16.0
 
 
 def compile_notice(command: str, stream=None) -> bool:
@@ -37,13 +40,24 @@ def warm_up_image(*, mu: float, gripper=None, holes: bool = False) -> None:
     gripper's fit (pads) and, with ``holes``, the grasp across the rim (two curves).
 
     The ring's hole is twice the gripper's width across its radius, wide enough for a jaw
-    with its clearance and body (or a fingertip) to enter, so the rim's kernels run.
+    with its clearance and body (or a fingertip) to enter, so the rim's kernels run; a
+    gripper wider than :data:`WARM_UP_WIDTH` pixels is scaled down to it (the kernels are
+    the same at any size; the photo stays about 160 pixels wide).
     """
+    import dataclasses
+
     import numpy as np
 
     from ..images.pipeline import contour_from_array, hole_contours
 
-    w = 8.0 if gripper is None else max(float(gripper.width), 4.0)
+    w = WARM_UP_WIDTH
+    if gripper is not None:
+        k = min(1.0, WARM_UP_WIDTH / float(gripper.width))
+        gripper = dataclasses.replace(gripper, **{
+            f: getattr(gripper, f) * k for f in ("jaw", "clearance", "jaw_depth", "finger_radius")
+            if getattr(gripper, f)}, max_opening=None if gripper.max_opening is None
+            else gripper.max_opening * k)
+        w = max(float(gripper.width), 4.0)
     n = int(10 * w)
     yy, xx = np.mgrid[:n, :n]
     r = np.hypot(xx - 0.5 * n, yy - 0.5 * n)

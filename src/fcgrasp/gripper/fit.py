@@ -62,10 +62,10 @@ import numpy as np
 
 from .model import PARALLEL_JAW
 
-__all__ = ["PAD_CONTACTS", "boundary_samples", "pad_fit", "fingertip_fit", "finger_fit", "squeeze_stable", "lift_force",
-           "axis_distance"]
+__all__ = ["PAD_CONTACTS", "boundary_samples", "pad_fit", "fingertip_fit", "finger_fit",
+           "squeeze_stable", "lift_force", "axis_distance"]
 
-#: How a pad meets its contact (:func:`pad_fit` with ``detail``), where it fits.
+#: How a pad meets its contact (:func:`pad_fit`'s ``how``), where it fits.
 PAD_CONTACTS = ("flat", "tilted", "v")
 
 #: At most this many boundary samples (a dense input is used as it is).
@@ -144,8 +144,8 @@ def _extent(across, patch, k, n):
 
 
 def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, tol: float,
-            alpha: float | None = None, internal: bool = False, detail: bool = False):
-    """Whether flat pads fit at contact pairs, and their contact lengths.
+            alpha: float | None = None, internal: bool = False):
+    """Whether flat pads fit at contact pairs, their contact lengths, and how they meet them.
 
     A pad fits when nothing of the object stands proud of its contact inside
     the jaw's strip by more than ``tol``; or, with ``alpha``, when what it
@@ -173,8 +173,6 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
     internal : bool
         The fingers open outward against the walls of a hole (an internal grasp):
         each jaw's body lies on the side of the other contact.
-    detail : bool
-        Also return how each pad meets its contact.
 
     Returns
     -------
@@ -187,7 +185,7 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
         Contact length (of a V-contact: the extent across the pad of what it
         touches, its two edges).
     how : ndarray of str, shape (B, 2)
-        With ``detail``: :data:`PAD_CONTACTS`, ``"flat"``, ``"tilted"``, ``"v"``
+        :data:`PAD_CONTACTS`, ``"flat"``, ``"tilted"``, ``"v"``
         (it fits), ``"proud"`` (its own face stands proud of it) or ``"blocked"``
         (another part of the object is in the jaw's way).
     """
@@ -202,12 +200,10 @@ def pad_fit(samples, points, *, jaw: float, clearance: float, jaw_depth: float, 
                                                -1.0 if alpha is None else float(alpha),
                                                spacing, float(jaw))
     shape = np.shape(points)[:-2] + (2,)
-    out = (fits.reshape(shape), protrusion.reshape(shape), length.reshape(shape))
-    if not detail:
-        return out
     # kernel codes FLAT 0, TILTED 1, V_CONTACT 2, PROUD -1, BLOCKED -2
     names = np.array(PAD_CONTACTS + ("blocked", "proud"))
-    return out + (names[how].reshape(shape),)
+    return (fits.reshape(shape), protrusion.reshape(shape), length.reshape(shape),
+            names[how].reshape(shape))
 
 
 def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, tol: float,
@@ -257,10 +253,11 @@ def fingertip_fit(samples, points, normals, *, radius: float, clearance: float, 
 
 def finger_fit(gripper, samples, points, normals, *, tol: float, alpha: float | None = None,
                internal: bool = False):
-    """:func:`pad_fit` or :func:`fingertip_fit`, by the gripper's kind."""
+    """:func:`pad_fit` (without how the pads meet their contacts) or :func:`fingertip_fit`,
+    by the gripper's kind: ``(fits, protrusion or penetration, length)``."""
     if gripper.kind == PARALLEL_JAW:
         return pad_fit(samples, points, jaw=gripper.jaw, clearance=gripper.clearance,
-                       jaw_depth=gripper.jaw_depth, tol=tol, alpha=alpha, internal=internal)
+                       jaw_depth=gripper.jaw_depth, tol=tol, alpha=alpha, internal=internal)[:3]
     return fingertip_fit(samples, points, normals, radius=gripper.finger_radius,
                          clearance=gripper.clearance, tol=tol, internal=internal)
 

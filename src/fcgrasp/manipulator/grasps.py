@@ -164,6 +164,8 @@ def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
         failure = grasp_for_gripper(contour, mu=mu, gripper=gripper, rank="quality", law=law,
                                     constraints=[c for c in cons if not isinstance(c, MaxOpening)],
                                     starts=None if start is None else fractions, **common)
+        if failure.force_closure:  # its refined run found one the hand executes: a candidate
+            grasps, failure = [failure], None
     return Candidates(grasps=tuple(grasps), rejected=tuple(rejected), gripper=gripper, cap=cap,
                       failure=failure)
 

@@ -232,8 +232,8 @@ def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp, *,
     ``R - sqrt(R^2 - W^2/4)`` short of the contact, and its jaw, pad and
     clearance (``W`` by ``clearance + jaw_depth``) must fit between there and the
     far wall: in a round hole of radius ``R``,
-    ``R >= sqrt(((clearance + jaw_depth) / 2)^2 + (W / 2)^2)``. An internal grasp's fingers open outward
-    (``internal=True``), and before they open, closed by their clearances,
+    ``R >= sqrt(((clearance + jaw_depth) / 2)^2 + (W / 2)^2)``. An internal grasp's
+    fingers open outward (``internal=True``), and before they open, closed by their clearances,
     their bodies must not overlap: ``opening - 2 clearance >= 2 jaw_depth``
     (pads; less how far short of its contact each pad lands) or the fingertip
     disks' centres ``>= 2 radius`` apart.
@@ -271,7 +271,7 @@ def gripper_fits(gripper, shape: Shape, grasp: ShapeGrasp, *,
         if jaw:
             ok, prot, _, how = pad_fit(pts, grasp.points[None], jaw=gripper.jaw,
                                     clearance=gripper.clearance, jaw_depth=gripper.jaw_depth,
-                                    tol=tol, alpha=grasp.alpha, internal=internal, detail=True)
+                                    tol=tol, alpha=grasp.alpha, internal=internal)
         else:
             ok, _, _ = finger_fit(gripper, pts, grasp.points[None], grasp.normals[None],
                                   tol=tol, alpha=grasp.alpha, internal=internal)
