@@ -70,15 +70,22 @@ def test_a_pad_on_flat_tops_beside_a_dent_is_the_same_verdict_either_way_round(s
     # its samples (it was "v" one way round and "proud" the other)
     face = [(-7.0, 14.0), (-5.0, 10.0), (-5.0, 8.5), (0.0, 0.0), (-5.0, -6.5), (-5.0, -10.1),
             (3.0, -10.1), (3.0, -14.0), (30.0, -14.0), (30.0, 14.0)]
+    got = _verdicts_any_order(face, spacing, tol=0.955)
+    assert [v[:2] for v in got] == [(False, "proud")] * 3
+    assert [v[2] for v in got] == pytest.approx([5.0] * 3, abs=1e-9)
+
+
+def _verdicts_any_order(face, spacing, *, tol):
+    """(fits, how, protrusion) of a 20-wide pad on the contact (0, 0) of ``face``, its samples
+    as they are, reversed and rolled."""
     samples = boundary_samples(np.array(face), spacing)
     pair = np.array([[[0.0, 0.0], [30.0, 0.0]]])
     got = []
     for order in (samples, samples[::-1].copy(), np.roll(samples, 37, axis=0)):
         fits, proud, _, how = pad_fit(order, pair, jaw=20.0, clearance=8.0, jaw_depth=20.0,
-                                      tol=0.955, alpha=ALPHA)
-        assert proud[0, 0] == pytest.approx(5.0, abs=1e-9)
-        got.append((bool(fits[0, 0]), str(how[0, 0])))
-    assert got == [(False, "proud")] * 3
+                                      tol=tol, alpha=ALPHA)
+        got.append((bool(fits[0, 0]), str(how[0, 0]), float(proud[0, 0])))
+    return got
 
 
 @pytest.mark.parametrize("spacing", [0.1, 0.5])
@@ -90,14 +97,8 @@ def test_a_v_contact_on_a_level_top_at_the_pad_s_edge_either_way_round(spacing):
     # not the order of its samples (it was the inner end one way round: "proud")
     face = [(-9.0, 14.0), (-5.0, 10.0), (-5.0, 8.5), (0.0, 0.0), (-6.0, -12.0), (-6.0, -14.0),
             (30.0, -14.0), (30.0, 14.0)]
-    samples = boundary_samples(np.array(face), spacing)
-    pair = np.array([[[0.0, 0.0], [30.0, 0.0]]])
-    got = []
-    for order in (samples, samples[::-1].copy(), np.roll(samples, 37, axis=0)):
-        fits, _, _, how = pad_fit(order, pair, jaw=20.0, clearance=8.0, jaw_depth=20.0,
-                                  tol=0.3, alpha=ALPHA)
-        got.append((bool(fits[0, 0]), str(how[0, 0])))
-    assert got == [(True, "v")] * 3
+    got = _verdicts_any_order(face, spacing, tol=0.3)
+    assert [v[:2] for v in got] == [(True, "v")] * 3
 
 
 def test_a_pad_meets_another_part_of_the_object_behind_its_contact():

@@ -86,19 +86,8 @@ def opening(mask, iterations: int = 1) -> np.ndarray:
 
 
 def label(mask):
-    """The 4-connected components of ``mask``: ``scipy.ndimage.label(mask)``, the same labels.
-
-    Parameters
-    ----------
-    mask : ndarray of bool, shape (rows, cols)
-
-    Returns
-    -------
-    labels : ndarray of int32, shape (rows, cols)
-        0 off the mask; the components numbered from 1 in the order of their first pixel
-        in a row-major scan.
-    n : int
-        Number of components.
+    """``scipy.ndimage.label(mask)``, the same labels: the compiled
+    :func:`~fcgrasp._kernels.masks.label4` (its parameters and returns) on any mask array.
     """
     labels, n = label4(np.ascontiguousarray(_as_mask(mask, 0)[0]))
     return labels, int(n)
