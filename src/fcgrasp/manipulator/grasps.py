@@ -164,7 +164,10 @@ def candidates(contour, robot, *, mu: float, law, clearance: float, count: int,
         failure = grasp_for_gripper(contour, mu=mu, gripper=gripper, rank="quality", law=law,
                                     constraints=[c for c in cons if not isinstance(c, MaxOpening)],
                                     starts=None if start is None else fractions, **common)
-        if failure.force_closure:  # its refined run found one the hand executes: a candidate
+        # its refined run found one the hand executes, within the caller's opening too (the
+        # verdict's search drops max_opening for the hand's own): a candidate
+        d_max = min(c.d_max for c in cons if isinstance(c, MaxOpening))
+        if failure.force_closure and failure.opening < d_max:
             grasps, failure = [failure], None
     return Candidates(grasps=tuple(grasps), rejected=tuple(rejected), gripper=gripper, cap=cap,
                       failure=failure)
