@@ -95,3 +95,16 @@ def test_gripper_files_round_trip(tmp_path):
         Gripper.from_file(tmp_path / "deep.json")
     with pytest.raises(ValueError, match="gripper: cannot read"):
         Gripper.from_file(tmp_path / "missing.json")
+
+
+def test_scaled_is_the_gripper_for_an_object_drawn_larger():
+    g = Gripper.parallel_jaw(max_opening=100.0, jaw=20.0, clearance=8.0, jaw_depth=12.0)
+    h = g.scaled(0.5)
+    assert (h.max_opening, h.jaw, h.clearance, h.jaw_depth) == (50.0, 10.0, 4.0, 6.0)
+    assert h.kind == g.kind and h.grip_force == g.grip_force
+    p1, p2 = np.array([0.0, 0.0]), np.array([30.0, 10.0])
+    np.testing.assert_allclose(h.rectangle(0.5 * p1, 0.5 * p2), 0.5 * g.rectangle(p1, p2))
+    f = Gripper.fingertips(radius=3.0, clearance=1.0).scaled(2.0)
+    assert (f.finger_radius, f.clearance, f.max_opening, f.jaw) == (6.0, 2.0, None, 0.0)
+    with pytest.raises(ValueError, match="^factor"):
+        g.scaled(0.0)

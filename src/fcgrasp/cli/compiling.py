@@ -44,19 +44,14 @@ def warm_up_image(*, mu: float, gripper=None, holes: bool = False) -> None:
     gripper wider than :data:`WARM_UP_WIDTH` pixels is scaled down to it (the kernels are
     the same at any size; the photo stays about 160 pixels wide).
     """
-    import dataclasses
-
     import numpy as np
 
     from ..images.pipeline import contour_from_array, hole_contours
 
     w = WARM_UP_WIDTH
     if gripper is not None:
-        k = min(1.0, WARM_UP_WIDTH / float(gripper.width))
-        gripper = dataclasses.replace(gripper, **{
-            f: getattr(gripper, f) * k for f in ("jaw", "clearance", "jaw_depth", "finger_radius")
-            if getattr(gripper, f)}, max_opening=None if gripper.max_opening is None
-            else gripper.max_opening * k)
+        if gripper.width > WARM_UP_WIDTH:
+            gripper = gripper.scaled(WARM_UP_WIDTH / gripper.width)
         w = max(float(gripper.width), 4.0)
     n = int(10 * w)
     yy, xx = np.mgrid[:n, :n]

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,6 +152,15 @@ class Gripper:
         data.setdefault("kind", PARALLEL_JAW if "jaw" in data else FINGERTIPS)
         data.setdefault("max_opening", None)
         return cls(**data)
+
+    def scaled(self, factor: float) -> Gripper:
+        """The same gripper with every length (opening, jaw, clearance, jaw depth, fingertip
+        radius) times ``factor``: for an object drawn ``factor`` times as large."""
+        k = checks.positive(factor, "factor")
+        lengths = {f: getattr(self, f) * k for f in ("jaw", "clearance", "jaw_depth",
+                                                     "finger_radius")}
+        return dataclasses.replace(self, **lengths, max_opening=None if self.max_opening is None
+                                   else self.max_opening * k)
 
     # --- what it does -------------------------------------------------------------------
     @property
